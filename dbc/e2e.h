@@ -17,6 +17,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/** Largest counter step a receiver may accept: a 4-bit counter leaves 15 steps, and a step of
+ * 15 is indistinguishable from a repetition after a lost frame (docs/protocol.md). */
+#define E2E_MAX_DELTA_LIMIT 14u
+
 /** CRC-8/SAE-J1850 of data[0..len-1]; e2e_crc8_j1850("123456789", 9) == 0x4B. */
 uint8_t e2e_crc8_j1850(const uint8_t *data, size_t len);
 
@@ -49,8 +53,8 @@ void e2e_rx_init(e2e_rx_state *st);
 
 /**
  * Check one received frame and update st. max_delta is the largest accepted
- * counter step (1 = no frame may be lost; values outside 1..14 are taken as 1
- * and 14). The first frame with a good CRC is E2E_OK.
+ * counter step (1 = no frame may be lost; values outside 1..E2E_MAX_DELTA_LIMIT are
+ * taken as 1 and E2E_MAX_DELTA_LIMIT). The first frame with a good CRC is E2E_OK.
  */
 e2e_verdict e2e_check(e2e_rx_state *st, uint16_t can_id, const uint8_t data[8], uint8_t max_delta);
 
