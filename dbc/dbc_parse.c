@@ -1,0 +1,639 @@
+/*
+ * dbc_parse.c - the DBC statements, one function each (see dbc_impl.h): VERSION, NS_, BS_, BU_,
+ * BO_, SG_, CM_, BA_DEF_, BA_DEF_DEF_, BA_, VAL_, SIG_VALTYPE_, and the skipped ones.
+ */
+#include <limits.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dbc/dbc_impl.h"
+
+static dbc_message *find_msg_raw(const dbc_parser *p, unsigned long long raw_id)
+{
+    bool ext = (raw_id & 0x80000000ull) != 0;
+    uint32_t id = (uint32_t)(raw_id & 0x7FFFFFFFull);
+    for (size_t i = 0; i < p->db->n_messages; i++) {
+        if (p->db->messages[i].id == id && p->db->messages[i].extended == ext) {
+            return &p->db->messages[i];
+        }
+    }
+    return NULL;
+}
+
+/* `BO_ id` followed by a signal name, as used by CM_, VAL_, BA_, SIG_VALTYPE_. */
+static dbc_message *ref_message(dbc_parser *p)
+{
+    unsigned line = p->tok.line, col = p->tok.col;
+    unsigned long long raw;
+    if (!dbc_take_uint(p, "message ID", 0xFFFFFFFFull, &raw)) {
+        return NULL;
+    }
+    dbc_message *m = find_msg_raw(p, raw);
+    if (m == NULL) {
+        dbc_set_diag(p, line, col, "no message with ID %llu", raw);
+    }
+    return m;
+}
+
+static dbc_signal *ref_signal(dbc_parser *p, dbc_message *m)
+{
+    if (p->tok.kind != DBC_TOK_IDENT) {
+        dbc_expected(p, "signal name");
+        return NULL;
+    }
+    dbc_signal *s = dbc_find_sig(m, p->tok.start, p->tok.len);
+    if (s == NULL) {
+        dbc_set_diag(p, p->tok.line, p->tok.col, "message %s has no signal '%.*s'", m->name,
+                 (int)(p->tok.len > 64 ? 64 : p->tok.len), p->tok.start);
+        return NULL;
+    }
+    dbc_consume(p);
+    return s;
+}
+
+static void parse_ns(dbc_parser *p)
+{
+    dbc_expect_punct(p, ':');
+    /* The NS_ list holds indented keywords; the section ends at a line that starts in column 1. */
+    while (p->err == 0 && p->tok.kind == DBC_TOK_IDENT && p->tok.col != 1) {
+        dbc_consume(p);
+    }
+}
+
+static void parse_bs(dbc_parser *p)
+{
+    if (!dbc_expect_punct(p, ':')) {
+        return;
+    }
+    if (p->tok.kind == DBC_TOK_NUM && p->tok.line == p->prev_line) { /* BS_: baud : btr1 , btr2 ; */
+        dbc_skip_to_semicolon(p);
+    }
+}
+
+static void parse_bu(dbc_parser *p)
+{
+    if (!dbc_expect_punct(p, ':')) {
+        return;
+    }
+    unsigned line = p->prev_line; /* the node list ends with the line */
+    dbc_db *db = p->db;
+    while (p->err == 0 && p->tok.kind == DBC_TOK_IDENT && p->tok.line == line) {
+        for (size_t i = 0; i < db->n_nodes; i++) {
+            if (strlen(db->nodes[i]) == p->tok.len && memcmp(db->nodes[i], p->tok.start, p->tok.len) == 0) {
+                dbc_set_diag(p, p->tok.line, p->tok.col, "duplicate node '%s'", db->nodes[i]);
+                return;
+            }
+        }
+        if (!dbc_grow(p, (void **)&db->nodes, db->n_nodes + 1, sizeof *db->nodes) ||
+            !dbc_grow(p, (void **)&db->node_comments, db->n_nodes + 1, sizeof *db->node_comments)) {
+            return;
+        }
+        db->node_comments[db->n_nodes] = NULL;
+        db->nodes[db->n_nodes] = dbc_take_ident(p, "node name");
+        if (db->nodes[db->n_nodes] == NULL) {
+            return;
+        }
+        db->n_nodes++;
+    }
+}
+
+static void parse_bo(dbc_parser *p)
+{
+    dbc_db *db = p->db;
+    unsigned line = p->prev_line, idline = p->tok.line, idcol = p->tok.col;
+    unsigned long long raw;
+    if (!dbc_take_uint(p, "message ID", 0xFFFFFFFFull, &raw)) {
+        return;
+    }
+    size_t n = db->n_messages + 1;
+    if (!dbc_grow(p, (void **)&db->messages, n, sizeof *db->messages) ||
+        !dbc_grow(p, (void **)&p->attr, n, sizeof *p->attr)) {
+        return;
+    }
+    dbc_message *m = &db->messages[db->n_messages];
+    memset(m, 0, sizeof *m);
+    p->attr[db->n_messages] = (dbc_msg_attr){.cycle_ms = -1, .e2e = -1, .line = line};
+    db->n_messages++; /* counted now so that dbc_free releases what follows */
+    m->extended = (raw & 0x80000000ull) != 0;
+    m->id = (uint32_t)(raw & 0x7FFFFFFFull);
+    m->name = dbc_take_ident(p, "message name");
+    if (m->name == NULL) {
+        return;
+    }
+    if (!dbc_is_independent_msg(m->name) && m->id > (m->extended ? 0x1FFFFFFFu : 0x7FFu)) {
+        dbc_set_diag(p, idline, idcol, "message ID %llu does not fit %s", raw,
+                 m->extended ? "29 bits" : "11 bits (set bit 31 for an extended ID)");
+        return;
+    }
+    for (size_t i = 0; i + 1 < db->n_messages; i++) {
+        if (strcmp(db->messages[i].name, m->name) == 0) {
+            dbc_set_diag(p, line, idcol, "duplicate message name '%s'", m->name);
+            return;
+        }
+        if (db->messages[i].id == m->id && db->messages[i].extended == m->extended) {
+            dbc_set_diag(p, idline, idcol, "duplicate message ID %llu (%s and %s)", raw, db->messages[i].name, m->name);
+            return;
+        }
+    }
+    if (!dbc_expect_punct(p, ':')) {
+        return;
+    }
+    unsigned long long dlc;
+    if (!dbc_take_uint(p, "DLC", DBC_MAX_DLC, &dlc)) {
+        return;
+    }
+    m->dlc = (unsigned)dlc;
+    m->sender = dbc_take_ident(p, "sender node");
+}
+
+static bool parse_mux(dbc_parser *p, dbc_signal *s)
+{
+    if (p->tok.kind != DBC_TOK_IDENT) {
+        return true;
+    }
+    const char *t = p->tok.start;
+    size_t n = p->tok.len;
+    if (n == 1 && t[0] == 'M') {
+        s->mux = DBC_MUX_SWITCH;
+    } else if (n >= 2 && t[0] == 'm') {
+        unsigned long long v = 0;
+        for (size_t i = 1; i < n; i++) {
+            if (!dbc_is_digit(t[i])) {
+                dbc_set_diag(p, p->tok.line, p->tok.col, "%s",
+                         t[n - 1] == 'M' ? "extended multiplexing (mNM) is not supported"
+                                         : "bad multiplexer indicator (expected M or mN)");
+                return false;
+            }
+            v = v * 10u + (unsigned)(t[i] - '0');
+            if (v > 0xFFFFFFFFull) {
+                dbc_set_diag(p, p->tok.line, p->tok.col, "multiplexer value out of range");
+                return false;
+            }
+        }
+        s->mux = DBC_MUX_MULTIPLEXED;
+        s->mux_value = (uint32_t)v;
+    } else {
+        dbc_expected(p, "':' or multiplexer indicator");
+        return false;
+    }
+    dbc_consume(p);
+    return true;
+}
+
+static unsigned motorola_pos(unsigned start_bit) { return 8u * (start_bit / 8u) + 7u - start_bit % 8u; }
+
+/* start|length@order+/- and the check that the signal fits its message. */
+static bool parse_sg_layout(dbc_parser *p, const dbc_message *m, dbc_signal *s)
+{
+    unsigned sline = p->tok.line, scol = p->tok.col;
+    unsigned long long start, len, order;
+    if (!dbc_take_uint(p, "start bit", 8ull * DBC_MAX_DLC - 1u, &start) || !dbc_expect_punct(p, '|')) {
+        return false;
+    }
+    unsigned lline = p->tok.line, lcol = p->tok.col;
+    if (!dbc_take_uint(p, "signal length", 64, &len) || !dbc_expect_punct(p, '@')) {
+        return false;
+    }
+    if (len == 0) {
+        dbc_set_diag(p, lline, lcol, "signal length must be 1..64");
+        return false;
+    }
+    if (!dbc_take_uint(p, "byte order (0 or 1)", 1, &order)) {
+        return false;
+    }
+    if (!dbc_tok_punct(p, '+') && !dbc_tok_punct(p, '-')) {
+        dbc_expected(p, "'+' or '-'");
+        return false;
+    }
+    s->is_signed = p->tok.start[0] == '-';
+    dbc_consume(p);
+    s->start_bit = (unsigned)start;
+    s->length = (unsigned)len;
+    s->order = order == 1 ? DBC_INTEL : DBC_MOTOROLA;
+    s->layout_pos = s->order == DBC_INTEL ? s->start_bit : motorola_pos(s->start_bit);
+    unsigned last = s->layout_pos + s->length - 1u; /* both orders: highest linear position used */
+    if (!dbc_is_independent_msg(m->name) && last >= 8u * m->dlc) {
+        dbc_set_diag(p, sline, scol, "signal %s (%s, start %u, %u bits) does not fit the %u-byte message %s", s->name,
+                     s->order == DBC_INTEL ? "Intel" : "Motorola", s->start_bit, s->length, m->dlc, m->name);
+        return false;
+    }
+    return true;
+}
+
+/* (factor,offset) [min|max] */
+static bool parse_sg_scale(dbc_parser *p, dbc_signal *s)
+{
+    unsigned fline = p->tok.line, fcol = p->tok.col;
+    if (!dbc_expect_punct(p, '(') || !dbc_take_double(p, "factor", &s->factor) || !dbc_expect_punct(p, ',') ||
+        !dbc_take_double(p, "offset", &s->offset) || !dbc_expect_punct(p, ')')) {
+        return false;
+    }
+    if (!(fabs(s->factor) > 0.0)) {
+        dbc_set_diag(p, fline, fcol + 1u, "factor must not be 0");
+        return false;
+    }
+    unsigned rline = p->tok.line, rcol = p->tok.col;
+    if (!dbc_expect_punct(p, '[') || !dbc_take_double(p, "minimum", &s->min) || !dbc_expect_punct(p, '|') ||
+        !dbc_take_double(p, "maximum", &s->max) || !dbc_expect_punct(p, ']')) {
+        return false;
+    }
+    if (s->min > s->max) {
+        dbc_set_diag(p, rline, rcol, "minimum %g is above maximum %g", s->min, s->max);
+        return false;
+    }
+    s->has_range = s->min < s->max;
+    return true;
+}
+
+/* The receiver list: names separated by ',' or blanks, up to the end of the line. */
+static void parse_sg_receivers(dbc_parser *p, dbc_signal *s)
+{
+    unsigned rl = p->prev_line;
+    while (p->err == 0 && p->tok.line == rl && (p->tok.kind == DBC_TOK_IDENT || dbc_tok_punct(p, ','))) {
+        if (p->tok.kind == DBC_TOK_PUNCT) {
+            dbc_consume(p);
+            continue;
+        }
+        if (!dbc_grow(p, (void **)&s->receivers, s->n_receivers + 1, sizeof *s->receivers)) {
+            return;
+        }
+        s->receivers[s->n_receivers] = dbc_take_ident(p, "receiver");
+        if (s->receivers[s->n_receivers] == NULL) {
+            return;
+        }
+        s->n_receivers++;
+    }
+    if (p->err == 0 && p->tok.line == rl && p->tok.kind != DBC_TOK_EOF) {
+        dbc_expected(p, "receiver node or end of line");
+    }
+}
+
+/* SG_ name [M|mN] : layout scale "unit" receivers, into the last BO_. */
+static void parse_sg(dbc_parser *p)
+{
+    dbc_db *db = p->db;
+    unsigned line = p->prev_line, kwcol = p->prev_col - 3u;
+    if (db->n_messages == 0) {
+        dbc_set_diag(p, line, kwcol, "SG_ outside a BO_");
+        return;
+    }
+    dbc_message *m = &db->messages[db->n_messages - 1];
+    if (!dbc_grow(p, (void **)&m->signals, m->n_signals + 1, sizeof *m->signals)) {
+        return;
+    }
+    dbc_signal *s = &m->signals[m->n_signals];
+    memset(s, 0, sizeof *s);
+    unsigned nline = p->tok.line, ncol = p->tok.col;
+    s->name = dbc_take_ident(p, "signal name");
+    if (s->name == NULL) {
+        return;
+    }
+    m->n_signals++;
+    for (size_t i = 0; i + 1 < m->n_signals; i++) {
+        if (strcmp(m->signals[i].name, s->name) == 0) {
+            dbc_set_diag(p, nline, ncol, "duplicate signal '%s' in message %s", s->name, m->name);
+            return;
+        }
+    }
+    if (!parse_mux(p, s) || !dbc_expect_punct(p, ':') || !parse_sg_layout(p, m, s) || !parse_sg_scale(p, s)) {
+        return;
+    }
+    s->unit = dbc_take_string(p, "unit string");
+    if (s->unit != NULL) {
+        parse_sg_receivers(p, s);
+    }
+}
+
+static void parse_cm(dbc_parser *p)
+{
+    char **slot = NULL;
+    if (dbc_tok_is(p, DBC_TOK_IDENT, "BU_")) {
+        dbc_consume(p);
+        if (p->tok.kind != DBC_TOK_IDENT) {
+            dbc_expected(p, "node name");
+            return;
+        }
+        for (size_t i = 0; i < p->db->n_nodes; i++) {
+            if (strlen(p->db->nodes[i]) == p->tok.len && memcmp(p->db->nodes[i], p->tok.start, p->tok.len) == 0) {
+                slot = &p->db->node_comments[i];
+            }
+        }
+        if (slot == NULL) {
+            dbc_set_diag(p, p->tok.line, p->tok.col, "no node '%.*s'", (int)(p->tok.len > 64 ? 64 : p->tok.len),
+                     p->tok.start);
+            return;
+        }
+        dbc_consume(p);
+    } else if (dbc_tok_is(p, DBC_TOK_IDENT, "BO_")) {
+        dbc_consume(p);
+        dbc_message *m = ref_message(p);
+        if (m == NULL) {
+            return;
+        }
+        slot = &m->comment;
+    } else if (dbc_tok_is(p, DBC_TOK_IDENT, "SG_")) {
+        dbc_consume(p);
+        dbc_message *m = ref_message(p);
+        dbc_signal *s = m == NULL ? NULL : ref_signal(p, m);
+        if (s == NULL) {
+            return;
+        }
+        slot = &s->comment;
+    } else if (dbc_tok_is(p, DBC_TOK_IDENT, "EV_")) {
+        dbc_consume(p);
+        dbc_skip_to_semicolon(p);
+        return;
+    } else {
+        slot = &p->db->comment;
+    }
+    char *text = dbc_take_string(p, "comment string");
+    if (text == NULL) {
+        return;
+    }
+    free(*slot); /* a later CM_ replaces an earlier one */
+    *slot = text;
+    dbc_expect_punct(p, ';');
+}
+
+/* BA_DEF_ [BU_|BO_|SG_|EV_] "name" INT|HEX|FLOAT|STRING|ENUM ... ; */
+static void parse_ba_def(dbc_parser *p)
+{
+    if (dbc_tok_is(p, DBC_TOK_IDENT, "BU_") || dbc_tok_is(p, DBC_TOK_IDENT, "BO_") || dbc_tok_is(p, DBC_TOK_IDENT, "SG_") ||
+        dbc_tok_is(p, DBC_TOK_IDENT, "EV_")) {
+        dbc_consume(p);
+    }
+    if (p->tok.kind != DBC_TOK_STR) {
+        dbc_expected(p, "attribute name string");
+        return;
+    }
+    dbc_consume(p);
+    if (!(dbc_tok_is(p, DBC_TOK_IDENT, "INT") || dbc_tok_is(p, DBC_TOK_IDENT, "HEX") || dbc_tok_is(p, DBC_TOK_IDENT, "FLOAT") ||
+          dbc_tok_is(p, DBC_TOK_IDENT, "STRING") || dbc_tok_is(p, DBC_TOK_IDENT, "ENUM"))) {
+        dbc_expected(p, "attribute type (INT, HEX, FLOAT, STRING, ENUM)");
+        return;
+    }
+    dbc_skip_to_semicolon(p);
+}
+
+/* Value of GenMsgCycleTime / DrillhilE2E: a whole number in [0, hi]. */
+static bool take_attr_int(dbc_parser *p, const char *what, long hi, long *out)
+{
+    unsigned line = p->tok.line, col = p->tok.col;
+    double v;
+    if (!dbc_take_double(p, what, &v)) {
+        return false;
+    }
+    if (v < 0.0 || v > (double)hi || !(floor(v) >= v)) {
+        dbc_set_diag(p, line, col, "%s must be a whole number in 0..%ld", what, hi);
+        return false;
+    }
+    *out = (long)v;
+    return true;
+}
+
+/* The attributes drillhil reads; the others are checked for syntax only. */
+typedef enum { ATTR_OTHER, ATTR_CYCLE_TIME, ATTR_E2E } known_attr;
+
+/* The attribute name string of BA_DEF_DEF_ / BA_; false (error set) when it is missing. */
+static bool take_attr_name(dbc_parser *p, known_attr *out)
+{
+    if (p->tok.kind != DBC_TOK_STR) {
+        dbc_expected(p, "attribute name string");
+        return false;
+    }
+    *out = dbc_tok_is(p, DBC_TOK_STR, "GenMsgCycleTime") ? ATTR_CYCLE_TIME
+           : dbc_tok_is(p, DBC_TOK_STR, "DrillhilE2E")   ? ATTR_E2E
+                                               : ATTR_OTHER;
+    dbc_consume(p);
+    return true;
+}
+
+/* Value of a known attribute: GenMsgCycleTime 0..INT_MAX ms, DrillhilE2E 0 or 1. */
+static bool take_known_attr(dbc_parser *p, known_attr a, long *out)
+{
+    return a == ATTR_E2E ? take_attr_int(p, "DrillhilE2E", 1, out)
+                         : take_attr_int(p, "GenMsgCycleTime", INT_MAX, out);
+}
+
+static void parse_ba_def_def(dbc_parser *p)
+{
+    known_attr a;
+    if (!take_attr_name(p, &a)) {
+        return;
+    }
+    long v;
+    if (a != ATTR_OTHER) {
+        if (!take_known_attr(p, a, &v)) {
+            return;
+        }
+        if (a == ATTR_E2E) {
+            p->e2e_default = (int)v;
+        } else {
+            p->cycle_default = v;
+        }
+    } else if (p->tok.kind == DBC_TOK_NUM || p->tok.kind == DBC_TOK_STR) {
+        dbc_consume(p);
+    } else {
+        dbc_expected(p, "attribute value");
+        return;
+    }
+    dbc_expect_punct(p, ';');
+}
+
+static void parse_ba(dbc_parser *p)
+{
+    known_attr a;
+    if (!take_attr_name(p, &a)) {
+        return;
+    }
+    if (dbc_tok_is(p, DBC_TOK_IDENT, "BO_")) {
+        dbc_consume(p);
+        dbc_message *m = ref_message(p);
+        if (m == NULL) {
+            return;
+        }
+        if (a != ATTR_OTHER) {
+            dbc_msg_attr *ma = &p->attr[m - p->db->messages];
+            long v;
+            if (!take_known_attr(p, a, &v)) {
+                return;
+            }
+            if (a == ATTR_E2E) {
+                ma->e2e = (int)v;
+            } else {
+                ma->cycle_ms = v;
+            }
+            dbc_expect_punct(p, ';');
+            return;
+        }
+    } else if (dbc_tok_is(p, DBC_TOK_IDENT, "SG_")) {
+        dbc_consume(p);
+        dbc_message *m = ref_message(p);
+        if (m == NULL || ref_signal(p, m) == NULL) {
+            return;
+        }
+    } else if (dbc_tok_is(p, DBC_TOK_IDENT, "BU_") || dbc_tok_is(p, DBC_TOK_IDENT, "EV_")) {
+        dbc_consume(p);
+        if (p->tok.kind != DBC_TOK_IDENT) {
+            dbc_expected(p, "object name");
+            return;
+        }
+        dbc_consume(p);
+    }
+    if (p->tok.kind != DBC_TOK_NUM && p->tok.kind != DBC_TOK_STR) {
+        dbc_expected(p, "attribute value");
+        return;
+    }
+    dbc_consume(p);
+    dbc_expect_punct(p, ';');
+}
+
+static void parse_val(dbc_parser *p)
+{
+    if (p->tok.kind == DBC_TOK_IDENT) { /* value table of an environment variable */
+        dbc_skip_to_semicolon(p);
+        return;
+    }
+    dbc_message *m = ref_message(p);
+    dbc_signal *s = m == NULL ? NULL : ref_signal(p, m);
+    if (s == NULL) {
+        return;
+    }
+    /* a second VAL_ for the same signal replaces the first */
+    for (size_t i = 0; i < s->n_values; i++) {
+        free(s->values[i].name);
+    }
+    free(s->values);
+    s->values = NULL;
+    s->n_values = 0;
+    while (p->err == 0 && !dbc_tok_punct(p, ';')) {
+        long long v;
+        if (p->tok.kind != DBC_TOK_NUM) {
+            dbc_expected(p, "value or ';'");
+            return;
+        }
+        if (!dbc_take_int(p, "value", LLONG_MIN, (unsigned long long)LLONG_MAX, &v, NULL)) {
+            return;
+        }
+        if (!dbc_grow(p, (void **)&s->values, s->n_values + 1, sizeof *s->values)) {
+            return;
+        }
+        s->values[s->n_values].value = v;
+        s->values[s->n_values].name = dbc_take_string(p, "value description string");
+        if (s->values[s->n_values].name == NULL) {
+            return;
+        }
+        s->n_values++;
+    }
+    dbc_expect_punct(p, ';');
+}
+
+static void parse_sig_valtype(dbc_parser *p)
+{
+    dbc_message *m = ref_message(p);
+    dbc_signal *s = m == NULL ? NULL : ref_signal(p, m);
+    if (s == NULL) {
+        return;
+    }
+    if (dbc_tok_punct(p, ':')) {
+        dbc_consume(p);
+    }
+    unsigned line = p->tok.line, col = p->tok.col;
+    unsigned long long t;
+    if (!dbc_take_uint(p, "value type (0, 1 or 2)", 2, &t)) {
+        return;
+    }
+    static const unsigned need[] = {0, 32, 64};
+    if (t != 0 && s->length != need[t]) {
+        dbc_set_diag(p, line, col, "signal %s has %u bits; a %s needs %u", s->name, s->length,
+                 t == 1 ? "float" : "double", need[t]);
+        return;
+    }
+    s->value_type = t == 0 ? DBC_VT_INT : t == 1 ? DBC_VT_FLOAT32 : DBC_VT_FLOAT64;
+    dbc_expect_punct(p, ';');
+}
+
+static const char *const skipped_statements[] = {
+    "VAL_TABLE_", "BO_TX_BU_", "EV_", "ENVVAR_DATA_", "SGTYPE_", "SIG_GROUP_", "SIG_TYPE_REF_",
+    "SG_MUL_VAL_", "CAT_DEF_", "CAT_", "FILTER", "BA_DEF_REL_", "BA_REL_", "BA_DEF_DEF_REL_",
+    "BA_DEF_SGTYPE_", "BA_SGTYPE_", "SGTYPE_VAL_", "BU_SG_REL_", "BU_EV_REL_", "BU_BO_REL_",
+};
+
+void dbc_parse_statement(dbc_parser *p)
+{
+    dbc_token kw = p->tok;
+    if (kw.kind != DBC_TOK_IDENT) {
+        dbc_expected(p, "a keyword (BO_, SG_, CM_, ...)");
+        return;
+    }
+    dbc_consume(p);
+    static const struct {
+        const char *name;
+        void (*fn)(dbc_parser *);
+    } table[] = {
+        {"NS_", parse_ns},         {"BS_", parse_bs},   {"BU_", parse_bu},
+        {"BO_", parse_bo},         {"SG_", parse_sg},   {"CM_", parse_cm},
+        {"BA_DEF_", parse_ba_def}, {"BA_DEF_DEF_", parse_ba_def_def}, {"BA_", parse_ba},
+        {"VAL_", parse_val},       {"SIG_VALTYPE_", parse_sig_valtype},
+    };
+    if (kw.len == 7 && memcmp(kw.start, "VERSION", 7) == 0) {
+        char *v = dbc_take_string(p, "version string");
+        if (v != NULL) {
+            free(p->db->version);
+            p->db->version = v;
+        }
+        return;
+    }
+    for (size_t i = 0; i < sizeof table / sizeof table[0]; i++) {
+        if (strlen(table[i].name) == kw.len && memcmp(table[i].name, kw.start, kw.len) == 0) {
+            table[i].fn(p);
+            return;
+        }
+    }
+    for (size_t i = 0; i < sizeof skipped_statements / sizeof skipped_statements[0]; i++) {
+        if (strlen(skipped_statements[i]) == kw.len && memcmp(skipped_statements[i], kw.start, kw.len) == 0) {
+            dbc_skip_to_semicolon(p);
+            return;
+        }
+    }
+    dbc_set_diag(p, kw.line, kw.col, "unknown keyword '%.*s'", (int)(kw.len > 32 ? 32 : kw.len), kw.start);
+}
+
+/* Multiplexing and attribute defaults, once every statement is in. */
+void dbc_parse_finish(dbc_parser *p)
+{
+    dbc_db *db = p->db;
+    if (p->attr == NULL) {
+        return; /* no BO_ at all: attr grows with db->messages */
+    }
+    for (size_t i = 0; i < db->n_messages && p->err == 0; i++) {
+        dbc_message *m = &db->messages[i];
+        const dbc_msg_attr *a = &p->attr[i];
+        long c = a->cycle_ms >= 0 ? a->cycle_ms : p->cycle_default;
+        m->cycle_time_ms = c > INT_MAX ? INT_MAX : (int)c;
+        m->e2e = (a->e2e >= 0 ? a->e2e : p->e2e_default) == 1;
+        for (size_t k = 0; k < m->n_signals; k++) {
+            if (m->signals[k].mux == DBC_MUX_SWITCH) {
+                if (m->mux_switch != NULL) {
+                    dbc_set_diag(p, a->line, 1, "message %s has two multiplexer switches (%s, %s)", m->name,
+                             m->mux_switch->name, m->signals[k].name);
+                    return;
+                }
+                m->mux_switch = &m->signals[k];
+            }
+        }
+        for (size_t k = 0; k < m->n_signals; k++) {
+            if (m->signals[k].mux == DBC_MUX_MULTIPLEXED && m->mux_switch == NULL) {
+                dbc_set_diag(p, a->line, 1, "message %s: signal %s is multiplexed but there is no switch (M)",
+                         m->name, m->signals[k].name);
+                return;
+            }
+        }
+        if (m->mux_switch != NULL && m->mux_switch->value_type != DBC_VT_INT) {
+            dbc_set_diag(p, a->line, 1, "message %s: the multiplexer switch must be an integer", m->name);
+            return;
+        }
+    }
+}
