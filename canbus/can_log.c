@@ -1,6 +1,7 @@
 /* can_log.c - candump -L lines <-> frames (see can_log.h). */
 #include "canbus/can_log.h"
 
+#include <errno.h>
 #include <string.h>
 
 #define ERR_FLAG 0x20000000u /* CAN_ERR_FLAG as candump writes it into the ID */
@@ -17,7 +18,7 @@ static int hexval(char c)
     if (c >= 'a' && c <= 'f') {
         return c - 'a' + 10;
     }
-    return -1;
+    return -EINVAL;
 }
 
 static bool is_blank(char c) { return c == ' ' || c == '\t'; }
@@ -33,33 +34,42 @@ double can_log_time_seconds(const can_log_time *t)
     return (double)t->sec + (double)t->frac * scale;
 }
 
-/* Set *err_col (1-based) and return code. */
-static int fail(size_t *err_col, size_t pos, int code)
+/* Record a malformed line: kind at 0-based pos. */
+static int fail(can_log_diag *diag, size_t pos, can_log_diag_kind kind)
 {
-    if (err_col != NULL) {
-        *err_col = pos + 1u;
+    if (diag != NULL) {
+        diag->kind = kind;
+        diag->col = pos + 1u;
     }
-    return code;
+    return -EBADMSG;
 }
 
-static int parse_time(const char *s, size_t n, size_t *i, can_log_time *t, size_t *err_col)
+static size_t skip_blanks(const char *s, size_t n, size_t i)
+{
+    while (i < n && is_blank(s[i])) {
+        i++;
+    }
+    return i;
+}
+
+static int parse_time(const char *s, size_t n, size_t *i, can_log_time *t, can_log_diag *diag)
 {
     size_t p = *i;
     if (p >= n || s[p] != '(') {
-        return fail(err_col, p, CAN_LOG_E_TIME);
+        return fail(diag, p, CAN_LOG_DIAG_TIME);
     }
     p++;
     size_t d0 = p;
     uint64_t sec = 0;
     while (p < n && s[p] >= '0' && s[p] <= '9') {
         if (p - d0 >= 19u) { /* 19 digits always fit in 64 bits */
-            return fail(err_col, p, CAN_LOG_E_TIME);
+            return fail(diag, p, CAN_LOG_DIAG_TIME);
         }
         sec = sec * 10u + (uint64_t)(s[p] - '0');
         p++;
     }
     if (p == d0 || p >= n || s[p] != '.') {
-        return fail(err_col, p, CAN_LOG_E_TIME);
+        return fail(diag, p, CAN_LOG_DIAG_TIME);
     }
     t->sec_digits = (uint8_t)(p - d0);
     p++;
@@ -71,7 +81,7 @@ static int parse_time(const char *s, size_t n, size_t *i, can_log_time *t, size_
     }
     size_t nd = p - f0;
     if ((nd != 6u && nd != 9u) || p >= n || s[p] != ')') {
-        return fail(err_col, p, CAN_LOG_E_TIME);
+        return fail(diag, p, CAN_LOG_DIAG_TIME);
     }
     t->sec = sec;
     t->frac = frac;
@@ -80,8 +90,70 @@ static int parse_time(const char *s, size_t n, size_t *i, can_log_time *t, size_
     return 0;
 }
 
+/* The blank after the timestamp, then the interface name up to the next blank. */
+static int parse_iface(const char *s, size_t n, size_t *i, char iface[CAN_LOG_IFNAME_MAX], can_log_diag *diag)
+{
+    size_t p = *i;
+    if (p >= n || !is_blank(s[p])) {
+        return fail(diag, p, CAN_LOG_DIAG_IFACE);
+    }
+    p = skip_blanks(s, n, p);
+    size_t if0 = p;
+    while (p < n && !is_blank(s[p])) {
+        p++;
+    }
+    if (p == if0 || p - if0 >= CAN_LOG_IFNAME_MAX) {
+        return fail(diag, if0, CAN_LOG_DIAG_IFACE);
+    }
+    memcpy(iface, s + if0, p - if0);
+    *i = p;
+    return 0;
+}
+
+/* 3 hex digits (11-bit ID) or 8 (29-bit ID, or an error frame's class bits with CAN_ERR_FLAG). */
+static int parse_id(const char *s, size_t n, size_t *i, can_msg *m, can_log_diag *diag)
+{
+    size_t p = *i;
+    if (p >= n) {
+        return fail(diag, p, CAN_LOG_DIAG_ID);
+    }
+    p = skip_blanks(s, n, p);
+    size_t id0 = p;
+    uint32_t id = 0;
+    while (p < n && hexval(s[p]) >= 0) {
+        if (p - id0 >= 8u) {
+            return fail(diag, id0, CAN_LOG_DIAG_ID);
+        }
+        id = id * 16u + (uint32_t)hexval(s[p]);
+        p++;
+    }
+    size_t nd = p - id0;
+    if (nd != 3u && nd != 8u) {
+        bool bad_char = p < n && s[p] != '#' && !is_blank(s[p]);
+        return fail(diag, bad_char ? p : id0, bad_char ? CAN_LOG_DIAG_HEX : CAN_LOG_DIAG_ID);
+    }
+    if (nd == 3u) {
+        if (id > 0x7FFu) {
+            return fail(diag, id0, CAN_LOG_DIAG_ID);
+        }
+    } else if (id & ERR_FLAG) {
+        if (id & ~(ERR_FLAG | EFF_MASK)) {
+            return fail(diag, id0, CAN_LOG_DIAG_ID);
+        }
+        m->flags |= CAN_MSG_ERR;
+        id &= EFF_MASK;
+    } else if (id > EFF_MASK) {
+        return fail(diag, id0, CAN_LOG_DIAG_ID);
+    } else {
+        m->flags |= CAN_MSG_EXT;
+    }
+    m->id = id;
+    *i = p;
+    return 0;
+}
+
 /* Data bytes: pairs of hex digits, optionally separated by '.'; stops at a blank or the end. */
-static int parse_data(const char *s, size_t n, size_t *i, can_msg *m, size_t max, size_t *err_col)
+static int parse_data(const char *s, size_t n, size_t *i, can_msg *m, size_t max, can_log_diag *diag)
 {
     size_t p = *i;
     size_t count = 0;
@@ -92,13 +164,13 @@ static int parse_data(const char *s, size_t n, size_t *i, can_msg *m, size_t max
         }
         int hi = hexval(s[p]);
         if (hi < 0) {
-            return fail(err_col, p, CAN_LOG_E_HEX);
+            return fail(diag, p, CAN_LOG_DIAG_HEX);
         }
         if (p + 1u >= n || hexval(s[p + 1u]) < 0) {
-            return fail(err_col, p + 1u, CAN_LOG_E_HEX);
+            return fail(diag, p + 1u, CAN_LOG_DIAG_HEX);
         }
         if (count >= max) {
-            return fail(err_col, p, CAN_LOG_E_LEN);
+            return fail(diag, p, CAN_LOG_DIAG_LEN);
         }
         m->data[count++] = (uint8_t)(hi * 16 + hexval(s[p + 1u]));
         p += 2;
@@ -108,130 +180,107 @@ static int parse_data(const char *s, size_t n, size_t *i, can_msg *m, size_t max
     return 0;
 }
 
-int can_log_parse(const char *line, size_t len, can_log_record *rec, size_t *err_col)
+/* After "##": the flags nibble, then data of a valid FD length. */
+static int parse_fd(const char *s, size_t n, size_t *i, can_msg *m, can_log_diag *diag)
 {
+    size_t p = *i;
+    if (m->flags & CAN_MSG_ERR) {
+        return fail(diag, p - 1u, CAN_LOG_DIAG_SEP);
+    }
+    int fl = p < n ? hexval(s[p]) : -EINVAL;
+    if (fl < 0) {
+        return fail(diag, p, CAN_LOG_DIAG_HEX);
+    }
+    p++;
+    m->flags |= CAN_MSG_FD;
+    m->flags |= (fl & 1) ? CAN_MSG_BRS : 0u;
+    m->flags |= (fl & 2) ? CAN_MSG_ESI : 0u;
+    size_t d0 = p;
+    int rc = parse_data(s, n, &p, m, CAN_MSG_MAX_LEN, diag);
+    if (rc != 0) {
+        return rc;
+    }
+    if (!fd_len_ok(m->len)) {
+        return fail(diag, d0, CAN_LOG_DIAG_LEN);
+    }
+    *i = p;
+    return 0;
+}
+
+/* After "#R": an optional DLC digit 0..8. */
+static int parse_rtr(const char *s, size_t n, size_t *i, can_msg *m, can_log_diag *diag)
+{
+    size_t p = *i;
+    if (m->flags & CAN_MSG_ERR) {
+        return fail(diag, p, CAN_LOG_DIAG_HEX);
+    }
+    m->flags |= CAN_MSG_RTR;
+    p++;
+    if (p < n && !is_blank(s[p])) {
+        if (s[p] < '0' || s[p] > '8') {
+            return fail(diag, p, CAN_LOG_DIAG_LEN);
+        }
+        m->len = (uint8_t)(s[p] - '0');
+        p++;
+    }
+    *i = p;
+    return 0;
+}
+
+/* ID#data, ID##Fdata (FD) or ID#R[n] (remote request). */
+static int parse_frame(const char *s, size_t n, size_t *i, can_msg *m, can_log_diag *diag)
+{
+    int rc = parse_id(s, n, i, m, diag);
+    if (rc != 0) {
+        return rc;
+    }
+    size_t p = *i;
+    if (p >= n || s[p] != '#') {
+        return fail(diag, p, CAN_LOG_DIAG_SEP);
+    }
+    p++;
+    if (p < n && s[p] == '#') {
+        p++;
+        rc = parse_fd(s, n, &p, m, diag);
+    } else if (p < n && (s[p] == 'R' || s[p] == 'r')) {
+        rc = parse_rtr(s, n, &p, m, diag);
+    } else {
+        rc = parse_data(s, n, &p, m, 8u, diag);
+    }
+    *i = p;
+    return rc;
+}
+
+int can_log_parse(const char *line, size_t len, can_log_record *rec, can_log_diag *diag)
+{
+    if (diag != NULL) {
+        memset(diag, 0, sizeof *diag);
+    }
     if (line == NULL || rec == NULL) {
-        return CAN_LOG_E_INVAL;
+        return -EINVAL;
     }
     const char *s = line;
     size_t n = len;
     while (n > 0 && (s[n - 1] == '\n' || s[n - 1] == '\r' || is_blank(s[n - 1]))) {
         n--;
     }
-    size_t i = 0;
-    while (i < n && is_blank(s[i])) {
-        i++;
-    }
+    size_t i = skip_blanks(s, n, 0);
     if (i == n || s[i] == '#') {
-        return CAN_LOG_SKIP;
+        return 0;
     }
     memset(rec, 0, sizeof *rec);
-    int rc = parse_time(s, n, &i, &rec->t, err_col);
+    int rc = parse_time(s, n, &i, &rec->t, diag);
+    if (rc == 0) {
+        rc = parse_iface(s, n, &i, rec->iface, diag);
+    }
+    if (rc == 0) {
+        rc = parse_frame(s, n, &i, &rec->msg, diag);
+    }
     if (rc != 0) {
         return rc;
     }
-    if (i >= n || !is_blank(s[i])) {
-        return fail(err_col, i, CAN_LOG_E_IFACE);
-    }
-    while (i < n && is_blank(s[i])) {
-        i++;
-    }
-    size_t if0 = i;
-    while (i < n && !is_blank(s[i])) {
-        i++;
-    }
-    if (i == if0 || i - if0 >= CAN_LOG_IFNAME_MAX) {
-        return fail(err_col, if0, CAN_LOG_E_IFACE);
-    }
-    memcpy(rec->iface, s + if0, i - if0);
-    if (i >= n) {
-        return fail(err_col, i, CAN_LOG_E_ID);
-    }
-    while (i < n && is_blank(s[i])) {
-        i++;
-    }
-    size_t id0 = i;
-    uint32_t id = 0;
-    while (i < n && hexval(s[i]) >= 0) {
-        if (i - id0 >= 8u) {
-            return fail(err_col, id0, CAN_LOG_E_ID);
-        }
-        id = id * 16u + (uint32_t)hexval(s[i]);
-        i++;
-    }
-    size_t nd = i - id0;
-    if (nd != 3u && nd != 8u) {
-        bool bad_char = i < n && s[i] != '#' && !is_blank(s[i]);
-        return fail(err_col, bad_char ? i : id0, bad_char ? CAN_LOG_E_HEX : CAN_LOG_E_ID);
-    }
-    can_msg *m = &rec->msg;
-    if (nd == 3u) {
-        if (id > 0x7FFu) {
-            return fail(err_col, id0, CAN_LOG_E_ID);
-        }
-    } else if (id & ERR_FLAG) {
-        if (id & ~(ERR_FLAG | EFF_MASK)) {
-            return fail(err_col, id0, CAN_LOG_E_ID);
-        }
-        m->flags |= CAN_MSG_ERR;
-        id &= EFF_MASK;
-    } else if (id > EFF_MASK) {
-        return fail(err_col, id0, CAN_LOG_E_ID);
-    } else {
-        m->flags |= CAN_MSG_EXT;
-    }
-    m->id = id;
-    if (i >= n || s[i] != '#') {
-        return fail(err_col, i, CAN_LOG_E_SEP);
-    }
-    i++;
-    if (i < n && s[i] == '#') { /* CAN FD */
-        i++;
-        if (m->flags & CAN_MSG_ERR) {
-            return fail(err_col, i - 1u, CAN_LOG_E_SEP);
-        }
-        int fl = i < n ? hexval(s[i]) : -1;
-        if (fl < 0) {
-            return fail(err_col, i, CAN_LOG_E_HEX);
-        }
-        i++;
-        m->flags |= CAN_MSG_FD;
-        m->flags |= (fl & 1) ? CAN_MSG_BRS : 0u;
-        m->flags |= (fl & 2) ? CAN_MSG_ESI : 0u;
-        size_t d0 = i;
-        rc = parse_data(s, n, &i, m, CAN_MSG_MAX_LEN, err_col);
-        if (rc != 0) {
-            return rc;
-        }
-        if (!fd_len_ok(m->len)) {
-            return fail(err_col, d0, CAN_LOG_E_LEN);
-        }
-    } else if (i < n && (s[i] == 'R' || s[i] == 'r')) {
-        if (m->flags & CAN_MSG_ERR) {
-            return fail(err_col, i, CAN_LOG_E_HEX);
-        }
-        m->flags |= CAN_MSG_RTR;
-        i++;
-        if (i < n && !is_blank(s[i])) {
-            if (s[i] < '0' || s[i] > '8') {
-                return fail(err_col, i, CAN_LOG_E_LEN);
-            }
-            m->len = (uint8_t)(s[i] - '0');
-            i++;
-        }
-    } else {
-        rc = parse_data(s, n, &i, m, 8u, err_col);
-        if (rc != 0) {
-            return rc;
-        }
-    }
-    while (i < n && is_blank(s[i])) {
-        i++;
-    }
-    if (i < n) {
-        return fail(err_col, i, CAN_LOG_E_TRAILING);
-    }
-    return 0;
+    i = skip_blanks(s, n, i);
+    return i < n ? fail(diag, i, CAN_LOG_DIAG_TRAILING) : 1;
 }
 
 static const char hexdig[] = "0123456789ABCDEF";
@@ -239,14 +288,14 @@ static const char hexdig[] = "0123456789ABCDEF";
 int can_log_format_frame(const can_msg *m, char *buf, size_t size)
 {
     if (m == NULL || buf == NULL) {
-        return CAN_LOG_E_INVAL;
+        return -EINVAL;
     }
     /* 8 ID + "##" + flags + 128 data + NUL */
     char tmp[8 + 2 + 1 + 2 * CAN_MSG_MAX_LEN + 1];
     size_t o = 0;
     bool fd = (m->flags & CAN_MSG_FD) != 0;
     if ((m->len > 8u && !fd) || (fd && !fd_len_ok(m->len)) || m->len > CAN_MSG_MAX_LEN) {
-        return CAN_LOG_E_INVAL;
+        return -EINVAL;
     }
     uint32_t id = m->id;
     int digits;
@@ -281,7 +330,7 @@ int can_log_format_frame(const can_msg *m, char *buf, size_t size)
         }
     }
     if (o + 1u > size) {
-        return CAN_LOG_E_NOSPC;
+        return -ENOSPC;
     }
     memcpy(buf, tmp, o);
     buf[o] = '\0';
@@ -292,51 +341,74 @@ int can_log_format(const can_log_record *rec, char *buf, size_t size)
 {
     if (rec == NULL || buf == NULL || (rec->t.frac_digits != 6 && rec->t.frac_digits != 9) ||
         rec->t.sec_digits > 20 || memchr(rec->iface, '\0', sizeof rec->iface) == NULL || rec->iface[0] == '\0') {
-        return CAN_LOG_E_INVAL;
+        return -EINVAL;
     }
     char head[64];
     int n = snprintf(head, sizeof head, "(%0*llu.%0*lu) %s ", (int)rec->t.sec_digits,
                      (unsigned long long)rec->t.sec, (int)rec->t.frac_digits, (unsigned long)rec->t.frac,
                      rec->iface);
     if (n < 0 || (size_t)n >= sizeof head) {
-        return CAN_LOG_E_INVAL;
+        return -EINVAL;
     }
     if ((size_t)n >= size) {
-        return CAN_LOG_E_NOSPC;
+        return -ENOSPC;
     }
     memcpy(buf, head, (size_t)n);
     int f = can_log_format_frame(&rec->msg, buf + n, size - (size_t)n);
     return f < 0 ? f : n + f;
 }
 
-const char *can_log_strerror(int code)
+const char *can_log_diag_text(can_log_diag_kind kind)
 {
-    switch (code) {
-    case CAN_LOG_E_TIME:
+    switch (kind) {
+    case CAN_LOG_DIAG_NONE:
+        return "no error";
+    case CAN_LOG_DIAG_TIME:
         return "expected a timestamp (seconds.fraction) with 6 or 9 decimals";
-    case CAN_LOG_E_IFACE:
+    case CAN_LOG_DIAG_IFACE:
         return "expected an interface name (at most 15 characters)";
-    case CAN_LOG_E_ID:
+    case CAN_LOG_DIAG_ID:
         return "expected a CAN ID of 3 hex digits (11-bit, <= 7FF) or 8 hex digits (29-bit, or 2xxxxxxx error frame)";
-    case CAN_LOG_E_SEP:
+    case CAN_LOG_DIAG_SEP:
         return "expected '#' after the CAN ID";
-    case CAN_LOG_E_HEX:
+    case CAN_LOG_DIAG_HEX:
         return "bad hex digit (data is pairs of hex digits)";
-    case CAN_LOG_E_LEN:
+    case CAN_LOG_DIAG_LEN:
         return "bad length (classic: at most 8 bytes, RTR DLC 0..8; FD: 0..8, 12, 16, 20, 24, 32, 48 or 64 bytes)";
-    case CAN_LOG_E_TRAILING:
+    case CAN_LOG_DIAG_TRAILING:
         return "unexpected characters after the frame";
-    case CAN_LOG_E_TOOLONG:
+    case CAN_LOG_DIAG_NUL:
+        return "NUL byte in a text line";
+    case CAN_LOG_DIAG_TOOLONG:
         return "line too long";
-    case CAN_LOG_E_IO:
+    case CAN_LOG_DIAG_READ:
         return "read error";
-    case CAN_LOG_E_NOSPC:
-        return "output buffer too small";
-    case CAN_LOG_E_INVAL:
-        return "invalid argument";
-    default:
-        return "unknown error";
     }
+    return "unknown error";
+}
+
+char *can_log_diag_format(const can_log_diag *diag, const char *name, char *buf, size_t size)
+{
+    if (buf == NULL || size == 0) {
+        return buf;
+    }
+    if (diag == NULL) {
+        buf[0] = '\0';
+        return buf;
+    }
+    char where[48] = "";
+    if (diag->line > 0 && diag->col > 0) {
+        snprintf(where, sizeof where, ":%lu:%zu", diag->line, diag->col);
+    } else if (diag->line > 0) {
+        snprintf(where, sizeof where, ":%lu", diag->line);
+    }
+    const char *text = can_log_diag_text(diag->kind);
+    if (diag->kind == CAN_LOG_DIAG_READ && diag->sys_errno != 0) {
+        snprintf(buf, size, "%s%s: %s: %s", name != NULL ? name : "", where, text, strerror(diag->sys_errno));
+    } else {
+        snprintf(buf, size, "%s%s: %s", name != NULL ? name : "", where, text);
+    }
+    return buf;
 }
 
 void can_log_reader_init(can_log_reader *r, FILE *fp, char *buf, size_t cap)
@@ -348,16 +420,15 @@ void can_log_reader_init(can_log_reader *r, FILE *fp, char *buf, size_t cap)
     r->line = 0;
 }
 
-int can_log_read(can_log_reader *r, can_log_record *rec, size_t *err_col)
+/* Read one line into r->buf (without '\n'): 1 line read, 0 end of file, < 0 error. */
+static int read_line(can_log_reader *r, can_log_diag *diag)
 {
-    if (r == NULL || r->fp == NULL || r->buf == NULL || r->cap < 2u) {
-        return CAN_LOG_E_INVAL;
-    }
     size_t n = 0;
     bool toolong = false;
     bool nul = false;
     size_t nul_at = 0;
     int c;
+    errno = 0;
     while ((c = getc(r->fp)) != EOF && c != '\n') {
         if (c == '\0' && !nul) {
             nul = true;
@@ -370,19 +441,46 @@ int can_log_read(can_log_reader *r, can_log_record *rec, size_t *err_col)
         }
     }
     if (c == EOF && ferror(r->fp)) {
-        return CAN_LOG_E_IO;
+        if (diag != NULL) {
+            *diag = (can_log_diag){.kind = CAN_LOG_DIAG_READ, .line = r->line + 1u, .sys_errno = errno};
+        }
+        return -EIO;
     }
     if (c == EOF && n == 0 && !toolong) {
-        return CAN_LOG_EOF;
+        return 0;
     }
     r->buf[n] = '\0';
     r->len = n;
     r->line++;
-    if (toolong) {
-        return fail(err_col, r->cap - 1u, CAN_LOG_E_TOOLONG);
+    if (!toolong && !nul) {
+        return 1;
     }
-    if (nul) {
-        return fail(err_col, nul_at, CAN_LOG_E_HEX);
+    (void)fail(diag, toolong ? r->cap - 1u : nul_at, toolong ? CAN_LOG_DIAG_TOOLONG : CAN_LOG_DIAG_NUL);
+    if (diag != NULL) {
+        diag->line = r->line;
     }
-    return can_log_parse(r->buf, n, rec, err_col);
+    return toolong ? -EMSGSIZE : -EBADMSG;
+}
+
+int can_log_read(can_log_reader *r, can_log_record *rec, can_log_diag *diag)
+{
+    if (diag != NULL) {
+        memset(diag, 0, sizeof *diag);
+    }
+    if (r == NULL || r->fp == NULL || r->buf == NULL || r->cap < 2u || rec == NULL) {
+        return -EINVAL;
+    }
+    for (;;) {
+        int rc = read_line(r, diag);
+        if (rc != 1) {
+            return rc;
+        }
+        rc = can_log_parse(r->buf, r->len, rec, diag);
+        if (rc < 0 && diag != NULL) {
+            diag->line = r->line;
+        }
+        if (rc != 0 || feof(r->fp)) {
+            return rc;
+        }
+    }
 }

@@ -15,8 +15,19 @@
  * so are the seconds' digits (candump writes 10).
  *
  * Policy: empty lines and lines whose first non-blank character is '#' are
- * comments (CAN_LOG_SKIP); trailing blanks and a CR are ignored; anything else
- * after the frame is an error. Errors give a 1-based column.
+ * comments (no record); trailing blanks and a CR are ignored; anything else
+ * after the frame is an error.
+ *
+ * Return values: a count of records or a negative errno, never both in one:
+ *   can_log_parse   1 record, 0 comment or blank line, < 0 error
+ *   can_log_read    1 record, 0 end of file (comment lines are skipped), < 0 error
+ *   can_log_format* the length written, < 0 error
+ * Error codes:
+ *   -EBADMSG   malformed line: the can_log_diag says which problem, at which column
+ *   -EMSGSIZE  can_log_read: a line longer than the reader's buffer (consumed entirely)
+ *   -EIO       can_log_read: read error of the stream (the diag holds its errno)
+ *   -ENOSPC    can_log_format*: the buffer is too small
+ *   -EINVAL    a NULL argument, a reader without a buffer, or a record that cannot be written
  *
  * No allocation: parse and format work on caller buffers.
  */
@@ -30,23 +41,28 @@
 
 #include "canbus/can_msg.h"
 
-/** Return of can_log_parse/can_log_read for a blank or comment line. */
-#define CAN_LOG_SKIP 1
+/** What is wrong with a line (can_log_diag.kind). */
+typedef enum {
+    CAN_LOG_DIAG_NONE,     /* no problem (the call succeeded) */
+    CAN_LOG_DIAG_TIME,     /* missing or malformed "(seconds.fraction)" */
+    CAN_LOG_DIAG_IFACE,    /* missing or too long interface name */
+    CAN_LOG_DIAG_ID,       /* ID not 3 or 8 hex digits, or out of range */
+    CAN_LOG_DIAG_SEP,      /* no '#' after the ID */
+    CAN_LOG_DIAG_HEX,      /* bad hex digit or odd number of data digits */
+    CAN_LOG_DIAG_LEN,      /* too many data bytes / invalid FD length / bad RTR DLC */
+    CAN_LOG_DIAG_TRAILING, /* characters after the frame */
+    CAN_LOG_DIAG_NUL,      /* a NUL byte in the line */
+    CAN_LOG_DIAG_TOOLONG,  /* line longer than the reader's buffer (-EMSGSIZE) */
+    CAN_LOG_DIAG_READ,     /* read error of the stream (-EIO) */
+} can_log_diag_kind;
 
-/** Parse errors (negative): can_log_strerror() names them. */
-enum {
-    CAN_LOG_E_TIME = -1,      /* missing or malformed "(seconds.fraction)" */
-    CAN_LOG_E_IFACE = -2,     /* missing or too long interface name */
-    CAN_LOG_E_ID = -3,        /* ID not 3 or 8 hex digits, or out of range */
-    CAN_LOG_E_SEP = -4,       /* no '#' after the ID */
-    CAN_LOG_E_HEX = -5,       /* bad hex digit or odd number of data digits */
-    CAN_LOG_E_LEN = -6,       /* too many data bytes / invalid FD length / bad RTR DLC */
-    CAN_LOG_E_TRAILING = -7,  /* characters after the frame */
-    CAN_LOG_E_TOOLONG = -8,   /* line longer than the reader's buffer */
-    CAN_LOG_E_IO = -9,        /* read error of the underlying stream */
-    CAN_LOG_E_NOSPC = -10,    /* format: buffer too small */
-    CAN_LOG_E_INVAL = -11,    /* NULL argument or a record that cannot be written */
-};
+/** Where and why a line was refused; line and col are 1-based, 0 when unknown. */
+typedef struct {
+    can_log_diag_kind kind;
+    unsigned long line; /* can_log_read: the line's number; can_log_parse leaves it 0 */
+    size_t col;         /* the column of the problem; 0 for CAN_LOG_DIAG_READ */
+    int sys_errno;      /* CAN_LOG_DIAG_READ: errno of the failed read, else 0 */
+} can_log_diag;
 
 #define CAN_LOG_IFNAME_MAX 16u /* IFNAMSIZ, NUL included */
 
@@ -69,22 +85,28 @@ double can_log_time_seconds(const can_log_time *t);
 
 /**
  * Parse one line (len bytes, no need for a NUL; a trailing '\n' is allowed).
- * Returns 0 (rec filled), CAN_LOG_SKIP, or a CAN_LOG_E_* code with *err_col set
- * to the 1-based column of the problem (err_col may be NULL).
+ * Returns 1 (rec filled), 0 for a comment or blank line, -EBADMSG with *diag
+ * filled (line 0), or -EINVAL on NULL line or rec. diag may be NULL.
  */
-int can_log_parse(const char *line, size_t len, can_log_record *rec, size_t *err_col);
+int can_log_parse(const char *line, size_t len, can_log_record *rec, can_log_diag *diag);
 
 /**
  * Format rec as one line without '\n' into buf (NUL-terminated).
- * Returns the length, or CAN_LOG_E_NOSPC / CAN_LOG_E_INVAL.
+ * Returns the length, -ENOSPC or -EINVAL.
  */
 int can_log_format(const can_log_record *rec, char *buf, size_t size);
 
 /** Only the FRAME part ("123#DEADBEEF"), same returns as can_log_format. */
 int can_log_format_frame(const can_msg *msg, char *buf, size_t size);
 
-/** Text for a CAN_LOG_E_* code. */
-const char *can_log_strerror(int code);
+/** Text for a diagnostic kind ("bad hex digit ...", "line too long", ...). */
+const char *can_log_diag_text(can_log_diag_kind kind);
+
+/**
+ * "name:line:col: text" into buf ("name:line: text: strerror" for a read error; the
+ * line and column are left out when 0). Always NUL-terminated when size > 0. Returns buf.
+ */
+char *can_log_diag_format(const can_log_diag *diag, const char *name, char *buf, size_t size);
 
 /** Line reader over a stream with a caller buffer; counts lines for diagnostics. */
 typedef struct {
@@ -98,12 +120,12 @@ typedef struct {
 void can_log_reader_init(can_log_reader *r, FILE *fp, char *buf, size_t cap);
 
 /**
- * Read and parse the next line. Returns 0 (rec filled), CAN_LOG_SKIP, 2 at end
- * of file (CAN_LOG_EOF), or a CAN_LOG_E_* code with *err_col set. A line longer
- * than cap-1 is consumed entirely and reported as CAN_LOG_E_TOOLONG at column
- * cap; reading can go on with the next line after any error.
+ * Read lines up to the next record and parse it, skipping comment and blank lines.
+ * Returns 1 (rec filled), 0 at end of file, or a negative code with *diag filled
+ * (diag may be NULL): -EBADMSG malformed line, -EMSGSIZE a line longer than cap-1
+ * (consumed entirely; diag col = cap), -EIO read error, -EINVAL bad reader.
+ * Reading can go on with the next line after -EBADMSG and -EMSGSIZE.
  */
-#define CAN_LOG_EOF 2
-int can_log_read(can_log_reader *r, can_log_record *rec, size_t *err_col);
+int can_log_read(can_log_reader *r, can_log_record *rec, can_log_diag *diag);
 
 #endif

@@ -220,20 +220,17 @@ static int run(decoder *d, FILE *in, const char *name)
     }
     for (;;) {
         can_log_record r;
-        size_t col = 0;
-        int rc = can_log_read(&rd, &r, &col);
-        if (rc == CAN_LOG_EOF) {
+        can_log_diag diag;
+        int rc = can_log_read(&rd, &r, &diag);
+        if (rc == 0) {
             break;
         }
-        if (rc == CAN_LOG_SKIP) {
-            continue;
-        }
-        if (rc == CAN_LOG_E_IO) {
-            fprintf(stderr, "%s:%lu: %s: %s\n", name, rd.line + 1u, can_log_strerror(rc), strerror(errno));
-            return 1;
-        }
         if (rc < 0) {
-            fprintf(stderr, "%s:%lu:%zu: %s\n", name, rd.line, col, can_log_strerror(rc));
+            char why[512];
+            fprintf(stderr, "%s\n", can_log_diag_format(&diag, name, why, sizeof why));
+            if (rc == -EIO) {
+                return 1;
+            }
             bad++;
             continue;
         }

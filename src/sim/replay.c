@@ -36,17 +36,14 @@ static int feed(FILE *fp, const char *name, iomap *map, loop *lp, double duratio
     can_log_reader_init(&reader, fp, line, sizeof line);
     while (rows->row_rc == 0 && loop_last_report(lp)->t_s < duration_s - 1e-9) {
         can_log_record rec;
-        size_t col = 0;
-        const int rc = can_log_read(&reader, &rec, &col);
-        if (rc == CAN_LOG_EOF) {
+        can_log_diag diag;
+        const int rc = can_log_read(&reader, &rec, &diag);
+        if (rc == 0) {
             break;
         }
-        if (rc == CAN_LOG_SKIP) {
-            continue;
-        }
         if (rc < 0) {
-            snprintf(msg, msg_len, "%s:%lu:%zu: %s", name, reader.line, col, can_log_strerror(rc));
-            return rc == CAN_LOG_E_IO ? -EIO : -EBADMSG;
+            can_log_diag_format(&diag, name, msg, msg_len);
+            return rc == -EIO ? -EIO : -EBADMSG;
         }
         switch (iomap_classify(map, &rec.msg)) {
         case IOMAP_RX_COMMAND: {

@@ -20,14 +20,17 @@
 #include "canbus/can_log.h"
 #include "canbus/can_socket.h"
 
-static int parse_frame(const char *text, can_msg *m)
+/* Whether text is one frame (FRAME of a candump -L line); *m holds it then. */
+static bool parse_frame(const char *text, can_msg *m)
 {
     char line[256];
     snprintf(line, sizeof line, "(0.000000) x %s", text);
     can_log_record r;
-    int rc = can_log_parse(line, strlen(line), &r, NULL);
+    if (can_log_parse(line, strlen(line), &r, NULL) != 1) {
+        return false;
+    }
     *m = r.msg;
-    return rc;
+    return true;
 }
 
 int main(int argc, char **argv)
@@ -86,7 +89,7 @@ int main(int argc, char **argv)
     }
     for (size_t i = 0; i < n_sends; i++) {
         can_msg m;
-        if (parse_frame(sends[i], &m) != 0) {
+        if (!parse_frame(sends[i], &m)) {
             fprintf(stderr, "bad frame %s\n", sends[i]);
             return 2;
         }
