@@ -97,7 +97,10 @@ int can_socket_open(can_socket *s, const char *ifname, const can_socket_opts *op
     return 0;
 }
 
-int can_socket_fd(const can_socket *s) { return s == NULL ? -1 : s->fd; }
+int can_socket_fd(const can_socket *s)
+{
+    return s == NULL || s->fd < 0 ? -EBADF : s->fd;
+}
 
 static int64_t mono_us(void)
 {
@@ -179,20 +182,78 @@ int can_socket_send(can_socket *s, const can_msg *m, int64_t max_wait_us)
     }
 }
 
+/* Wait until the socket is readable: 1 readable, 0 timeout (or a signal), < 0 error. */
+static int wait_readable(int fd, int64_t timeout_us)
+{
+    if (timeout_us == 0) {
+        return 1; /* poll only: recvmsg says whether there is a frame */
+    }
+    struct pollfd pfd = {.fd = fd, .events = POLLIN};
+    int pr = poll(&pfd, 1, timeout_us < 0 ? -1 : ms_ceil(timeout_us));
+    if (pr < 0) {
+        return errno == EINTR ? 0 : -errno;
+    }
+    return pr > 0 ? 1 : 0;
+}
+
+/* The receive timestamp and the SO_RXQ_OVFL count from the control messages. */
+static void read_cmsgs(can_socket *s, struct msghdr *mh, can_rx_info *ri)
+{
+    for (struct cmsghdr *c = CMSG_FIRSTHDR(mh); c != NULL; c = CMSG_NXTHDR(mh, c)) {
+        if (c->cmsg_level != SOL_SOCKET) {
+            continue;
+        }
+        if (c->cmsg_type == SCM_TIMESTAMPNS) {
+            struct timespec ts;
+            memcpy(&ts, CMSG_DATA(c), sizeof ts);
+            ri->t_ns = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+        } else if (c->cmsg_type == SO_RXQ_OVFL) {
+            uint32_t d;
+            memcpy(&d, CMSG_DATA(c), sizeof d);
+            s->rx_dropped = d;
+            ri->rx_dropped = d;
+        }
+    }
+    ri->flags = ((mh->msg_flags & MSG_CONFIRM) ? CAN_RX_OWN : 0u) | ((mh->msg_flags & MSG_DONTROUTE) ? CAN_RX_LOCAL : 0u);
+}
+
+/* The kernel frame as a can_msg; fd: it came as a CANFD_MTU read. */
+static void msg_from_frame(const struct canfd_frame *fr, bool fd, can_msg *m)
+{
+    memset(m, 0, sizeof *m);
+    if (fr->can_id & CAN_ERR_FLAG) {
+        m->flags = CAN_MSG_ERR;
+        m->id = fr->can_id & CAN_ERR_MASK;
+    } else if (fr->can_id & CAN_EFF_FLAG) {
+        m->flags = CAN_MSG_EXT;
+        m->id = fr->can_id & CAN_EFF_MASK;
+    } else {
+        m->id = fr->can_id & CAN_SFF_MASK;
+    }
+    if (fr->can_id & CAN_RTR_FLAG) {
+        m->flags |= CAN_MSG_RTR;
+    }
+    if (fd) {
+        m->flags |= CAN_MSG_FD;
+        m->flags |= (fr->flags & CANFD_BRS) ? CAN_MSG_BRS : 0u;
+        m->flags |= (fr->flags & CANFD_ESI) ? CAN_MSG_ESI : 0u;
+        m->len = fr->len > CANFD_MAX_DLEN ? CANFD_MAX_DLEN : fr->len;
+    } else {
+        m->len = fr->len > CAN_MAX_DLEN ? CAN_MAX_DLEN : fr->len;
+    }
+    if (!(m->flags & CAN_MSG_RTR)) {
+        memcpy(m->data, fr->data, m->len);
+    }
+}
+
 int can_socket_recv(can_socket *s, can_msg *m, can_rx_info *info, int64_t timeout_us)
 {
     if (s == NULL || s->fd < 0 || m == NULL) {
         return -EINVAL;
     }
-    if (timeout_us != 0) {
-        struct pollfd pfd = {.fd = s->fd, .events = POLLIN};
-        int pr = poll(&pfd, 1, timeout_us < 0 ? -1 : ms_ceil(timeout_us));
-        if (pr < 0) {
-            return errno == EINTR ? 0 : -errno;
-        }
-        if (pr == 0) {
-            return 0;
-        }
+    int rc = wait_readable(s->fd, timeout_us);
+    if (rc <= 0) {
+        return rc;
     }
     struct canfd_frame fr;
     struct iovec iov = {.iov_base = &fr, .iov_len = sizeof fr};
@@ -217,46 +278,8 @@ int can_socket_recv(can_socket *s, can_msg *m, can_rx_info *info, int64_t timeou
         return -EIO;
     }
     can_rx_info ri = {0, 0, s->rx_dropped};
-    for (struct cmsghdr *c = CMSG_FIRSTHDR(&mh); c != NULL; c = CMSG_NXTHDR(&mh, c)) {
-        if (c->cmsg_level != SOL_SOCKET) {
-            continue;
-        }
-        if (c->cmsg_type == SCM_TIMESTAMPNS) {
-            struct timespec ts;
-            memcpy(&ts, CMSG_DATA(c), sizeof ts);
-            ri.t_ns = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-        } else if (c->cmsg_type == SO_RXQ_OVFL) {
-            uint32_t d;
-            memcpy(&d, CMSG_DATA(c), sizeof d);
-            s->rx_dropped = d;
-            ri.rx_dropped = d;
-        }
-    }
-    ri.flags = ((mh.msg_flags & MSG_CONFIRM) ? CAN_RX_OWN : 0u) | ((mh.msg_flags & MSG_DONTROUTE) ? CAN_RX_LOCAL : 0u);
-    memset(m, 0, sizeof *m);
-    if (fr.can_id & CAN_ERR_FLAG) {
-        m->flags = CAN_MSG_ERR;
-        m->id = fr.can_id & CAN_ERR_MASK;
-    } else if (fr.can_id & CAN_EFF_FLAG) {
-        m->flags = CAN_MSG_EXT;
-        m->id = fr.can_id & CAN_EFF_MASK;
-    } else {
-        m->id = fr.can_id & CAN_SFF_MASK;
-    }
-    if (fr.can_id & CAN_RTR_FLAG) {
-        m->flags |= CAN_MSG_RTR;
-    }
-    if (n == (ssize_t)CANFD_MTU) {
-        m->flags |= CAN_MSG_FD;
-        m->flags |= (fr.flags & CANFD_BRS) ? CAN_MSG_BRS : 0u;
-        m->flags |= (fr.flags & CANFD_ESI) ? CAN_MSG_ESI : 0u;
-        m->len = fr.len > CANFD_MAX_DLEN ? CANFD_MAX_DLEN : fr.len;
-    } else {
-        m->len = fr.len > CAN_MAX_DLEN ? CAN_MAX_DLEN : fr.len;
-    }
-    if (!(m->flags & CAN_MSG_RTR)) {
-        memcpy(m->data, fr.data, m->len);
-    }
+    read_cmsgs(s, &mh, &ri);
+    msg_from_frame(&fr, n == (ssize_t)CANFD_MTU, m);
     if (info != NULL) {
         *info = ri;
     }
@@ -271,7 +294,7 @@ void can_socket_close(can_socket *s)
     }
 }
 
-int can_error_decode(const can_msg *msg, can_error_info *out)
+int can_socket_error_decode(const can_msg *msg, can_socket_error_info *out)
 {
     if (msg == NULL || out == NULL || !(msg->flags & CAN_MSG_ERR) || msg->len < CAN_ERR_DLC) {
         return -EINVAL;
@@ -308,36 +331,36 @@ int can_error_decode(const can_msg *msg, can_error_info *out)
         out->rx_errors = d[7];
     }
     if (out->bus_off) {
-        out->state = CAN_STATE_BUS_OFF;
+        out->state = CAN_SOCKET_STATE_BUS_OFF;
     } else if (out->rx_passive || out->tx_passive) {
-        out->state = CAN_STATE_PASSIVE;
+        out->state = CAN_SOCKET_STATE_PASSIVE;
     } else if (out->rx_warning || out->tx_warning) {
-        out->state = CAN_STATE_WARNING;
+        out->state = CAN_SOCKET_STATE_WARNING;
     } else if (out->back_to_active || out->restarted) {
-        out->state = CAN_STATE_ACTIVE;
+        out->state = CAN_SOCKET_STATE_ACTIVE;
     } else if (out->have_counters) { /* ISO 11898-1 thresholds */
         unsigned worst = out->tx_errors > out->rx_errors ? out->tx_errors : out->rx_errors;
-        out->state = worst >= CAN_ERROR_PASSIVE_THRESHOLD ? CAN_STATE_PASSIVE
-                   : worst >= CAN_ERROR_WARNING_THRESHOLD ? CAN_STATE_WARNING
-                                                          : CAN_STATE_ACTIVE;
+        out->state = worst >= CAN_ERROR_PASSIVE_THRESHOLD ? CAN_SOCKET_STATE_PASSIVE
+                   : worst >= CAN_ERROR_WARNING_THRESHOLD ? CAN_SOCKET_STATE_WARNING
+                                                          : CAN_SOCKET_STATE_ACTIVE;
     } else {
-        out->state = CAN_STATE_UNKNOWN;
+        out->state = CAN_SOCKET_STATE_UNKNOWN;
     }
     return 0;
 }
 
-const char *can_bus_state_name(can_bus_state st)
+const char *can_socket_bus_state_name(can_socket_bus_state st)
 {
     switch (st) {
-    case CAN_STATE_UNKNOWN:
+    case CAN_SOCKET_STATE_UNKNOWN:
         return "unknown";
-    case CAN_STATE_ACTIVE:
+    case CAN_SOCKET_STATE_ACTIVE:
         return "error-active";
-    case CAN_STATE_WARNING:
+    case CAN_SOCKET_STATE_WARNING:
         return "error-warning";
-    case CAN_STATE_PASSIVE:
+    case CAN_SOCKET_STATE_PASSIVE:
         return "error-passive";
-    case CAN_STATE_BUS_OFF:
+    case CAN_SOCKET_STATE_BUS_OFF:
         return "bus-off";
     }
     return "unknown";

@@ -61,24 +61,31 @@ typedef struct {
 /** Default options: no filter change, no error frames, classic only, no own frames. */
 can_socket_opts can_socket_default_opts(void);
 
-/** Open and bind a raw socket on ifname ("vcan0"). opts NULL = defaults. */
+/**
+ * Open and bind a raw socket on ifname ("vcan0"). opts NULL = defaults.
+ * Returns 0, -EINVAL (bad name or filters), -ENODEV, or the -errno of socket(),
+ * setsockopt() or bind(); s->fd is -1 after a failure.
+ */
 int can_socket_open(can_socket *s, const char *ifname, const can_socket_opts *opts);
 
-/** File descriptor for poll(); -1 when closed. */
+/** File descriptor for poll(), or -EBADF when s is NULL or closed (poll() skips a negative fd). */
 int can_socket_fd(const can_socket *s);
 
 /**
  * Send one frame (classic, FD if enabled, RTR). If the queue is full (ENOBUFS
  * or EAGAIN), waits for POLLOUT and retries for at most max_wait_us (0 = no
- * wait), then counts the drop and returns -ENOBUFS. Returns 0 when sent.
+ * wait), then counts the drop and returns -ENOBUFS. Returns 0 when sent,
+ * -EINVAL (closed socket, bad frame), -EMSGSIZE (FD frame without fd_frames),
+ * -ENOBUFS, -EIO (short write), or the -errno of write() / poll() (-ENETDOWN).
  */
 int can_socket_send(can_socket *s, const can_msg *msg, int64_t max_wait_us);
 
 /**
  * Receive one frame: timeout_us 0 = poll only, -1 = wait forever, else at most
  * that long (rounded up to ms). Returns 1 with *msg (and *info when not NULL)
- * filled, 0 on timeout, or a negative code. Error frames come back with
- * CAN_MSG_ERR set (see can_error_decode).
+ * filled, 0 on timeout (or a signal), -EINVAL (closed socket), -EIO (a read of
+ * neither CAN_MTU nor CANFD_MTU bytes), or the -errno of poll() / recvmsg()
+ * (-ENETDOWN). Error frames come back with CAN_MSG_ERR set (see can_socket_error_decode).
  */
 int can_socket_recv(can_socket *s, can_msg *msg, can_rx_info *info, int64_t timeout_us);
 
@@ -87,16 +94,18 @@ void can_socket_close(can_socket *s);
 
 /* --- error frames ----------------------------------------------------- */
 
+/** Controller state as an error frame reports it. Named after this module, not CAN_STATE_*:
+ * linux/can/netlink.h defines those (enum can_state) with other values. */
 typedef enum {
-    CAN_STATE_UNKNOWN,  /* the frame says nothing about the controller state */
-    CAN_STATE_ACTIVE,
-    CAN_STATE_WARNING,
-    CAN_STATE_PASSIVE,
-    CAN_STATE_BUS_OFF,
-} can_bus_state;
+    CAN_SOCKET_STATE_UNKNOWN,  /* the frame says nothing about the controller state */
+    CAN_SOCKET_STATE_ACTIVE,
+    CAN_SOCKET_STATE_WARNING,
+    CAN_SOCKET_STATE_PASSIVE,
+    CAN_SOCKET_STATE_BUS_OFF,
+} can_socket_bus_state;
 
 typedef struct {
-    can_bus_state state;     /* worst state the frame reports */
+    can_socket_bus_state state;     /* worst state the frame reports */
     bool bus_off, restarted, tx_timeout, no_ack, bus_error;
     bool rx_warning, tx_warning, rx_passive, tx_passive, back_to_active;
     bool rx_overflow, tx_overflow;
@@ -110,12 +119,12 @@ typedef struct {
     bool have_counters;           /* CAN_ERR_CNT: counters below are valid */
     uint8_t tx_errors;            /* data[6] */
     uint8_t rx_errors;            /* data[7] */
-} can_error_info;
+} can_socket_error_info;
 
 /** Decode an error frame (CAN_MSG_ERR set, len 8). Returns 0, or -EINVAL for other frames. */
-int can_error_decode(const can_msg *msg, can_error_info *out);
+int can_socket_error_decode(const can_msg *msg, can_socket_error_info *out);
 
 /** "unknown", "error-active", "error-warning", "error-passive", "bus-off". */
-const char *can_bus_state_name(can_bus_state st);
+const char *can_socket_bus_state_name(can_socket_bus_state st);
 
 #endif

@@ -118,13 +118,14 @@ typedef struct {
  * Parse the DBC file at path into *db (which need not be initialised).
  * Returns 0, or on failure a negative code with *diag filled and *db empty
  * (safe to dbc_free):
- *   -errno of fopen/read (e.g. -ENOENT), -EFBIG file larger than 16 MiB,
- *   -ENOMEM, -EBADMSG malformed content (diag says where and why).
+ *   -EINVAL db or path NULL, -errno of fopen/read (e.g. -ENOENT), -EFBIG file
+ *   larger than 16 MiB, -ENOMEM, -EBADMSG malformed content (diag says where and why).
  * diag may be NULL.
  */
 int dbc_load_file(dbc_db *db, const char *path, dbc_diag *diag);
 
-/** As dbc_load_file, from a NUL-terminated string; name is used in diagnostics. */
+/** As dbc_load_file, from a NUL-terminated string (-EINVAL: db or text NULL); name is used
+ * in diagnostics. */
 int dbc_load_string(dbc_db *db, const char *text, const char *name, dbc_diag *diag);
 
 /** Release everything dbc_load_* allocated; *db becomes empty. NULL-safe. */
@@ -138,11 +139,13 @@ const dbc_message *dbc_message_by_name(const dbc_db *db, const char *name);
 const dbc_message *dbc_message_by_id(const dbc_db *db, uint32_t id, bool extended);
 const dbc_signal *dbc_signal_by_name(const dbc_message *msg, const char *name);
 /** Index of a signal in the database-wide catalog order (messages in file order, their
- * signals in file order); -1 when sig is not in db. Lets a caller keep a flat table. */
+ * signals in file order). Lets a caller keep a flat table. -EINVAL on NULL, -ENOENT when
+ * sig is not in db. */
 long dbc_signal_index(const dbc_db *db, const dbc_signal *sig);
 
 /** Decimals that show one raw step of an integer signal exactly (from factor and
- * offset, at most 15); -1 for float/double signals. For printing values. */
+ * offset, at most 15), for printing values. -EDOM for float/double signals (no fixed
+ * step), -EINVAL on NULL. */
 int dbc_signal_decimals(const dbc_signal *sig);
 
 /** Name of a raw value in the signal's VAL_ table, or NULL. */

@@ -59,7 +59,7 @@ const dbc_signal *dbc_signal_by_name(const dbc_message *msg, const char *name)
 long dbc_signal_index(const dbc_db *db, const dbc_signal *sig)
 {
     if (db == NULL || sig == NULL) {
-        return -1;
+        return -EINVAL;
     }
     long base = 0;
     for (size_t i = 0; i < db->n_messages; i++) {
@@ -69,7 +69,7 @@ long dbc_signal_index(const dbc_db *db, const dbc_signal *sig)
         }
         base += (long)m->n_signals;
     }
-    return -1;
+    return -ENOENT;
 }
 
 static int decimals_of(double x)
@@ -86,8 +86,11 @@ static int decimals_of(double x)
 
 int dbc_signal_decimals(const dbc_signal *sig)
 {
-    if (sig == NULL || sig->value_type != DBC_VT_INT) {
-        return -1;
+    if (sig == NULL) {
+        return -EINVAL;
+    }
+    if (sig->value_type != DBC_VT_INT) {
+        return -EDOM;
     }
     int a = decimals_of(sig->factor), b = decimals_of(sig->offset);
     return a > b ? a : b;

@@ -49,7 +49,7 @@ e2e_verdict e2e_check(e2e_rx_state *st, uint16_t can_id, const uint8_t data[8], 
         return E2E_OK;
     }
     uint8_t delta = (uint8_t)((c - st->last_counter) & 0x0Fu);
-    uint8_t max = max_delta < 1u ? 1u : max_delta > 14u ? 14u : max_delta;
+    uint8_t max = max_delta < 1u ? 1u : max_delta > E2E_MAX_DELTA_LIMIT ? E2E_MAX_DELTA_LIMIT : max_delta;
     if (delta == 0) {
         return E2E_REPEATED;
     }

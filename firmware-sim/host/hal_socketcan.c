@@ -128,8 +128,8 @@ int hal_can_recv_fb(hal_can *h, hal_feedback *fb, int64_t timeout_us)
         return rc;
     }
     if (m.flags & CAN_MSG_ERR) {
-        can_error_info e;
-        if (can_error_decode(&m, &e) == 0 && e.bus_off) {
+        can_socket_error_info e;
+        if (can_socket_error_decode(&m, &e) == 0 && e.bus_off) {
             return -ENETUNREACH;
         }
         return 0;

@@ -86,13 +86,13 @@ static void print_frame_text(const can_msg *m, FILE *out)
 
 static void print_error_frame(const can_msg *m)
 {
-    can_error_info e;
-    if (can_error_decode(m, &e) != 0) {
+    can_socket_error_info e;
+    if (can_socket_error_decode(m, &e) != 0) {
         fputs("ERROR (short error frame) ", stdout);
         print_frame_text(m, stdout);
         return;
     }
-    printf("ERROR %s", can_bus_state_name(e.state));
+    printf("ERROR %s", can_socket_bus_state_name(e.state));
     const struct {
         bool on;
         const char *name;

@@ -293,10 +293,10 @@ static int handle_frame(run_state *st, const can_msg *f, const can_rx_info *info
     st->frames_in++;
     trace_frame(st, f, info->t_ns);
     if ((f->flags & CAN_MSG_ERR) != 0) {
-        can_error_info e;
-        if (can_error_decode(f, &e) == 0 && !st->opt.quiet) {
+        can_socket_error_info e;
+        if (can_socket_error_decode(f, &e) == 0 && !st->opt.quiet) {
             fprintf(stderr, "%sdrillhil run: bus error frame: %s\n", st->tty ? "\n" : "",
-                    can_bus_state_name(e.state));
+                    can_socket_bus_state_name(e.state));
         }
         st->bus_errors++;
         loop_bus_fault(&st->rig.lp);

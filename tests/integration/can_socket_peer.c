@@ -9,7 +9,7 @@
  * 123#11 or 123##0AABB) and prints "sent RC", then receives until a classic
  * frame with ID 0x7ED arrives (the test's end marker; 10 s at most), printing
  *   rx T_NS FLAGS FRAME           data frames (T_NS kernel timestamp, FLAGS CAN_RX_*)
- *   err STATE tx=N rx=N CLASSES   error frames, decoded by can_error_decode
+ *   err STATE tx=N rx=N CLASSES   error frames, decoded by can_socket_error_decode
  * and finally "dropped N" (the SO_RXQ_OVFL count). Exit 0, 1 on timeout or error.
  */
 #include <inttypes.h>
@@ -106,12 +106,12 @@ int main(int argc, char **argv)
             break;
         }
         if (m.flags & CAN_MSG_ERR) {
-            can_error_info e;
-            if (can_error_decode(&m, &e) != 0) {
+            can_socket_error_info e;
+            if (can_socket_error_decode(&m, &e) != 0) {
                 printf("err undecodable\n");
                 continue;
             }
-            printf("err %s tx=%u rx=%u%s%s%s\n", can_bus_state_name(e.state), e.tx_errors, e.rx_errors,
+            printf("err %s tx=%u rx=%u%s%s%s\n", can_socket_bus_state_name(e.state), e.tx_errors, e.rx_errors,
                    e.bus_off ? " bus_off" : "", e.lost_arbitration ? " lost_arbitration" : "",
                    e.protocol_violation ? " protocol_violation" : "");
             continue;

@@ -342,9 +342,16 @@ static void test_catalog_signal_index(void **state)
     const dbc_message *fb = dbc_message_by_name(&db, "TD_FB");
     assert_int_equal(dbc_signal_index(&db, &db.messages[0].signals[0]), 0);
     assert_int_equal(dbc_signal_index(&db, dbc_signal_by_name(fb, "TD_Speed")), 5 + 3);
-    assert_int_equal(dbc_signal_index(&db, NULL), -1);
+    assert_int_equal(dbc_signal_index(&db, NULL), -EINVAL);
+    assert_int_equal(dbc_signal_index(NULL, &db.messages[0].signals[0]), -EINVAL);
+    dbc_db mixed;
+    load_ok(&mixed, MIXED);
+    assert_int_equal(dbc_signal_index(&db, &mixed.messages[0].signals[0]), -ENOENT); /* another database's */
     assert_int_equal(dbc_signal_decimals(dbc_signal_by_name(fb, "TD_Speed")), 2);
     assert_int_equal(dbc_signal_decimals(dbc_signal_by_name(fb, "TD_Torque")), 3);
+    assert_int_equal(dbc_signal_decimals(dbc_signal_by_name(dbc_message_by_name(&mixed, "FLOATS"), "F32")), -EDOM);
+    assert_int_equal(dbc_signal_decimals(NULL), -EINVAL);
+    dbc_free(&mixed);
     dbc_free(&db);
 }
 
@@ -442,6 +449,39 @@ static void test_malformed(void **state)
     assert_int_equal(malformed_failures, 0);
 }
 
+/* The number and string forms the tokenizer accepts, read back from a signal's fields. */
+static void test_lexer_forms(void **state)
+{
+    (void)state;
+    const char *text = "BO_ 256 M: 8 A // a trailing comment\n"
+                       " SG_ S : 0|8@1- (.5,-.25e1) [-1E+2|+2e2] \"de\\\"g\\\\\" B\n"
+                       " SG_ T : 8|8@1+ (1e-3,0) [0|0] \"\" B\n";
+    dbc_db db;
+    dbc_diag d;
+    int rc = dbc_load_string(&db, text, "forms.dbc", &d);
+    char buf[512];
+    if (rc != 0) {
+        fail_msg("%s", dbc_diag_format(&d, buf, sizeof buf));
+    }
+    const dbc_signal *s = &db.messages[0].signals[0];
+    assert_true(s->is_signed);
+    assert_true(s->factor == 0.5);
+    assert_true(s->offset == -2.5);
+    assert_true(s->min == -100.0);
+    assert_true(s->max == 200.0);
+    assert_string_equal(s->unit, "de\"g\\");
+    assert_true(db.messages[0].signals[1].factor == 1e-3);
+    dbc_free(&db);
+    const char *bo = "BO_ 256 M: 8 A\n";
+    snprintf(buf, sizeof buf, "%s SG_ S : 0|8@1+ (1e+x,0) [0|1] \"\" B\n", bo);
+    expect_error(buf, 7, 18, "malformed number"); /* an exponent needs digits */
+    snprintf(buf, sizeof buf, "%s SG_ S : 0|8@1+ (1.5.2,0) [0|1] \"\" B\n", bo);
+    expect_error(buf, 7, 21, "expected ','");
+    snprintf(buf, sizeof buf, "%sCM_ BO_ 256 \"ends in a backslash\\", bo);
+    expect_error(buf, 7, 13, "unterminated string");
+    assert_int_equal(malformed_failures, 0);
+}
+
 static void test_tolerated_statements(void **state)
 {
     (void)state;
@@ -535,6 +575,12 @@ static void test_load_file_errors(void **state)
     assert_int_equal(dbc_load_string(&db, "BO_ 1 X: 8 A\n", NULL, NULL), 0);
     dbc_free(&db);
     dbc_free(NULL);
+    assert_int_equal(dbc_load_file(&db, NULL, &d), -EINVAL);
+    assert_int_equal(dbc_load_file(NULL, CATALOG, &d), -EINVAL);
+    assert_int_equal(dbc_load_string(&db, NULL, "x", &d), -EINVAL);
+    assert_int_equal(dbc_load_string(&db, "BO_ 1 X: 8 A\nBO_ 2 X: 8 A\n", NULL, &d), -EBADMSG);
+    assert_int_equal(db.n_messages, 0); /* no partial result */
+    assert_string_equal(dbc_diag_format(&d, buf, sizeof buf), "<string>:2:5: duplicate message name 'X'");
 }
 
 int main(void)
@@ -548,6 +594,7 @@ int main(void)
         cmocka_unit_test(test_multiplexing),
         cmocka_unit_test(test_raw_roundtrip_all_signals),
         cmocka_unit_test(test_catalog_signal_index),
+        cmocka_unit_test(test_lexer_forms),
         cmocka_unit_test(test_malformed),
         cmocka_unit_test(test_tolerated_statements),
         cmocka_unit_test(test_truncation_and_mutation_fuzz),

@@ -73,6 +73,13 @@ static void test_verdicts(void **state)
     d[4] ^= 0x01;
     assert_int_equal(e2e_check(&st, 0x101, d, 1), E2E_BAD_CRC); /* CRC binds the ID */
     assert_int_equal(e2e_check(&st, 0x181, d, 1), E2E_OK);      /* state unchanged by bad CRCs */
+    /* max_delta is clamped to 1..E2E_MAX_DELTA_LIMIT: a step of 15 is never accepted */
+    frame(d, 5 + E2E_MAX_DELTA_LIMIT);
+    assert_int_equal(e2e_check(&st, 0x181, d, 255), E2E_OK);
+    frame(d, (uint8_t)(5 + E2E_MAX_DELTA_LIMIT + 15u));
+    assert_int_equal(e2e_check(&st, 0x181, d, 15), E2E_WRONG_SEQUENCE);
+    frame(d, (uint8_t)(5 + E2E_MAX_DELTA_LIMIT + 17u));
+    assert_int_equal(e2e_check(&st, 0x181, d, 0), E2E_WRONG_SEQUENCE); /* 0 is taken as 1: step 2 refused */
     assert_string_equal(e2e_verdict_name(E2E_WRONG_SEQUENCE), "WRONG_SEQUENCE");
     assert_string_equal(e2e_verdict_name(E2E_BAD_CRC), "BAD_CRC");
 }
