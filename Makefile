@@ -44,7 +44,7 @@ ITEST_BIN := $(patsubst tests/integration/%.c,$(BUILD)/itests/%,$(ITEST_SRC))
 PROGRAMS := $(DRILLHIL) $(if $(FWH_SRC),$(DRIVEFW))
 
 .SECONDARY:
-.PHONY: all deps demo test unit integration bench lint docs install uninstall clean help
+.PHONY: all deps demo test unit integration bench lint format docs install uninstall clean help
 all: $(PROGRAMS)
 
 help:
@@ -55,7 +55,8 @@ help:
 	@echo "make unit       unit tests only (no vcan0 needed)"
 	@echo "make integration  integration tests only, through tests/harness/vcan-run"
 	@echo "make bench      performance figures (docs/performance.md)"
-	@echo "make lint       clang-tidy and cppcheck"
+	@echo "make lint       clang-tidy, cppcheck and the clang-format check of FORMAT_SRC"
+	@echo "make format     clang-format -i on FORMAT_SRC (.clang-format)"
 	@echo "make docs       regenerate docs/protocol.md and docs/configuration.md"
 	@echo "make install PREFIX=/usr/local DESTDIR=   install programs, DBC and docs"
 	@echo "make clean      remove $(BUILD)/ and out/"
@@ -100,7 +101,7 @@ $(BUILD)/itests/%: $(BUILD)/obj/tests/integration/%.o $(LIB) $(FWCORE)
 # --- dependencies (Debian packages only) --------------------------------------
 DEPS_PKGS := build-essential pkg-config libcmocka-dev libinih-dev can-utils \
              user-mode-linux kmod iproute2 python3 python3-can python3-canmatrix \
-             python3-numpy gnuplot-nox clang-tidy cppcheck
+             python3-numpy gnuplot-nox clang-tidy cppcheck clang-format
 deps:
 	@missing=$$(for p in $(DEPS_PKGS); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null \
 	    | grep -q '^install ok installed' || echo $$p; done); \
@@ -131,19 +132,29 @@ bench: all
 	@BUILD=$(BUILD) tests/bench/run-bench.sh
 
 # --- quality ------------------------------------------------------------------
-# Both tools always run and lint fails if either finds anything: .clang-tidy makes every
-# clang-tidy warning an error (non-zero exit), cppcheck exits 1 on any finding.
-# LINT_SRC/LINT_DIRS narrow it (tests/harness/test_lint.sh checks that a finding fails it).
+# All three always run and lint fails if any finds anything: .clang-tidy makes every
+# clang-tidy warning an error (non-zero exit), cppcheck exits 1 on any finding, and
+# clang-format --dry-run -Werror fails on a file of FORMAT_SRC that .clang-format would change.
+# LINT_SRC/LINT_DIRS/FORMAT_SRC narrow it (tests/harness/test_lint.sh checks that a finding fails it).
+# FORMAT_SRC covers dbc/ and canbus/ only until the other directories are formatted; `make format`
+# writes the same set, so widening the filter to all of $(LINT_SRC) $(LINT_HDR) moves both.
 LINT_SRC  ?= $(LIB_SRC) $(CLI_SRC) $(FWC_SRC) $(FWH_SRC)
+LINT_HDR  ?= $(wildcard canbus/*.h dbc/*.h src/*.h src/*/*.h firmware-sim/*/*.h)
 LINT_DIRS ?= canbus dbc src firmware-sim
 LINT_JOBS ?= $(shell nproc 2>/dev/null || echo 1)
+FORMAT_SRC ?= $(filter canbus/% dbc/%,$(LINT_SRC) $(LINT_HDR))
 lint:
 	@rc=0; \
 	printf '%s\n' $(LINT_SRC) | xargs -P $(LINT_JOBS) -I{} clang-tidy --quiet {} -- $(CPPFLAGS) $(CSTD) || rc=1; \
 	cppcheck --quiet --error-exitcode=1 --enable=warning,performance,portability \
 	    --inline-suppr --std=c11 -I. -Isrc -D_DEFAULT_SOURCE $(LINT_DIRS) || rc=1; \
-	if [ $$rc -ne 0 ]; then echo "lint: findings above" >&2; else echo "lint: clean"; fi; \
+	if [ -n "$(strip $(FORMAT_SRC))" ]; then \
+	    clang-format --style=file --dry-run -Werror $(FORMAT_SRC) || rc=1; fi; \
+	if [ $$rc -ne 0 ]; then echo "lint: findings above (format: make format)" >&2; else echo "lint: clean"; fi; \
 	exit $$rc
+
+format:
+	clang-format --style=file -i $(FORMAT_SRC)
 
 docs: $(DRILLHIL)
 	@mkdir -p docs

@@ -21,7 +21,10 @@ static int hexval(char c)
     return -EINVAL;
 }
 
-static bool is_blank(char c) { return c == ' ' || c == '\t'; }
+static bool is_blank(char c)
+{
+    return c == ' ' || c == '\t';
+}
 
 static bool fd_len_ok(size_t n)
 {
@@ -339,14 +342,13 @@ int can_log_format_frame(const can_msg *m, char *buf, size_t size)
 
 int can_log_format(const can_log_record *rec, char *buf, size_t size)
 {
-    if (rec == NULL || buf == NULL || (rec->t.frac_digits != 6 && rec->t.frac_digits != 9) ||
-        rec->t.sec_digits > 20 || memchr(rec->iface, '\0', sizeof rec->iface) == NULL || rec->iface[0] == '\0') {
+    if (rec == NULL || buf == NULL || (rec->t.frac_digits != 6 && rec->t.frac_digits != 9) || rec->t.sec_digits > 20 ||
+        memchr(rec->iface, '\0', sizeof rec->iface) == NULL || rec->iface[0] == '\0') {
         return -EINVAL;
     }
     char head[64];
-    int n = snprintf(head, sizeof head, "(%0*llu.%0*lu) %s ", (int)rec->t.sec_digits,
-                     (unsigned long long)rec->t.sec, (int)rec->t.frac_digits, (unsigned long)rec->t.frac,
-                     rec->iface);
+    int n = snprintf(head, sizeof head, "(%0*llu.%0*lu) %s ", (int)rec->t.sec_digits, (unsigned long long)rec->t.sec,
+                     (int)rec->t.frac_digits, (unsigned long)rec->t.frac, rec->iface);
     if (n < 0 || (size_t)n >= sizeof head) {
         return -EINVAL;
     }

@@ -113,8 +113,8 @@ typedef struct {
     FILE *fp;
     char *buf;
     size_t cap;
-    size_t len;          /* of the current line, without '\n' */
-    unsigned long line;  /* 1-based number of the current line */
+    size_t len;         /* of the current line, without '\n' */
+    unsigned long line; /* 1-based number of the current line */
 } can_log_reader;
 
 void can_log_reader_init(can_log_reader *r, FILE *fp, char *buf, size_t cap);

@@ -214,7 +214,8 @@ static void read_cmsgs(can_socket *s, struct msghdr *mh, can_rx_info *ri)
             ri->rx_dropped = d;
         }
     }
-    ri->flags = ((mh->msg_flags & MSG_CONFIRM) ? CAN_RX_OWN : 0u) | ((mh->msg_flags & MSG_DONTROUTE) ? CAN_RX_LOCAL : 0u);
+    ri->flags = ((mh->msg_flags & MSG_CONFIRM) ? CAN_RX_OWN : 0u) |
+        ((mh->msg_flags & MSG_DONTROUTE) ? CAN_RX_LOCAL : 0u);
 }
 
 /* The kernel frame as a can_msg; fd: it came as a CANFD_MTU read. */
@@ -294,6 +295,31 @@ void can_socket_close(can_socket *s)
     }
 }
 
+/* The worst state the decoded frame reports; from the counters alone when it names none. */
+static can_socket_bus_state worst_state(const can_socket_error_info *e)
+{
+    if (e->bus_off) {
+        return CAN_SOCKET_STATE_BUS_OFF;
+    }
+    if (e->rx_passive || e->tx_passive) {
+        return CAN_SOCKET_STATE_PASSIVE;
+    }
+    if (e->rx_warning || e->tx_warning) {
+        return CAN_SOCKET_STATE_WARNING;
+    }
+    if (e->back_to_active || e->restarted) {
+        return CAN_SOCKET_STATE_ACTIVE;
+    }
+    if (!e->have_counters) {
+        return CAN_SOCKET_STATE_UNKNOWN;
+    }
+    unsigned worst = e->tx_errors > e->rx_errors ? e->tx_errors : e->rx_errors; /* ISO 11898-1 thresholds */
+    if (worst >= CAN_ERROR_PASSIVE_THRESHOLD) {
+        return CAN_SOCKET_STATE_PASSIVE;
+    }
+    return worst >= CAN_ERROR_WARNING_THRESHOLD ? CAN_SOCKET_STATE_WARNING : CAN_SOCKET_STATE_ACTIVE;
+}
+
 int can_socket_error_decode(const can_msg *msg, can_socket_error_info *out)
 {
     if (msg == NULL || out == NULL || !(msg->flags & CAN_MSG_ERR) || msg->len < CAN_ERR_DLC) {
@@ -330,22 +356,7 @@ int can_socket_error_decode(const can_msg *msg, can_socket_error_info *out)
         out->tx_errors = d[6];
         out->rx_errors = d[7];
     }
-    if (out->bus_off) {
-        out->state = CAN_SOCKET_STATE_BUS_OFF;
-    } else if (out->rx_passive || out->tx_passive) {
-        out->state = CAN_SOCKET_STATE_PASSIVE;
-    } else if (out->rx_warning || out->tx_warning) {
-        out->state = CAN_SOCKET_STATE_WARNING;
-    } else if (out->back_to_active || out->restarted) {
-        out->state = CAN_SOCKET_STATE_ACTIVE;
-    } else if (out->have_counters) { /* ISO 11898-1 thresholds */
-        unsigned worst = out->tx_errors > out->rx_errors ? out->tx_errors : out->rx_errors;
-        out->state = worst >= CAN_ERROR_PASSIVE_THRESHOLD ? CAN_SOCKET_STATE_PASSIVE
-                   : worst >= CAN_ERROR_WARNING_THRESHOLD ? CAN_SOCKET_STATE_WARNING
-                                                          : CAN_SOCKET_STATE_ACTIVE;
-    } else {
-        out->state = CAN_SOCKET_STATE_UNKNOWN;
-    }
+    out->state = worst_state(out);
     return 0;
 }
 

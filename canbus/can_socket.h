@@ -35,27 +35,27 @@ typedef struct {
 typedef struct {
     const can_filter_rule *filters; /* n_filters rules; ignored unless set_filters */
     size_t n_filters;
-    bool set_filters;   /* false: kernel default (receive all); true with 0 rules: receive no data frames */
-    uint32_t err_mask;  /* CAN_ERR_* classes to receive as error frames; 0 = none, CAN_ERR_MASK = all */
-    bool fd_frames;     /* accept and send CAN FD frames */
-    bool recv_own;      /* also receive the frames this socket sent (flagged CAN_RX_OWN) */
-    int rcvbuf_bytes;   /* SO_RCVBUF; 0 = system default */
+    bool set_filters;  /* false: kernel default (receive all); true with 0 rules: receive no data frames */
+    uint32_t err_mask; /* CAN_ERR_* classes to receive as error frames; 0 = none, CAN_ERR_MASK = all */
+    bool fd_frames;    /* accept and send CAN FD frames */
+    bool recv_own;     /* also receive the frames this socket sent (flagged CAN_RX_OWN) */
+    int rcvbuf_bytes;  /* SO_RCVBUF; 0 = system default */
 } can_socket_opts;
 
 typedef struct {
     int fd;
     bool fd_frames;
-    uint32_t rx_dropped;  /* kernel SO_RXQ_OVFL count (frames lost because the receive queue was full) */
-    uint64_t tx_dropped;  /* frames can_socket_send gave up on (-ENOBUFS) */
+    uint32_t rx_dropped; /* kernel SO_RXQ_OVFL count (frames lost because the receive queue was full) */
+    uint64_t tx_dropped; /* frames can_socket_send gave up on (-ENOBUFS) */
 } can_socket;
 
-#define CAN_RX_OWN   0x1u /* the frame was sent by this socket (recv_own) */
+#define CAN_RX_OWN 0x1u   /* the frame was sent by this socket (recv_own) */
 #define CAN_RX_LOCAL 0x2u /* the frame was sent from this host */
 
 typedef struct {
-    int64_t t_ns;         /* kernel receive time, CLOCK_REALTIME, ns since the epoch; 0 if unavailable */
-    uint32_t flags;       /* CAN_RX_* */
-    uint32_t rx_dropped;  /* SO_RXQ_OVFL count at this frame */
+    int64_t t_ns;        /* kernel receive time, CLOCK_REALTIME, ns since the epoch; 0 if unavailable */
+    uint32_t flags;      /* CAN_RX_* */
+    uint32_t rx_dropped; /* SO_RXQ_OVFL count at this frame */
 } can_rx_info;
 
 /** Default options: no filter change, no error frames, classic only, no own frames. */
@@ -97,7 +97,7 @@ void can_socket_close(can_socket *s);
 /** Controller state as an error frame reports it. Named after this module, not CAN_STATE_*:
  * linux/can/netlink.h defines those (enum can_state) with other values. */
 typedef enum {
-    CAN_SOCKET_STATE_UNKNOWN,  /* the frame says nothing about the controller state */
+    CAN_SOCKET_STATE_UNKNOWN, /* the frame says nothing about the controller state */
     CAN_SOCKET_STATE_ACTIVE,
     CAN_SOCKET_STATE_WARNING,
     CAN_SOCKET_STATE_PASSIVE,
@@ -105,20 +105,20 @@ typedef enum {
 } can_socket_bus_state;
 
 typedef struct {
-    can_socket_bus_state state;     /* worst state the frame reports */
+    can_socket_bus_state state; /* worst state the frame reports */
     bool bus_off, restarted, tx_timeout, no_ack, bus_error;
     bool rx_warning, tx_warning, rx_passive, tx_passive, back_to_active;
     bool rx_overflow, tx_overflow;
     bool lost_arbitration;
     uint8_t lost_arbitration_bit; /* data[0], 0 = unspecified */
     bool protocol_violation;
-    uint8_t protocol_type;        /* data[2]: CAN_ERR_PROT_* bits */
-    uint8_t protocol_location;    /* data[3]: CAN_ERR_PROT_LOC_* */
+    uint8_t protocol_type;     /* data[2]: CAN_ERR_PROT_* bits */
+    uint8_t protocol_location; /* data[3]: CAN_ERR_PROT_LOC_* */
     bool transceiver;
-    uint8_t transceiver_status;   /* data[4] */
-    bool have_counters;           /* CAN_ERR_CNT: counters below are valid */
-    uint8_t tx_errors;            /* data[6] */
-    uint8_t rx_errors;            /* data[7] */
+    uint8_t transceiver_status; /* data[4] */
+    bool have_counters;         /* CAN_ERR_CNT: counters below are valid */
+    uint8_t tx_errors;          /* data[6] */
+    uint8_t rx_errors;          /* data[7] */
 } can_socket_error_info;
 
 /** Decode an error frame (CAN_MSG_ERR set, len 8). Returns 0, or -EINVAL for other frames. */

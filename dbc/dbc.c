@@ -25,8 +25,14 @@ int dbc_load_string(dbc_db *db, const char *text, const char *name, dbc_diag *di
     if (diag != NULL) {
         memset(diag, 0, sizeof *diag);
     }
-    dbc_parser p = {.text = text, .line = 1, .col = 1, .diag = diag, .name = name != NULL ? name : "<string>",
-                .db = db, .prev_line = 1, .prev_col = 1};
+    dbc_parser p = {.text = text,
+                    .line = 1,
+                    .col = 1,
+                    .diag = diag,
+                    .name = name != NULL ? name : "<string>",
+                    .db = db,
+                    .prev_line = 1,
+                    .prev_col = 1};
     dbc_lex(&p);
     while (p.err == 0 && p.tok.kind != DBC_TOK_EOF) {
         dbc_parse_statement(&p);
@@ -70,8 +76,7 @@ int dbc_load_file(dbc_db *db, const char *path, dbc_diag *diag)
     fclose(f);
     if (rerr != 0 || n > (size_t)MAX_FILE_BYTES) {
         if (diag != NULL) {
-            snprintf(diag->message, sizeof diag->message, "%s",
-                     rerr != 0 ? strerror(rerr) : "file larger than 16 MiB");
+            snprintf(diag->message, sizeof diag->message, "%s", rerr != 0 ? strerror(rerr) : "file larger than 16 MiB");
         }
         free(buf);
         return rerr != 0 ? -rerr : -EFBIG;

@@ -69,32 +69,32 @@ typedef struct {
 
 typedef struct {
     char *name;
-    unsigned start_bit;  /* as written in the DBC (Intel: LSB, Motorola: MSB) */
-    unsigned length;     /* bits, 1..64 */
+    unsigned start_bit; /* as written in the DBC (Intel: LSB, Motorola: MSB) */
+    unsigned length;    /* bits, 1..64 */
     dbc_byte_order order;
     bool is_signed;
     dbc_value_type value_type;
-    double factor;       /* physical = raw * factor + offset */
+    double factor; /* physical = raw * factor + offset */
     double offset;
-    double min;          /* [min|max] as written; has_range false for [0|0] */
+    double min; /* [min|max] as written; has_range false for [0|0] */
     double max;
     bool has_range;
-    char *unit;          /* "" when none */
-    char **receivers;    /* n_receivers names (Vector__XXX included as written) */
+    char *unit;       /* "" when none */
+    char **receivers; /* n_receivers names (Vector__XXX included as written) */
     size_t n_receivers;
-    char *comment;       /* NULL when none */
+    char *comment; /* NULL when none */
     dbc_mux_kind mux;
-    uint32_t mux_value;  /* DBC_MUX_MULTIPLEXED only */
-    dbc_value *values;   /* VAL_ table, n_values entries, in file order */
+    uint32_t mux_value; /* DBC_MUX_MULTIPLEXED only */
+    dbc_value *values;  /* VAL_ table, n_values entries, in file order */
     size_t n_values;
     unsigned layout_pos; /* derived: Intel = start_bit; Motorola = MSB as 8*byte + (7 - bit) */
 } dbc_signal;
 
 typedef struct {
-    uint32_t id;         /* 11- or 29-bit identifier, without the bit-31 flag */
+    uint32_t id; /* 11- or 29-bit identifier, without the bit-31 flag */
     bool extended;
     char *name;
-    unsigned dlc;        /* bytes, 0..64 */
+    unsigned dlc; /* bytes, 0..64 */
     char *sender;
     char *comment;       /* NULL when none */
     int cycle_time_ms;   /* GenMsgCycleTime (its BA_DEF_DEF_ default, else 0) */
@@ -106,12 +106,12 @@ typedef struct {
 
 typedef struct {
     char *version;
-    char **nodes;        /* BU_ */
+    char **nodes;         /* BU_ */
     char **node_comments; /* parallel to nodes; NULL entries when none */
     size_t n_nodes;
     dbc_message *messages; /* in file order */
     size_t n_messages;
-    char *comment;       /* global CM_, NULL when none */
+    char *comment; /* global CM_, NULL when none */
 } dbc_db;
 
 /**

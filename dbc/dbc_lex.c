@@ -38,7 +38,10 @@ void dbc_set_oom(dbc_parser *p)
     p->err = -ENOMEM;
 }
 
-static char cur(const dbc_parser *p) { return p->text[p->pos]; }
+static char cur(const dbc_parser *p)
+{
+    return p->text[p->pos];
+}
 
 static void advance(dbc_parser *p)
 {
@@ -51,9 +54,18 @@ static void advance(dbc_parser *p)
     p->pos++;
 }
 
-static bool is_ident_start(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; }
-bool dbc_is_digit(char c) { return c >= '0' && c <= '9'; }
-static bool is_ident_char(char c) { return is_ident_start(c) || dbc_is_digit(c); }
+static bool is_ident_start(char c)
+{
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_';
+}
+bool dbc_is_digit(char c)
+{
+    return c >= '0' && c <= '9';
+}
+static bool is_ident_char(char c)
+{
+    return is_ident_start(c) || dbc_is_digit(c);
+}
 
 /* Blanks and // comments (tolerated: some generators write them). */
 static void skip_blank(dbc_parser *p)
@@ -77,7 +89,7 @@ static bool number_starts(const dbc_parser *p)
 {
     const char *s = p->text + p->pos;
     return dbc_is_digit(s[0]) ||
-           ((s[0] == '-' || s[0] == '+' || s[0] == '.') && (dbc_is_digit(s[1]) || (s[1] == '.' && dbc_is_digit(s[2]))));
+        ((s[0] == '-' || s[0] == '+' || s[0] == '.') && (dbc_is_digit(s[1]) || (s[1] == '.' && dbc_is_digit(s[2]))));
 }
 
 static void skip_digits(dbc_parser *p)
@@ -188,7 +200,10 @@ bool dbc_tok_is(const dbc_parser *p, dbc_tok_kind k, const char *text)
     return p->tok.kind == k && strlen(text) == p->tok.len && memcmp(p->tok.start, text, p->tok.len) == 0;
 }
 
-bool dbc_tok_punct(const dbc_parser *p, char c) { return p->tok.kind == DBC_TOK_PUNCT && p->tok.start[0] == c; }
+bool dbc_tok_punct(const dbc_parser *p, char c)
+{
+    return p->tok.kind == DBC_TOK_PUNCT && p->tok.start[0] == c;
+}
 
 /* Error for "expected what": at the end of the previous line when the line ended early. */
 void dbc_expected(dbc_parser *p, const char *what)
@@ -203,7 +218,7 @@ void dbc_expected(dbc_parser *p, const char *what)
     } else {
         int n = p->tok.len > 32 ? 32 : (int)p->tok.len;
         dbc_set_diag(p, p->tok.line, p->tok.col, "expected %s, found '%.*s'%s", what, n, p->tok.start,
-                 p->tok.len > 32 ? "..." : "");
+                     p->tok.len > 32 ? "..." : "");
     }
 }
 
@@ -303,7 +318,7 @@ bool dbc_take_double(dbc_parser *p, const char *what, double *out)
 
 /* Integer in [lo, hi]; accepts only an optional '-' and digits. */
 bool dbc_take_int(dbc_parser *p, const char *what, long long lo, unsigned long long hi, long long *out_s,
-                     unsigned long long *out_u)
+                  unsigned long long *out_u)
 {
     if (p->tok.kind != DBC_TOK_NUM) {
         dbc_expected(p, what);
@@ -318,7 +333,7 @@ bool dbc_take_int(dbc_parser *p, const char *what, long long lo, unsigned long l
     for (; i < n; i++) {
         if (!dbc_is_digit(s[i])) {
             dbc_set_diag(p, p->tok.line, p->tok.col, "expected an integer for %s, found '%.*s'", what,
-                     (int)(n > 32 ? 32 : n), s);
+                         (int)(n > 32 ? 32 : n), s);
             return false;
         }
         unsigned d = (unsigned)(s[i] - '0');
@@ -336,15 +351,14 @@ bool dbc_take_int(dbc_parser *p, const char *what, long long lo, unsigned long l
     }
     if (!ok) {
         dbc_set_diag(p, p->tok.line, p->tok.col, "%s out of range: %.*s (allowed %lld..%llu)", what,
-                 (int)(n > 32 ? 32 : n), s, lo, hi);
+                     (int)(n > 32 ? 32 : n), s, lo, hi);
         return false;
     }
     if (out_u != NULL) {
         *out_u = mag;
     }
     if (out_s != NULL) {
-        *out_s = neg ? (mag == (unsigned long long)LLONG_MAX + 1u ? LLONG_MIN : -(long long)mag)
-                     : (long long)mag;
+        *out_s = neg ? (mag == (unsigned long long)LLONG_MAX + 1u ? LLONG_MIN : -(long long)mag) : (long long)mag;
     }
     dbc_consume(p);
     return true;

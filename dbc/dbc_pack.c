@@ -19,7 +19,10 @@ dbc_signal *dbc_find_sig(const dbc_message *m, const char *name, size_t len)
     return NULL;
 }
 
-bool dbc_is_independent_msg(const char *name) { return strcmp(name, "VECTOR__INDEPENDENT_SIG_MSG") == 0; }
+bool dbc_is_independent_msg(const char *name)
+{
+    return strcmp(name, "VECTOR__INDEPENDENT_SIG_MSG") == 0;
+}
 
 const dbc_message *dbc_message_by_name(const dbc_db *db, const char *name)
 {
@@ -126,7 +129,10 @@ static bool fits(const dbc_signal *s, size_t len)
     return s->length >= 1u && s->length <= 64u && (size_t)(s->layout_pos + s->length - 1u) / 8u < len;
 }
 
-static uint64_t mask_of(unsigned length) { return length >= 64u ? UINT64_MAX : (UINT64_C(1) << length) - 1u; }
+static uint64_t mask_of(unsigned length)
+{
+    return length >= 64u ? UINT64_MAX : (UINT64_C(1) << length) - 1u;
+}
 
 int dbc_signal_decode_raw(const dbc_signal *sig, const uint8_t *data, size_t len, uint64_t *raw)
 {

@@ -46,7 +46,7 @@ static dbc_signal *ref_signal(dbc_parser *p, dbc_message *m)
     dbc_signal *s = dbc_find_sig(m, p->tok.start, p->tok.len);
     if (s == NULL) {
         dbc_set_diag(p, p->tok.line, p->tok.col, "message %s has no signal '%.*s'", m->name,
-                 (int)(p->tok.len > 64 ? 64 : p->tok.len), p->tok.start);
+                     (int)(p->tok.len > 64 ? 64 : p->tok.len), p->tok.start);
         return NULL;
     }
     dbc_consume(p);
@@ -124,7 +124,7 @@ static void parse_bo(dbc_parser *p)
     }
     if (!dbc_is_independent_msg(m->name) && m->id > (m->extended ? 0x1FFFFFFFu : 0x7FFu)) {
         dbc_set_diag(p, idline, idcol, "message ID %llu does not fit %s", raw,
-                 m->extended ? "29 bits" : "11 bits (set bit 31 for an extended ID)");
+                     m->extended ? "29 bits" : "11 bits (set bit 31 for an extended ID)");
         return;
     }
     for (size_t i = 0; i + 1 < db->n_messages; i++) {
@@ -162,8 +162,8 @@ static bool parse_mux(dbc_parser *p, dbc_signal *s)
         for (size_t i = 1; i < n; i++) {
             if (!dbc_is_digit(t[i])) {
                 dbc_set_diag(p, p->tok.line, p->tok.col, "%s",
-                         t[n - 1] == 'M' ? "extended multiplexing (mNM) is not supported"
-                                         : "bad multiplexer indicator (expected M or mN)");
+                             t[n - 1] == 'M' ? "extended multiplexing (mNM) is not supported"
+                                             : "bad multiplexer indicator (expected M or mN)");
                 return false;
             }
             v = v * 10u + (unsigned)(t[i] - '0');
@@ -182,7 +182,10 @@ static bool parse_mux(dbc_parser *p, dbc_signal *s)
     return true;
 }
 
-static unsigned motorola_pos(unsigned start_bit) { return 8u * (start_bit / 8u) + 7u - start_bit % 8u; }
+static unsigned motorola_pos(unsigned start_bit)
+{
+    return 8u * (start_bit / 8u) + 7u - start_bit % 8u;
+}
 
 /* start|length@order+/- and the check that the signal fits its message. */
 static bool parse_sg_layout(dbc_parser *p, const dbc_message *m, dbc_signal *s)
@@ -322,7 +325,7 @@ static void parse_cm(dbc_parser *p)
         }
         if (slot == NULL) {
             dbc_set_diag(p, p->tok.line, p->tok.col, "no node '%.*s'", (int)(p->tok.len > 64 ? 64 : p->tok.len),
-                     p->tok.start);
+                         p->tok.start);
             return;
         }
         dbc_consume(p);
@@ -360,8 +363,8 @@ static void parse_cm(dbc_parser *p)
 /* BA_DEF_ [BU_|BO_|SG_|EV_] "name" INT|HEX|FLOAT|STRING|ENUM ... ; */
 static void parse_ba_def(dbc_parser *p)
 {
-    if (dbc_tok_is(p, DBC_TOK_IDENT, "BU_") || dbc_tok_is(p, DBC_TOK_IDENT, "BO_") || dbc_tok_is(p, DBC_TOK_IDENT, "SG_") ||
-        dbc_tok_is(p, DBC_TOK_IDENT, "EV_")) {
+    if (dbc_tok_is(p, DBC_TOK_IDENT, "BU_") || dbc_tok_is(p, DBC_TOK_IDENT, "BO_") ||
+        dbc_tok_is(p, DBC_TOK_IDENT, "SG_") || dbc_tok_is(p, DBC_TOK_IDENT, "EV_")) {
         dbc_consume(p);
     }
     if (p->tok.kind != DBC_TOK_STR) {
@@ -369,8 +372,9 @@ static void parse_ba_def(dbc_parser *p)
         return;
     }
     dbc_consume(p);
-    if (!(dbc_tok_is(p, DBC_TOK_IDENT, "INT") || dbc_tok_is(p, DBC_TOK_IDENT, "HEX") || dbc_tok_is(p, DBC_TOK_IDENT, "FLOAT") ||
-          dbc_tok_is(p, DBC_TOK_IDENT, "STRING") || dbc_tok_is(p, DBC_TOK_IDENT, "ENUM"))) {
+    if (!(dbc_tok_is(p, DBC_TOK_IDENT, "INT") || dbc_tok_is(p, DBC_TOK_IDENT, "HEX") ||
+          dbc_tok_is(p, DBC_TOK_IDENT, "FLOAT") || dbc_tok_is(p, DBC_TOK_IDENT, "STRING") ||
+          dbc_tok_is(p, DBC_TOK_IDENT, "ENUM"))) {
         dbc_expected(p, "attribute type (INT, HEX, FLOAT, STRING, ENUM)");
         return;
     }
@@ -403,9 +407,12 @@ static bool take_attr_name(dbc_parser *p, known_attr *out)
         dbc_expected(p, "attribute name string");
         return false;
     }
-    *out = dbc_tok_is(p, DBC_TOK_STR, "GenMsgCycleTime") ? ATTR_CYCLE_TIME
-           : dbc_tok_is(p, DBC_TOK_STR, "DrillhilE2E")   ? ATTR_E2E
-                                               : ATTR_OTHER;
+    *out = ATTR_OTHER;
+    if (dbc_tok_is(p, DBC_TOK_STR, "GenMsgCycleTime")) {
+        *out = ATTR_CYCLE_TIME;
+    } else if (dbc_tok_is(p, DBC_TOK_STR, "DrillhilE2E")) {
+        *out = ATTR_E2E;
+    }
     dbc_consume(p);
     return true;
 }
@@ -413,8 +420,7 @@ static bool take_attr_name(dbc_parser *p, known_attr *out)
 /* Value of a known attribute: GenMsgCycleTime 0..INT_MAX ms, DrillhilE2E 0 or 1. */
 static bool take_known_attr(dbc_parser *p, known_attr a, long *out)
 {
-    return a == ATTR_E2E ? take_attr_int(p, "DrillhilE2E", 1, out)
-                         : take_attr_int(p, "GenMsgCycleTime", INT_MAX, out);
+    return a == ATTR_E2E ? take_attr_int(p, "DrillhilE2E", 1, out) : take_attr_int(p, "GenMsgCycleTime", INT_MAX, out);
 }
 
 static void parse_ba_def_def(dbc_parser *p)
@@ -548,7 +554,7 @@ static void parse_sig_valtype(dbc_parser *p)
     static const unsigned need[] = {0, 32, 64};
     if (t != 0 && s->length != need[t]) {
         dbc_set_diag(p, line, col, "signal %s has %u bits; a %s needs %u", s->name, s->length,
-                 t == 1 ? "float" : "double", need[t]);
+                     t == 1 ? "float" : "double", need[t]);
         return;
     }
     s->value_type = t == 0 ? DBC_VT_INT : t == 1 ? DBC_VT_FLOAT32 : DBC_VT_FLOAT64;
@@ -556,9 +562,9 @@ static void parse_sig_valtype(dbc_parser *p)
 }
 
 static const char *const skipped_statements[] = {
-    "VAL_TABLE_", "BO_TX_BU_", "EV_", "ENVVAR_DATA_", "SGTYPE_", "SIG_GROUP_", "SIG_TYPE_REF_",
-    "SG_MUL_VAL_", "CAT_DEF_", "CAT_", "FILTER", "BA_DEF_REL_", "BA_REL_", "BA_DEF_DEF_REL_",
-    "BA_DEF_SGTYPE_", "BA_SGTYPE_", "SGTYPE_VAL_", "BU_SG_REL_", "BU_EV_REL_", "BU_BO_REL_",
+    "VAL_TABLE_",     "BO_TX_BU_",  "EV_",         "ENVVAR_DATA_", "SGTYPE_",     "SIG_GROUP_", "SIG_TYPE_REF_",
+    "SG_MUL_VAL_",    "CAT_DEF_",   "CAT_",        "FILTER",       "BA_DEF_REL_", "BA_REL_",    "BA_DEF_DEF_REL_",
+    "BA_DEF_SGTYPE_", "BA_SGTYPE_", "SGTYPE_VAL_", "BU_SG_REL_",   "BU_EV_REL_",  "BU_BO_REL_",
 };
 
 void dbc_parse_statement(dbc_parser *p)
@@ -573,10 +579,17 @@ void dbc_parse_statement(dbc_parser *p)
         const char *name;
         void (*fn)(dbc_parser *);
     } table[] = {
-        {"NS_", parse_ns},         {"BS_", parse_bs},   {"BU_", parse_bu},
-        {"BO_", parse_bo},         {"SG_", parse_sg},   {"CM_", parse_cm},
-        {"BA_DEF_", parse_ba_def}, {"BA_DEF_DEF_", parse_ba_def_def}, {"BA_", parse_ba},
-        {"VAL_", parse_val},       {"SIG_VALTYPE_", parse_sig_valtype},
+        {"NS_", parse_ns},
+        {"BS_", parse_bs},
+        {"BU_", parse_bu},
+        {"BO_", parse_bo},
+        {"SG_", parse_sg},
+        {"CM_", parse_cm},
+        {"BA_DEF_", parse_ba_def},
+        {"BA_DEF_DEF_", parse_ba_def_def},
+        {"BA_", parse_ba},
+        {"VAL_", parse_val},
+        {"SIG_VALTYPE_", parse_sig_valtype},
     };
     if (kw.len == 7 && memcmp(kw.start, "VERSION", 7) == 0) {
         char *v = dbc_take_string(p, "version string");
@@ -618,7 +631,7 @@ void dbc_parse_finish(dbc_parser *p)
             if (m->signals[k].mux == DBC_MUX_SWITCH) {
                 if (m->mux_switch != NULL) {
                     dbc_set_diag(p, a->line, 1, "message %s has two multiplexer switches (%s, %s)", m->name,
-                             m->mux_switch->name, m->signals[k].name);
+                                 m->mux_switch->name, m->signals[k].name);
                     return;
                 }
                 m->mux_switch = &m->signals[k];
@@ -626,8 +639,8 @@ void dbc_parse_finish(dbc_parser *p)
         }
         for (size_t k = 0; k < m->n_signals; k++) {
             if (m->signals[k].mux == DBC_MUX_MULTIPLEXED && m->mux_switch == NULL) {
-                dbc_set_diag(p, a->line, 1, "message %s: signal %s is multiplexed but there is no switch (M)",
-                         m->name, m->signals[k].name);
+                dbc_set_diag(p, a->line, 1, "message %s: signal %s is multiplexed but there is no switch (M)", m->name,
+                             m->signals[k].name);
                 return;
             }
         }

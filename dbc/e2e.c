@@ -22,14 +22,20 @@ uint8_t e2e_frame_crc(uint16_t can_id, const uint8_t data[8])
     return e2e_crc8_j1850(buf, sizeof buf);
 }
 
-uint8_t e2e_counter(const uint8_t data[8]) { return (uint8_t)(data[1] & 0x0Fu); }
+uint8_t e2e_counter(const uint8_t data[8])
+{
+    return (uint8_t)(data[1] & 0x0Fu);
+}
 
 void e2e_set_counter(uint8_t data[8], uint8_t counter)
 {
     data[1] = (uint8_t)((data[1] & 0xF0u) | (counter & 0x0Fu));
 }
 
-void e2e_protect(uint16_t can_id, uint8_t data[8]) { data[0] = e2e_frame_crc(can_id, data); }
+void e2e_protect(uint16_t can_id, uint8_t data[8])
+{
+    data[0] = e2e_frame_crc(can_id, data);
+}
 
 void e2e_rx_init(e2e_rx_state *st)
 {
