@@ -417,10 +417,18 @@ static bool take_attr_name(dbc_parser *p, known_attr *out)
     return true;
 }
 
-/* Value of a known attribute: GenMsgCycleTime 0..INT_MAX ms, DrillhilE2E 0 or 1. */
-static bool take_known_attr(dbc_parser *p, known_attr a, long *out)
+/* Value of a known attribute into its slot: DrillhilE2E 0 or 1, GenMsgCycleTime 0..INT_MAX ms. */
+static bool take_known_attr(dbc_parser *p, known_attr a, int *e2e, long *cycle_ms)
 {
-    return a == ATTR_E2E ? take_attr_int(p, "DrillhilE2E", 1, out) : take_attr_int(p, "GenMsgCycleTime", INT_MAX, out);
+    if (a != ATTR_E2E) {
+        return take_attr_int(p, "GenMsgCycleTime", INT_MAX, cycle_ms);
+    }
+    long v;
+    if (!take_attr_int(p, "DrillhilE2E", 1, &v)) {
+        return false;
+    }
+    *e2e = (int)v;
+    return true;
 }
 
 static void parse_ba_def_def(dbc_parser *p)
@@ -429,15 +437,9 @@ static void parse_ba_def_def(dbc_parser *p)
     if (!take_attr_name(p, &a)) {
         return;
     }
-    long v;
     if (a != ATTR_OTHER) {
-        if (!take_known_attr(p, a, &v)) {
+        if (!take_known_attr(p, a, &p->e2e_default, &p->cycle_default)) {
             return;
-        }
-        if (a == ATTR_E2E) {
-            p->e2e_default = (int)v;
-        } else {
-            p->cycle_default = v;
         }
     } else if (p->tok.kind == DBC_TOK_NUM || p->tok.kind == DBC_TOK_STR) {
         dbc_consume(p);
@@ -462,16 +464,9 @@ static void parse_ba(dbc_parser *p)
         }
         if (a != ATTR_OTHER) {
             dbc_msg_attr *ma = &p->attr[m - p->db->messages];
-            long v;
-            if (!take_known_attr(p, a, &v)) {
-                return;
+            if (take_known_attr(p, a, &ma->e2e, &ma->cycle_ms)) {
+                dbc_expect_punct(p, ';');
             }
-            if (a == ATTR_E2E) {
-                ma->e2e = (int)v;
-            } else {
-                ma->cycle_ms = v;
-            }
-            dbc_expect_punct(p, ';');
             return;
         }
     } else if (dbc_tok_is(p, DBC_TOK_IDENT, "SG_")) {

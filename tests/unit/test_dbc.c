@@ -29,6 +29,15 @@ static void load_ok(dbc_db *db, const char *path)
     }
 }
 
+static void load_text_ok(dbc_db *db, const char *text, const char *name)
+{
+    dbc_diag d;
+    if (dbc_load_string(db, text, name, &d) != 0) {
+        char buf[512];
+        fail_msg("%s", dbc_diag_format(&d, buf, sizeof buf));
+    }
+}
+
 static char *slurp(const char *path, size_t *len)
 {
     FILE *f = fopen(path, "rb");
@@ -457,12 +466,7 @@ static void test_lexer_forms(void **state)
                        " SG_ S : 0|8@1- (.5,-.25e1) [-1E+2|+2e2] \"de\\\"g\\\\\" B\n"
                        " SG_ T : 8|8@1+ (1e-3,0) [0|0] \"\" B\n";
     dbc_db db;
-    dbc_diag d;
-    int rc = dbc_load_string(&db, text, "forms.dbc", &d);
-    char buf[512];
-    if (rc != 0) {
-        fail_msg("%s", dbc_diag_format(&d, buf, sizeof buf));
-    }
+    load_text_ok(&db, text, "forms.dbc");
     const dbc_signal *s = &db.messages[0].signals[0];
     assert_true(s->is_signed);
     assert_true(s->factor == 0.5);
@@ -473,6 +477,7 @@ static void test_lexer_forms(void **state)
     assert_true(db.messages[0].signals[1].factor == 1e-3);
     dbc_free(&db);
     const char *bo = "BO_ 256 M: 8 A\n";
+    char buf[512];
     snprintf(buf, sizeof buf, "%s SG_ S : 0|8@1+ (1e+x,0) [0|1] \"\" B\n", bo);
     expect_error(buf, 7, 18, "malformed number"); /* an exponent needs digits */
     snprintf(buf, sizeof buf, "%s SG_ S : 0|8@1+ (1.5.2,0) [0|1] \"\" B\n", bo);
@@ -497,12 +502,7 @@ static void test_tolerated_statements(void **state)
                        "BA_ \"E\" BO_ 2147485000 1;\nBA_ \"X\" BU_ A 3;\nVAL_ V 0 \"a\" ;\n"
                        "SIG_GROUP_ 2147485000 G 1 : S;\n// a comment line\n";
     dbc_db db;
-    dbc_diag d;
-    int rc = dbc_load_string(&db, text, "ok.dbc", &d);
-    char buf[512];
-    if (rc != 0) {
-        fail_msg("%s", dbc_diag_format(&d, buf, sizeof buf));
-    }
+    load_text_ok(&db, text, "ok.dbc");
     assert_int_equal(db.n_messages, 2);
     const dbc_message *e = dbc_message_by_id(&db, 1352, true);
     assert_non_null(e);
