@@ -1,11 +1,13 @@
 /*
  * preset.c - keys and presets of sim_config (see preset.h, docs/configuration.md).
  *
- * Field data: twodof from the Navarro-Lopez parameter set, lumped and wave from "Well B" of
- * Aarsnes & Shor (2500 m measured depth, 230 m BHA, I_TD 2900 kg.m^2, pipe 146.5 x 123.0 mm,
- * G 61 GPa, stiff top-drive PI Kp 38e3, Ki 100e3); sources in docs/model.md.
+ * Field data (config/wells.h, shared with drive-fw's tuning presets): twodof from the
+ * Navarro-Lopez parameter set, lumped and wave from "Well B" of Aarsnes & Shor, driven by its
+ * stiff top-drive PI (Kp 38e3, Ki 100e3); sources in docs/model.md.
  */
 #include "config/preset.h"
+#include "config/wells.h"
+#include "units.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -146,7 +148,7 @@ static plant_params *field(sim_config *sc, plant_model m, double j_top, double j
 {
     base(sc);
     sc->drive.source = DRIVE_SPEED;
-    sc->drive.sine_pi = 3.141592653589793;
+    sc->drive.sine_pi = UNITS_PI;
     sc->drive.speed_rpm = 40.0;
     sc->drive.ramp_s = 5.0;
     sc->dt_s = 0.001;
@@ -169,25 +171,38 @@ static void seed_lab(sim_config *sc)
 
 static void field_2dof(sim_config *sc)
 {
-    plant_params *p = field(sc, PLANT_TWODOF, 2122.0, 471.9698, 425.0, 50.0);
-    p->k = 861.5336;
-    p->c = 172.3067;
+    const well_data *w = &well_field_2dof;
+    plant_params *p = field(sc, PLANT_TWODOF, w->j_top_kgm2, w->j_bha_kgm2, w->c_top_nms_per_rad,
+                            w->c_bit_nms_per_rad);
+    p->k = w->k_nm_per_rad;
+    p->c = w->c_nms_per_rad;
 }
 
-/* Well B: top-drive and bit inertias (the bit value is an assumption, docs/model.md). */
-static void well_b(sim_config *sc, plant_model m)
+/* Well B as tubes: top-drive and bit inertias, geometry and material of the string. */
+static void well_b_string(sim_config *sc, plant_model m)
 {
-    field(sc, m, 2900.0, 20.0, 0.0, 0.0)->damping = 0.01;
+    const well_data *w = &well_b;
+    plant_params *p = field(sc, m, w->j_top_kgm2, w->j_bit_kgm2, w->c_top_nms_per_rad,
+                            w->c_bit_nms_per_rad);
+    p->damping = w->damping_nms_per_rad_m;
+    p->g = w->g_pa;
+    p->rho = w->rho_kg_m3;
+    p->pipe_od = w->pipe.od_m;
+    p->pipe_id = w->pipe.id_m;
+    p->pipe_length = w->pipe.length_m;
+    p->bha_od = w->bha.od_m;
+    p->bha_id = w->bha.id_m;
+    p->bha_length = w->bha.length_m;
 }
 
 static void field_lumped(sim_config *sc)
 {
-    well_b(sc, PLANT_LUMPED);
+    well_b_string(sc, PLANT_LUMPED);
 }
 
 static void field_wave(sim_config *sc)
 {
-    well_b(sc, PLANT_WAVE);
+    well_b_string(sc, PLANT_WAVE);
 }
 
 typedef struct preset_def {
