@@ -89,7 +89,10 @@ $(DRILLHIL): $(call obj,$(CLI_SRC)) $(LIB)
 $(DRIVEFW): $(call obj,$(FWH_SRC)) $(FWCORE) $(LIB)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
-$(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%.o $(call obj,$(TEST_HELPER_SRC)) $(LIB) $(FWCORE)
+# drive-fw's option layer is library-like (no main): unit tests reach it too
+DFW_OPTS_OBJ := $(call obj,$(wildcard firmware-sim/host/dfw_opts.c))
+
+$(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%.o $(call obj,$(TEST_HELPER_SRC)) $(DFW_OPTS_OBJ) $(LIB) $(FWCORE)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS) $^ -lcmocka $(LDLIBS) -o $@
 

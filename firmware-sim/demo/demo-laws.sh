@@ -5,11 +5,13 @@
 set -u
 IFACE=${DRILLHIL_IFACE:-vcan0}
 # The operating point and the law settings of docs/model.md, "Demo operating point": the
-# tuning uses the field-wave preset's own string (Well B pipe, BHA 297.6 + bit 20 kg.m^2).
+# tuning uses BHA 297.6 + bit 20 kg.m^2 (now drive-fw's own well-b value, 317.59) on the pipe
+# of the published Well B script (146.529 x 123.024 mm; the plant has 146.5 x 123.0): the
+# golden demo traces (tests/data/golden) were taken with these gains.
 PRESET=${DEMO_PRESET:-field-wave}
 RPM=${DEMO_RPM:-110}
 WOB=${DEMO_WOB:-120000}
-LAW_OPTS=${DEMO_LAW_OPTS:---string well-b --bha-inertia 317.6 --zt-source torque-sub --kz 0.25}
+LAW_OPTS=${DEMO_LAW_OPTS:---string well-b --pipe-od 0.146529 --pipe-id 0.123024 --bha-inertia 317.6 --zt-source torque-sub --kz 0.25}
 lockstep=; [ "$DEMO_CLOCK" = lockstep ] && lockstep=--lockstep
 status=0
 for law in $DEMO_LAWS; do

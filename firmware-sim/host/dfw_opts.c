@@ -4,91 +4,111 @@
 #include "dfw_opts.h"
 
 #include <errno.h>
+#include <getopt.h>
 #include <math.h>
 #include <stddef.h>
-#include <stdlib.h>
 #include <string.h>
 
-#define RAD_S_PER_RPM (2.0 * 3.14159265358979323846 / 60.0)
+#include "config/config.h"
+#include "config/wells.h"
+#include "dbc/e2e.h"
+#include "units.h"
 
-enum opt_kind { K_STR, K_FLAG, K_NUM, K_INT, K_LAW, K_ZT, K_STRING };
+/* rpm -> rad/s as this file has always multiplied: by 2 pi / 60 */
+#define RAD_S_PER_RPM (UNITS_TWO_PI / 60.0)
 
-/* Number ranges: lo <= v <= hi, or lo < v when lo_open; inf_ok admits +inf. */
-typedef struct opt_def {
-    const char *name;
-    size_t off;
+/* An option: its typed value and range as a configuration key (the one engine, config.h;
+ * the key's name is the option without "--"), and the argument's name in --help (NULL: a flag,
+ * CONFIG_BOOL, set by its presence). */
+typedef struct dfw_opt {
+    config_key key;
     const char *arg;
-    double lo, hi;
-    const char *help;
-    enum opt_kind kind;
-    bool lo_open, inf_ok;
-} opt_def;
+} dfw_opt;
 
-/* Rows in reading order; the struct is ordered for packing. */
-#define OPT(name, kind, field, arg, lo, hi, lo_open, inf_ok, help) \
-    {name, offsetof(dfw_opts, field), arg, lo, hi, help, kind, lo_open, inf_ok}
-#define BIG 1e300
+static const char *const law_choices[] = {"pi", "softtorque", "ztorque", NULL};
+static const char *const zt_choices[] = {"estimate", "torque-sub", NULL};
+/* --string NAME: the rows of config/wells.h, in enum dfw_string order */
+static const char *const string_choices[] = {"5in-dp", "field-2dof", "well-b", NULL};
+static const well_data *const string_wells[] = {&well_5in_dp, &well_field_2dof, &well_b};
+_Static_assert(sizeof string_wells / sizeof string_wells[0] == DFW_STRING_WELL_B + 1, "one well per --string");
+_Static_assert(sizeof(enum fw_law) == sizeof(int) && sizeof(enum fw_zt_source) == sizeof(int) &&
+                   sizeof(enum dfw_string) == sizeof(int), "choice options are stored as int");
+_Static_assert(FW_LAW_ZTORQUE == 2 && FW_ZT_TORQUE_SUB == 1, "choices in enum order");
+_Static_assert(E2E_MAX_DELTA_LIMIT == 14u, "--max-delta's help says 1..14");
 
-static const opt_def opts[] = {
-    OPT("iface", K_STR, iface, "IFACE", 0, 0, false, false, "CAN interface (required), e.g. vcan0"),
-    OPT("law", K_LAW, law, "LAW", 0, 0, false, false, "pi | softtorque | ztorque (required)"),
-    OPT("speed-rpm", K_NUM, speed_rpm, "N", -327.67, 327.67, false, false,
-     "[rpm] top-drive speed setpoint (required), within TD_SpeedCmd's +-327.67"),
-    OPT("lockstep", K_FLAG, lockstep, NULL, 0, 0, false, false,
-     "wait for each TD_FB and answer it with exactly one TD_CMD (default: realtime)"),
-    OPT("dbc", K_STR, dbc, "FILE", 0, 0, false, false,
-     "message catalog (default dbc/drillstring.dbc, else <exe>/../share/drillhil/drillstring.dbc)"),
-    OPT("string", K_STRING, string, "NAME", 0, 0, false, false,
-     "tuning preset: 5in-dp | field-2dof | well-b (default 5in-dp, see docs/firmware.md)"),
-    OPT("pipe-od", K_NUM, pipe_od_m, "M", 0, BIG, true, false, "[m] pipe outer diameter (5in-dp: 0.127)"),
-    OPT("pipe-id", K_NUM, pipe_id_m, "M", 0, BIG, false, false, "[m] pipe inner diameter (5in-dp: 0.1086)"),
-    OPT("pipe-length", K_NUM, pipe_length_m, "M", 0, BIG, true, false, "[m] pipe length (5in-dp: 2000)"),
-    OPT("g", K_NUM, g_pa, "PA", 0, BIG, true, false, "[Pa] shear modulus (5in-dp: 79.3e9)"),
-    OPT("rho", K_NUM, rho_kg_m3, "KG_M3", 0, BIG, true, false, "[kg/m^3] steel density (7850)"),
-    OPT("bha-inertia", K_NUM, bha_inertia_kgm2, "KGM2", 0, BIG, true, false,
-     "[kg m^2] lumped BHA inertia (5in-dp: 259)"),
-    OPT("bha-od", K_NUM, bha_od_m, "M", 0, BIG, true, false,
-     "[m] collar outer diameter: BHA inertia from collar geometry (with --bha-length)"),
-    OPT("bha-id", K_NUM, bha_id_m, "M", 0, BIG, false, false, "[m] collar inner diameter (default 0)"),
-    OPT("bha-length", K_NUM, bha_length_m, "M", 0, BIG, true, false, "[m] collar length"),
-    OPT("j-td", K_NUM, j_td_kgm2, "KGM2", 0, BIG, true, false,
-     "[kg m^2] top-drive inertia (2900; field-2dof: 2122)"),
-    OPT("kp", K_NUM, kp, "NMS_RAD", 0, BIG, false, false,
-     "[N m s/rad] proportional gain (default from the tuning: 50 zeta, softtorque 4 zeta)"),
-    OPT("ki", K_NUM, ki, "NM_RAD", 0, BIG, false, false,
-     "[N m/rad] integral gain (default 5 J_TD, softtorque (2 pi f_t)^2 (J_TD - J_comp))"),
-    OPT("j-comp", K_NUM, j_comp_kgm2, "KGM2", 0, BIG, false, false,
-     "[kg m^2] softtorque inertia compensation, < J_TD (default 0)"),
-    OPT("kz", K_NUM, kz, "K", 0, 1, true, false, "[-] ztorque tuning factor, 0 < kz <= 1 (default 0.25)"),
-    OPT("ft-hz", K_NUM, ft_hz, "HZ", 0, BIG, false, false,
-     "[Hz] softtorque tuning frequency (default 0 = the string's first torsional frequency)"),
-    OPT("zt-source", K_ZT, zt_source, "SRC", 0, 0, false, false,
-     "ztorque string torque: estimate | torque-sub (default estimate)"),
-    OPT("torque-max", K_NUM, torque_max_nm, "NM", 0, 200000, true, false,
-     "[N m] torque command limit, <= 200000 (default 60000)"),
-    OPT("torque-rate", K_NUM, torque_rate_nm_s, "NM_S", 0, BIG, true, true,
-     "[N m/s] torque rate limit, inf = none (default 100000)"),
-    OPT("speed-ramp", K_NUM, speed_ramp_rpm_s, "RPM_S", 0, BIG, true, true,
-     "[rpm/s] setpoint ramp, inf = step (default 9.549 = 1 rad/s^2)"),
-    OPT("duration", K_NUM, duration_s, "S", 0, 1e9, false, false,
-     "[s] stop after this drive time; lockstep: after round(S / period) TD_CMD (default 0 = until SIGINT/SIGTERM)"),
-    OPT("period-ms", K_NUM, period_ms, "MS", 0, 10000, true, false,
-     "[ms] control period (default: TD_CMD's GenMsgCycleTime in the DBC, 10)"),
-    OPT("fb-timeout-ms", K_NUM, fb_timeout_ms, "MS", 0, 1e7, true, false,
-     "[ms] TD_FB freshness: realtime, age beyond which feedback is stale (default 5 periods); "
-     "lockstep, wall-clock wait for each TD_FB (default 1000)"),
-    OPT("start-timeout-ms", K_NUM, start_timeout_ms, "MS", 0, 1e7, true, false,
-     "[ms] wall-clock wait for the first TD_FB, then exit 1 (default 10000)"),
-    OPT("max-delta", K_INT, max_delta, "N", 1, 14, false, false,
-     "[frames] largest TD_FB counter step accepted, 1..14 (default 1: no frame may be lost)"),
-    OPT("auto-reset", K_INT, auto_reset, "N", 0, 1e6, false, false,
-     "[frames] leave the safe state after N consecutive good TD_FB (default 0 = never: latched)"),
-    OPT("csv", K_STR, csv, "FILE", 0, 0, false, false,
-     "per-period log: t_s,speed_ref_rpm,speed_meas_rpm,torque_meas_nm,torque_cmd_nm,flags"),
-    OPT("quiet", K_FLAG, quiet, NULL, 0, 0, false, false, "no start and summary lines (faults still reported)"),
+#define OFF(field) offsetof(dfw_opts, field)
+#define TEXT(name, field, arg, help) {{name, CONFIG_STRREF, "", OFF(field), 0, 0, 0, 0, NULL, help}, arg}
+#define FLAG(name, field, help) {{name, CONFIG_BOOL, "", OFF(field), 0, 0, 0, 0, NULL, help}, NULL}
+#define CHOICE(name, field, choices, arg, help) \
+    {{name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, help}, arg}
+#define NUM(name, field, arg, unit, lo, hi, flags, help) \
+    {{name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, flags, NULL, help}, arg}
+#define WHOLE(name, field, lo, hi, help) \
+    {{name, CONFIG_INT, "", OFF(field), sizeof(long), lo, hi, 0, NULL, help}, "N"}
+#define OPEN CONFIG_MIN_OPEN
+#define ANY HUGE_VAL
+
+/* Rows in --help order. */
+static const dfw_opt opts[] = {
+    TEXT("iface", iface, "IFACE", "CAN interface (required), e.g. vcan0"),
+    CHOICE("law", law, law_choices, "LAW", "pi | softtorque | ztorque (required)"),
+    NUM("speed-rpm", speed_rpm, "N", "rpm", -327.67, 327.67, 0,
+        "[rpm] top-drive speed setpoint (required), within TD_SpeedCmd's +-327.67"),
+    FLAG("lockstep", lockstep, "wait for each TD_FB and answer it with exactly one TD_CMD (default: realtime)"),
+    TEXT("dbc", dbc, "FILE",
+         "message catalog (default dbc/drillstring.dbc, else <exe>/../share/drillhil/drillstring.dbc)"),
+    CHOICE("string", string, string_choices, "NAME",
+           "tuning preset: 5in-dp | field-2dof | well-b (default 5in-dp, see docs/firmware.md)"),
+    NUM("pipe-od", pipe_od_m, "M", "m", 0, ANY, OPEN, "[m] pipe outer diameter (5in-dp: 0.127)"),
+    NUM("pipe-id", pipe_id_m, "M", "m", 0, ANY, 0, "[m] pipe inner diameter (5in-dp: 0.1086)"),
+    NUM("pipe-length", pipe_length_m, "M", "m", 0, ANY, OPEN, "[m] pipe length (5in-dp: 2000)"),
+    NUM("g", g_pa, "PA", "Pa", 0, ANY, OPEN, "[Pa] shear modulus (5in-dp: 79.3e9)"),
+    NUM("rho", rho_kg_m3, "KG_M3", "kg/m^3", 0, ANY, OPEN, "[kg/m^3] steel density (7850)"),
+    NUM("bha-inertia", bha_inertia_kgm2, "KGM2", "kg m^2", 0, ANY, OPEN,
+        "[kg m^2] lumped BHA inertia (5in-dp: 259; well-b: its collars and bit, 317.6)"),
+    NUM("bha-od", bha_od_m, "M", "m", 0, ANY, OPEN,
+        "[m] collar outer diameter: BHA inertia from collar geometry (with --bha-length)"),
+    NUM("bha-id", bha_id_m, "M", "m", 0, ANY, 0, "[m] collar inner diameter (default 0)"),
+    NUM("bha-length", bha_length_m, "M", "m", 0, ANY, OPEN, "[m] collar length"),
+    NUM("j-td", j_td_kgm2, "KGM2", "kg m^2", 0, ANY, OPEN, "[kg m^2] top-drive inertia (2900; field-2dof: 2122)"),
+    NUM("kp", kp, "NMS_RAD", "N m s/rad", 0, ANY, 0,
+        "[N m s/rad] proportional gain (default from the tuning: 50 zeta, softtorque 4 zeta)"),
+    NUM("ki", ki, "NM_RAD", "N m/rad", 0, ANY, 0,
+        "[N m/rad] integral gain (default 5 J_TD, softtorque (2 pi f_t)^2 (J_TD - J_comp))"),
+    NUM("j-comp", j_comp_kgm2, "KGM2", "kg m^2", 0, ANY, 0,
+        "[kg m^2] softtorque inertia compensation, < J_TD (default 0)"),
+    NUM("kz", kz, "K", "", 0, 1, OPEN, "[-] ztorque tuning factor, 0 < kz <= 1 (default 0.25)"),
+    NUM("ft-hz", ft_hz, "HZ", "Hz", 0, ANY, 0,
+        "[Hz] softtorque tuning frequency (default 0 = the string's first torsional frequency)"),
+    CHOICE("zt-source", zt_source, zt_choices, "SRC",
+           "ztorque string torque: estimate | torque-sub (default estimate)"),
+    NUM("torque-max", torque_max_nm, "NM", "N m", 0, 200000, OPEN,
+        "[N m] torque command limit, <= 200000 (default 60000)"),
+    NUM("torque-rate", torque_rate_nm_s, "NM_S", "N m/s", 0, ANY, OPEN | CONFIG_INF_OK,
+        "[N m/s] torque rate limit, inf = none (default 100000)"),
+    NUM("speed-ramp", speed_ramp_rpm_s, "RPM_S", "rpm/s", 0, ANY, OPEN | CONFIG_INF_OK,
+        "[rpm/s] setpoint ramp, inf = step (default 9.549 = 1 rad/s^2)"),
+    NUM("duration", duration_s, "S", "s", 0, 1e9, 0,
+        "[s] stop after this drive time; lockstep: after round(S / period) TD_CMD (default 0 = until SIGINT/SIGTERM)"),
+    NUM("period-ms", period_ms, "MS", "ms", 0, 10000, OPEN,
+        "[ms] control period (default: TD_CMD's GenMsgCycleTime in the DBC, 10)"),
+    NUM("fb-timeout-ms", fb_timeout_ms, "MS", "ms", 0, 1e7, OPEN,
+        "[ms] TD_FB freshness: realtime, age beyond which feedback is stale (default 5 periods); "
+        "lockstep, wall-clock wait for each TD_FB (default 1000)"),
+    NUM("start-timeout-ms", start_timeout_ms, "MS", "ms", 0, 1e7, OPEN,
+        "[ms] wall-clock wait for the first TD_FB, then exit 1 (default 10000)"),
+    WHOLE("max-delta", max_delta, 1, E2E_MAX_DELTA_LIMIT,
+          "[frames] largest TD_FB counter step accepted, 1..14 (default 1: no frame may be lost)"),
+    WHOLE("auto-reset", auto_reset, 0, 1e6,
+          "[frames] leave the safe state after N consecutive good TD_FB (default 0 = never: latched)"),
+    TEXT("csv", csv, "FILE", "per-period log: t_s,speed_ref_rpm,speed_meas_rpm,torque_meas_nm,torque_cmd_nm,flags"),
+    FLAG("quiet", quiet, "no start and summary lines (faults still reported)"),
 };
 #define N_OPTS (sizeof opts / sizeof opts[0])
 _Static_assert(N_OPTS <= sizeof(((dfw_opts *)0)->given) / sizeof(bool), "given[] too small");
+
+/* getopt_long's value of option i: above every character, so that 'h', '?' and ':' stay apart */
+#define OPT_VAL(i) (256 + (int)(i))
 
 static void usage(FILE *out)
 {
@@ -102,102 +122,11 @@ static void usage(FILE *out)
             "\n");
     for (size_t i = 0; i < N_OPTS; i++) {
         char left[40];
-        snprintf(left, sizeof left, "--%s%s%s", opts[i].name, opts[i].arg ? " " : "",
+        snprintf(left, sizeof left, "--%s%s%s", opts[i].key.name, opts[i].arg ? " " : "",
                  opts[i].arg ? opts[i].arg : "");
-        fprintf(out, "  %-24s %s\n", left, opts[i].help);
+        fprintf(out, "  %-24s %s\n", left, opts[i].key.doc);
     }
     fprintf(out, "  %-24s %s\n", "-h, --help", "this text");
-}
-
-static bool parse_double(const char *s, double *v)
-{
-    char *end = NULL;
-    errno = 0;
-    *v = strtod(s, &end);
-    return end != s && *end == '\0' && errno == 0 && !isnan(*v);
-}
-
-static bool set_value(dfw_opts *o, const opt_def *d, const char *val, FILE *err)
-{
-    char *base = (char *)o + d->off;
-    switch (d->kind) {
-    case K_STR:
-        if (val[0] == '\0') {
-            fprintf(err, "drive-fw: --%s: empty value\n", d->name);
-            return false;
-        }
-        memcpy(base, &val, sizeof val);
-        return true;
-    case K_FLAG:
-        return true; /* handled by the caller */
-    case K_LAW: {
-        enum fw_law law;
-        if (fw_law_from_name(val, &law) != 0) {
-            fprintf(err, "drive-fw: --law: '%s' is not pi, softtorque or ztorque\n", val);
-            return false;
-        }
-        memcpy(base, &law, sizeof law);
-        return true;
-    }
-    case K_ZT: {
-        enum fw_zt_source zs;
-        if (strcmp(val, "estimate") == 0) {
-            zs = FW_ZT_ESTIMATE;
-        } else if (strcmp(val, "torque-sub") == 0) {
-            zs = FW_ZT_TORQUE_SUB;
-        } else {
-            fprintf(err, "drive-fw: --zt-source: '%s' is not estimate or torque-sub\n", val);
-            return false;
-        }
-        memcpy(base, &zs, sizeof zs);
-        return true;
-    }
-    case K_STRING: {
-        enum dfw_string st;
-        if (strcmp(val, "5in-dp") == 0) {
-            st = DFW_STRING_5IN_DP;
-        } else if (strcmp(val, "field-2dof") == 0) {
-            st = DFW_STRING_FIELD_2DOF;
-        } else if (strcmp(val, "well-b") == 0) {
-            st = DFW_STRING_WELL_B;
-        } else {
-            fprintf(err, "drive-fw: --string: '%s' is not 5in-dp, field-2dof or well-b\n", val);
-            return false;
-        }
-        memcpy(base, &st, sizeof st);
-        return true;
-    }
-    case K_NUM:
-    case K_INT: {
-        double v;
-        if (!parse_double(val, &v)) {
-            fprintf(err, "drive-fw: --%s: '%s' is not a number\n", d->name, val);
-            return false;
-        }
-        bool ok = isinf(v) ? (d->inf_ok && v > 0.0)
-                           : ((d->lo_open ? v > d->lo : v >= d->lo) && v <= d->hi);
-        if (!ok) {
-            char hi[32];
-            snprintf(hi, sizeof hi, "%g", d->hi);
-            fprintf(err, "drive-fw: --%s: %s is out of range (must be %s %g%s%s%s)\n", d->name, val,
-                    d->lo_open ? ">" : ">=", d->lo, d->hi < BIG ? " and <= " : "",
-                    d->hi < BIG ? hi : "", d->inf_ok ? ", or inf" : "");
-            return false;
-        }
-        if (d->kind == K_INT) {
-            if (!(floor(v) >= v && floor(v) <= v)) {
-                fprintf(err, "drive-fw: --%s: '%s' is not a whole number\n", d->name, val);
-                return false;
-            }
-            long n = (long)v;
-            memcpy(base, &n, sizeof n);
-        } else {
-            memcpy(base, &v, sizeof v);
-        }
-        return true;
-    }
-    }
-    return false;
 }
 
 static void set_defaults(dfw_opts *o)
@@ -206,7 +135,6 @@ static void set_defaults(dfw_opts *o)
     o->law = FW_LAW_PI;
     o->zt_source = FW_ZT_ESTIMATE;
     o->string = DFW_STRING_5IN_DP;
-    o->rho_kg_m3 = 7850.0;
     o->kz = 0.25;
     o->torque_max_nm = 60000.0;
     o->torque_rate_nm_s = 100000.0;
@@ -215,57 +143,60 @@ static void set_defaults(dfw_opts *o)
     o->max_delta = 1;
 }
 
+static void long_options(struct option *lo)
+{
+    for (size_t i = 0; i < N_OPTS; i++) {
+        lo[i] = (struct option){opts[i].key.name, opts[i].arg ? required_argument : no_argument, NULL, OPT_VAL(i)};
+    }
+    lo[N_OPTS] = (struct option){"help", no_argument, NULL, 'h'};
+    lo[N_OPTS + 1] = (struct option){NULL, 0, NULL, 0};
+}
+
+/* One option of the table with its value (NULL for a flag). */
+static bool take(dfw_opts *o, size_t i, const char *val, FILE *err)
+{
+    char why[160];
+    if (o->given[i]) {
+        fprintf(err, "drive-fw: --%s given twice\n", opts[i].key.name);
+        return false;
+    }
+    o->given[i] = true;
+    if (config_parse(&opts[i].key, o, val ? val : "true", why, sizeof why) < 0) {
+        fprintf(err, "drive-fw: --%s: %s\n", opts[i].key.name, why);
+        return false;
+    }
+    return true;
+}
+
 enum dfw_parse dfw_opts_parse(dfw_opts *o, int argc, char **argv, FILE *out, FILE *err)
 {
+    struct option lo[N_OPTS + 2];
     set_defaults(o);
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+    long_options(lo);
+    optind = 0; /* glibc: start afresh, whatever parsed before */
+    for (;;) {
+        /* '+': options end at the first other argument; ':': errors come back to report_bad */
+        const int c = getopt_long(argc, argv, "+:h", lo, NULL);
+        if (c == -1) {
+            break;
+        }
+        if (c == 'h') {
             usage(out);
             return DFW_PARSE_HELP;
         }
-        if (strncmp(a, "--", 2) != 0) {
-            fprintf(err, "drive-fw: unexpected argument '%s' (see --help)\n", a);
+        if (c < OPT_VAL(0)) {
+            char msg[200];
+            config_getopt_error(c, argv, lo, msg, sizeof msg);
+            fprintf(err, "drive-fw: %s\n", msg);
             return DFW_PARSE_BAD;
         }
-        const char *name = a + 2;
-        const char *eq = strchr(name, '=');
-        size_t len = eq ? (size_t)(eq - name) : strlen(name);
-        const opt_def *d = NULL;
-        size_t idx = 0;
-        for (size_t k = 0; k < N_OPTS; k++) {
-            if (strlen(opts[k].name) == len && strncmp(opts[k].name, name, len) == 0) {
-                d = &opts[k];
-                idx = k;
-                break;
-            }
-        }
-        if (d == NULL) {
-            fprintf(err, "drive-fw: unknown option '%.*s' (see --help)\n", (int)(len + 2), a);
+        if (!take(o, (size_t)(c - OPT_VAL(0)), optarg, err)) {
             return DFW_PARSE_BAD;
         }
-        if (o->given[idx]) {
-            fprintf(err, "drive-fw: --%s given twice\n", d->name);
-            return DFW_PARSE_BAD;
-        }
-        o->given[idx] = true;
-        if (d->kind == K_FLAG) {
-            if (eq) {
-                fprintf(err, "drive-fw: --%s takes no value\n", d->name);
-                return DFW_PARSE_BAD;
-            }
-            bool t = true;
-            memcpy((char *)o + d->off, &t, sizeof t);
-            continue;
-        }
-        const char *val = eq ? eq + 1 : (i + 1 < argc ? argv[++i] : NULL);
-        if (val == NULL) {
-            fprintf(err, "drive-fw: --%s needs a value (%s)\n", d->name, d->arg);
-            return DFW_PARSE_BAD;
-        }
-        if (!set_value(o, d, val, err)) {
-            return DFW_PARSE_BAD;
-        }
+    }
+    if (optind < argc) {
+        fprintf(err, "drive-fw: unexpected argument '%s' (see --help)\n", argv[optind]);
+        return DFW_PARSE_BAD;
     }
     static const char *const required[] = {"iface", "law", "speed-rpm"};
     for (size_t k = 0; k < sizeof required / sizeof required[0]; k++) {
@@ -280,7 +211,7 @@ enum dfw_parse dfw_opts_parse(dfw_opts *o, int argc, char **argv, FILE *out, FIL
 bool dfw_opts_given(const dfw_opts *o, const char *name)
 {
     for (size_t k = 0; k < N_OPTS; k++) {
-        if (strcmp(opts[k].name, name) == 0) {
+        if (strcmp(opts[k].key.name, name) == 0) {
             return o->given[k];
         }
     }
@@ -334,82 +265,113 @@ const char *dfw_opts_param_option(enum fw_param p)
     return NULL;
 }
 
-/* Pipe data of the presets (docs/firmware.md, "Tuning from pipe data"). */
-static fw_string_data preset_pipe(enum dfw_string s)
+/* The string of a tubular well as the tuning sees it. The lumped BHA is everything below the
+ * pipe as the emulated plant has it: rho I_p L of the collars plus the bit. */
+static fw_string_data well_string(const well_data *w)
 {
     fw_string_data d;
     memset(&d, 0, sizeof d);
-    if (s == DFW_STRING_WELL_B) {
-        d.pipe = (fw_tube){.od_m = 0.146529, .id_m = 0.123024, .shear_modulus_pa = 61e9,
-                           .density_kg_m3 = 7850.0, .length_m = 2270.0};
-        d.bha_inertia_kgm2 = 270.5;
-    } else {
-        d.pipe = (fw_tube){.od_m = 0.127, .id_m = 0.1086, .shear_modulus_pa = 79.3e9,
-                           .density_kg_m3 = 7850.0, .length_m = 2000.0};
-        d.bha_inertia_kgm2 = 259.0;
-    }
+    d.pipe = (fw_tube){.od_m = w->pipe.od_m, .id_m = w->pipe.id_m, .shear_modulus_pa = w->g_pa,
+                       .density_kg_m3 = w->rho_kg_m3, .length_m = w->pipe.length_m};
+    d.bha_inertia_kgm2 = w->bha.length_m > 0.0
+                             ? w->rho_kg_m3 * fw_tune_polar_moment(w->bha.od_m, w->bha.id_m) * w->bha.length_m +
+                                   w->j_bit_kgm2
+                             : w->bha_inertia_kgm2;
     return d;
+}
+
+int dfw_opts_string_data(enum dfw_string s, fw_string_data *d)
+{
+    if ((unsigned)s > (unsigned)DFW_STRING_WELL_B || string_wells[s]->pipe.length_m <= 0.0) {
+        return -EINVAL;
+    }
+    *d = well_string(string_wells[s]);
+    return 0;
 }
 
 static const char *const pipe_opts[] = {"pipe-od", "pipe-id", "pipe-length", "g", "rho",
                                         "bha-inertia", "bha-od", "bha-id", "bha-length"};
 
+/* field-2dof: a lumped model, no pipe data to override. */
+static int lumped_props(const dfw_opts *o, const well_data *w, fw_config *cfg, fw_string_props *props, FILE *err)
+{
+    for (size_t k = 0; k < sizeof pipe_opts / sizeof pipe_opts[0]; k++) {
+        if (dfw_opts_given(o, pipe_opts[k])) {
+            fprintf(err, "drive-fw: --%s does not apply to --string field-2dof (a lumped model without pipe data)\n",
+                    pipe_opts[k]);
+            return -EINVAL;
+        }
+    }
+    (void)fw_tune_lumped(w->k_nm_per_rad, w->j_bha_kgm2, props);
+    cfg->j_td_kgm2 = w->j_top_kgm2;
+    return 0;
+}
+
+/* The BHA: the preset's, --bha-inertia, or the collar geometry. */
+static int bha_data(const dfw_opts *o, fw_string_data *d, FILE *err)
+{
+    const bool collars = dfw_opts_given(o, "bha-od") || dfw_opts_given(o, "bha-id") || dfw_opts_given(o, "bha-length");
+    if (collars && dfw_opts_given(o, "bha-inertia")) {
+        fprintf(err, "drive-fw: --bha-inertia and the collar geometry (--bha-od/--bha-id/--bha-length) exclude each other\n");
+        return -EINVAL;
+    }
+    if (collars) {
+        if (!dfw_opts_given(o, "bha-od") || !dfw_opts_given(o, "bha-length")) {
+            fprintf(err, "drive-fw: %s: the collar geometry needs both --bha-od and --bha-length\n",
+                    dfw_opts_given(o, "bha-od") ? "--bha-length" : "--bha-od");
+            return -EINVAL;
+        }
+        d->bha_inertia_kgm2 = 0.0;
+        d->bha = (fw_tube){.od_m = o->bha_od_m, .id_m = o->bha_id_m, .shear_modulus_pa = d->pipe.shear_modulus_pa,
+                           .density_kg_m3 = d->pipe.density_kg_m3, .length_m = o->bha_length_m};
+    } else if (dfw_opts_given(o, "bha-inertia")) {
+        d->bha_inertia_kgm2 = o->bha_inertia_kgm2;
+    }
+    return 0;
+}
+
+/* A tubular well: its pipe data, each overridable by its option. */
+static int tube_props(const dfw_opts *o, const well_data *w, fw_config *cfg, fw_string_props *props, FILE *err)
+{
+    fw_string_data d = well_string(w);
+    if (dfw_opts_given(o, "pipe-od")) d.pipe.od_m = o->pipe_od_m;
+    if (dfw_opts_given(o, "pipe-id")) d.pipe.id_m = o->pipe_id_m;
+    if (dfw_opts_given(o, "pipe-length")) d.pipe.length_m = o->pipe_length_m;
+    if (dfw_opts_given(o, "g")) d.pipe.shear_modulus_pa = o->g_pa;
+    if (dfw_opts_given(o, "rho")) d.pipe.density_kg_m3 = o->rho_kg_m3;
+    if (bha_data(o, &d, err) != 0) {
+        return -EINVAL;
+    }
+    enum fw_tune_param bad = FW_TUNE_PARAM_NONE;
+    if (fw_tune_string(&d, props, &bad) != 0) {
+        fprintf(err, "drive-fw: %s: rejected by the tuning (docs/firmware.md, \"Tuning from pipe data\")\n",
+                tune_param_option(bad));
+        return -EINVAL;
+    }
+    cfg->j_td_kgm2 = w->j_top_kgm2;
+    return 0;
+}
+
 int dfw_opts_config(const dfw_opts *o, double dt_s, fw_config *cfg, fw_string_props *props, FILE *err)
 {
     (void)fw_config_defaults(cfg);
     cfg->dt_s = dt_s;
-    if (o->string == DFW_STRING_FIELD_2DOF) {
-        for (size_t k = 0; k < sizeof pipe_opts / sizeof pipe_opts[0]; k++) {
-            if (dfw_opts_given(o, pipe_opts[k])) {
-                fprintf(err, "drive-fw: --%s does not apply to --string field-2dof (a lumped model without pipe data)\n",
-                        pipe_opts[k]);
-                return -1;
-            }
-        }
-        (void)fw_tune_lumped(861.5336, 471.9698, props);
-        cfg->j_td_kgm2 = 2122.0;
-    } else {
-        fw_string_data d = preset_pipe(o->string);
-        if (dfw_opts_given(o, "pipe-od")) d.pipe.od_m = o->pipe_od_m;
-        if (dfw_opts_given(o, "pipe-id")) d.pipe.id_m = o->pipe_id_m;
-        if (dfw_opts_given(o, "pipe-length")) d.pipe.length_m = o->pipe_length_m;
-        if (dfw_opts_given(o, "g")) d.pipe.shear_modulus_pa = o->g_pa;
-        d.pipe.density_kg_m3 = o->rho_kg_m3;
-        bool collars = dfw_opts_given(o, "bha-od") || dfw_opts_given(o, "bha-id") ||
-                       dfw_opts_given(o, "bha-length");
-        if (collars && dfw_opts_given(o, "bha-inertia")) {
-            fprintf(err, "drive-fw: --bha-inertia and the collar geometry (--bha-od/--bha-id/--bha-length) exclude each other\n");
-            return -1;
-        }
-        if (collars) {
-            if (!dfw_opts_given(o, "bha-od") || !dfw_opts_given(o, "bha-length")) {
-                fprintf(err, "drive-fw: %s: the collar geometry needs both --bha-od and --bha-length\n",
-                        dfw_opts_given(o, "bha-od") ? "--bha-length" : "--bha-od");
-                return -1;
-            }
-            d.bha_inertia_kgm2 = 0.0;
-            d.bha = (fw_tube){.od_m = o->bha_od_m, .id_m = o->bha_id_m, .shear_modulus_pa = d.pipe.shear_modulus_pa,
-                              .density_kg_m3 = o->rho_kg_m3, .length_m = o->bha_length_m};
-        } else if (dfw_opts_given(o, "bha-inertia")) {
-            d.bha_inertia_kgm2 = o->bha_inertia_kgm2;
-        }
-        enum fw_tune_param bad = FW_TUNE_PARAM_NONE;
-        if (fw_tune_string(&d, props, &bad) != 0) {
-            fprintf(err, "drive-fw: %s: rejected by the tuning (docs/firmware.md, \"Tuning from pipe data\")\n",
-                    tune_param_option(bad));
-            return -1;
-        }
+    const well_data *w = string_wells[o->string];
+    const int rc = o->string == DFW_STRING_FIELD_2DOF ? lumped_props(o, w, cfg, props, err)
+                                                      : tube_props(o, w, cfg, props, err);
+    if (rc != 0) {
+        return rc;
     }
     if (dfw_opts_given(o, "j-td")) cfg->j_td_kgm2 = o->j_td_kgm2;
     cfg->j_comp_kgm2 = o->j_comp_kgm2;
     if (cfg->j_comp_kgm2 >= cfg->j_td_kgm2) {
         fprintf(err, "drive-fw: --j-comp: %g must be below J_TD = %g kg m^2\n", cfg->j_comp_kgm2,
                 cfg->j_td_kgm2);
-        return -1;
+        return -EINVAL;
     }
     if (fw_tune_gains(o->law, props, o->ft_hz, cfg) != 0) {
         fprintf(err, "drive-fw: --ft-hz / string data: the gains cannot be derived\n");
-        return -1;
+        return -EINVAL;
     }
     if (dfw_opts_given(o, "kp")) cfg->kp_nms_per_rad = o->kp;
     if (dfw_opts_given(o, "ki")) cfg->ki_nm_per_rad = o->ki;

@@ -2,8 +2,9 @@
  * dfw_opts: drive-fw's command line, and the controller configuration it
  * implies (tuning from pipe data, presets, explicit gains).
  *
- * One table drives parsing, validation and --help, so every option is listed
- * with its unit and default and every value is range-checked the same way.
+ * One table drives parsing (getopt_long), validation and --help, so every
+ * option is listed with its unit and default and every value is range-checked
+ * the same way: by the configuration engine (config/config.h, config_parse).
  * Part of the host program: it prints its messages to the stream it is given.
  */
 #ifndef DFW_OPTS_H
@@ -16,11 +17,12 @@
 #include "firmware-sim/core/fw.h"
 #include "firmware-sim/core/fw_tune.h"
 
-/* The string presets of docs/firmware.md ("Tuning from pipe data"). */
+/* The string presets of docs/firmware.md ("Tuning from pipe data"): the rows of
+ * config/wells.h, the emulator's presets' own data. */
 enum dfw_string {
     DFW_STRING_5IN_DP = 0, /* 5" drill pipe, 2000 m, 259 kg m^2 BHA, J_TD 2900 (default) */
     DFW_STRING_FIELD_2DOF, /* lumped 2-DOF: k_t 861.53 N m/rad, J_b 471.97, J_TD 2122 */
-    DFW_STRING_WELL_B      /* Aarsnes & Shor Well B: 2270 m pipe, 270.5 kg m^2 BHA */
+    DFW_STRING_WELL_B      /* Well B: 2270 m pipe, BHA rho I_p L of the collars + bit (317.6 kg m^2) */
 };
 
 typedef struct dfw_opts {
@@ -66,11 +68,18 @@ bool dfw_opts_given(const dfw_opts *o, const char *name);
  * Build the controller configuration for period dt_s: defaults, preset or
  * pipe data -> fw_tune_string / fw_tune_lumped -> fw_tune_gains, then the
  * explicit options. *props receives the string properties used. Returns 0,
- * or prints a message naming the option to err and returns -1. The caller
+ * or prints a message naming the option to err and returns -EINVAL. The caller
  * still validates the result with fw_init (dfw_opts_param_option names the
  * option behind a rejected field).
  */
 int dfw_opts_config(const dfw_opts *o, double dt_s, fw_config *cfg, fw_string_props *props, FILE *err);
+
+/*
+ * The pipe data of a tubular --string preset (5in-dp, well-b) before any option
+ * overrides it; the BHA inertia of well-b is derived from config/wells.h as the
+ * plant has it. 0, or -EINVAL for field-2dof (lumped, no pipe data).
+ */
+int dfw_opts_string_data(enum dfw_string s, fw_string_data *d);
 
 /* The command-line option that sets a fw_config field ("--kp"), or NULL. */
 const char *dfw_opts_param_option(enum fw_param p);

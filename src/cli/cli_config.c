@@ -5,12 +5,28 @@
 #include <stdio.h>
 #include <string.h>
 
-int cli_load_config(const char *prog, int argc, char **argv, const char *preset, const char *config_path,
-                    const char *duration, sim_config *sc, hil_config *hc, config *cfg)
+int cli_sources_add_set(cli_sources *src, const char *prog, const char *arg)
+{
+    if (src->n_sets >= CLI_MAX_SETS) {
+        fprintf(stderr, "%s: more than %d --set options\n", prog, CLI_MAX_SETS);
+        return -ENOSPC;
+    }
+    src->sets[src->n_sets++] = arg;
+    return 0;
+}
+
+void cli_option_error(const char *prog, int c, char *const *argv, const struct option *longopts)
+{
+    char msg[200];
+    config_getopt_error(c, argv, longopts, msg, sizeof msg);
+    fprintf(stderr, "%s: %s\n", prog, msg);
+}
+
+int cli_load_config(const char *prog, const cli_sources *src, sim_config *sc, hil_config *hc, config *cfg)
 {
     char msg[512];
-    if (preset_apply(preset, sc) < 0) {
-        fprintf(stderr, "%s: --preset %s: unknown preset (see drillhil presets)\n", prog, preset);
+    if (preset_apply(src->preset, sc) < 0) {
+        fprintf(stderr, "%s: --preset %s: unknown preset (see drillhil presets)\n", prog, src->preset);
         return -EINVAL;
     }
     hil_config_default(hc);
@@ -19,17 +35,18 @@ int cli_load_config(const char *prog, int argc, char **argv, const char *preset,
         fprintf(stderr, "%s: too many configuration keys\n", prog);
         return -EINVAL;
     }
-    if (config_path != NULL && config_load_file(cfg, config_path, msg, sizeof msg) < 0) {
+    if (src->config_path != NULL && config_load_file(cfg, src->config_path, msg, sizeof msg) < 0) {
         fprintf(stderr, "%s: %s\n", prog, msg);
         return -EINVAL;
     }
-    for (int i = 1; i + 1 < argc; i++) {
-        if (strcmp(argv[i], "--set") == 0 && config_set_arg(cfg, argv[++i], msg, sizeof msg) < 0) {
+    for (size_t i = 0; i < src->n_sets; i++) {
+        if (config_set_arg(cfg, src->sets[i], msg, sizeof msg) < 0) {
             fprintf(stderr, "%s: %s\n", prog, msg);
             return -EINVAL;
         }
     }
-    if (duration != NULL && config_set(cfg, "sim.duration", duration, "--duration", msg, sizeof msg) < 0) {
+    if (src->duration != NULL &&
+        config_set(cfg, "sim.duration", src->duration, "--duration", msg, sizeof msg) < 0) {
         fprintf(stderr, "%s: %s\n", prog, msg);
         return -EINVAL;
     }

@@ -6,18 +6,35 @@
 #ifndef DRILLHIL_CLI_CONFIG_H
 #define DRILLHIL_CLI_CONFIG_H
 
+#include <getopt.h>
+#include <stddef.h>
+
 #include "config/config.h"
 #include "dbc/dbc.h"
 #include "config/hil.h"
 #include "config/preset.h"
 
+/* Where a command's configuration comes from, collected while it parses its options. */
+#define CLI_MAX_SETS 128
+typedef struct cli_sources {
+    const char *preset;              /* --preset NAME */
+    const char *config_path;         /* --config FILE, NULL = none */
+    const char *duration;            /* --duration S, NULL = the preset's sim.duration */
+    const char *sets[CLI_MAX_SETS];  /* each --set section.key=value, in order */
+    size_t n_sets;
+} cli_sources;
+
+/** Records one --set. 0, or -ENOSPC after printing "PROG: more than N --set options". */
+int cli_sources_add_set(cli_sources *src, const char *prog, const char *arg);
+
 /**
- * Fills sc, hc and cfg. argv is scanned for "--set K=V" pairs (the caller's own parser skips
- * them). config_path and duration may be NULL. On a problem prints "PROG: reason" (naming the
- * file:line or the option) on stderr and returns -EINVAL.
+ * Fills sc, hc and cfg from src. On a problem prints "PROG: reason" (naming the file:line or
+ * the option) on stderr and returns -EINVAL.
  */
-int cli_load_config(const char *prog, int argc, char **argv, const char *preset, const char *config_path,
-                    const char *duration, sim_config *sc, hil_config *hc, config *cfg);
+int cli_load_config(const char *prog, const cli_sources *src, sim_config *sc, hil_config *hc, config *cfg);
+
+/** Prints what getopt_long refused as "PROG: reason" (config_getopt_error) on stderr. */
+void cli_option_error(const char *prog, int c, char *const *argv, const struct option *longopts);
 
 /**
  * Loads the catalog at path (NULL: prints "PROG: --dbc FILE is required"); a malformed file

@@ -3,6 +3,7 @@
  * CSV of the state after every step, one-line summary on stderr.
  */
 #include <errno.h>
+#include <getopt.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -61,39 +62,70 @@ static int on_row(void *ctx, const plant_outputs *y, uint64_t step, uint64_t ste
     return 0;
 }
 
-int cmd_batch(int argc, char **argv)
+enum { OPT_PRESET = 256, OPT_CONFIG, OPT_CSV, OPT_DBC, OPT_DURATION, OPT_SET };
+
+static const struct option batch_options[] = {
+    {"help", no_argument, NULL, 'h'},
+    {"preset", required_argument, NULL, OPT_PRESET},
+    {"config", required_argument, NULL, OPT_CONFIG},
+    {"csv", required_argument, NULL, OPT_CSV},
+    {"dbc", required_argument, NULL, OPT_DBC},
+    {"duration", required_argument, NULL, OPT_DURATION},
+    {"set", required_argument, NULL, OPT_SET},
+    {NULL, 0, NULL, 0},
+};
+
+/* 0 to run, 1 after --help, 2 on bad usage (message and usage on stderr). */
+static int batch_options_parse(int argc, char **argv, cli_sources *src, const char **csv_path,
+                               const char **dbc_path)
 {
-    const char *preset = "seed-lab", *config_path = NULL, *csv_path = NULL, *duration = NULL;
-    char catalog[600];
-    const char *dbc_path = dbc_default_catalog(catalog, sizeof catalog);
-    char msg[512];
-    for (int i = 1; i < argc; i++) {
-        const int has_arg = i + 1 < argc;
-        if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
+    int c;
+    optind = 0;
+    while ((c = getopt_long(argc, argv, "+:h", batch_options, NULL)) != -1) {
+        switch (c) {
+        case 'h':
             batch_usage(stdout);
-            return 0;
-        } else if (strcmp(argv[i], "--preset") == 0 && has_arg) {
-            preset = argv[++i];
-        } else if (strcmp(argv[i], "--config") == 0 && has_arg) {
-            config_path = argv[++i];
-        } else if (strcmp(argv[i], "--csv") == 0 && has_arg) {
-            csv_path = argv[++i];
-        } else if (strcmp(argv[i], "--dbc") == 0 && has_arg) {
-            dbc_path = argv[++i];
-        } else if (strcmp(argv[i], "--duration") == 0 && has_arg) {
-            duration = argv[++i];
-        } else if (strcmp(argv[i], "--set") == 0 && has_arg) {
-            i++;   /* applied below, after the preset and the file */
-        } else {
-            fprintf(stderr, "drillhil batch: bad or incomplete option '%s'\n", argv[i]);
+            return 1;
+        case OPT_PRESET: src->preset = optarg; break;
+        case OPT_CONFIG: src->config_path = optarg; break;
+        case OPT_CSV: *csv_path = optarg; break;
+        case OPT_DBC: *dbc_path = optarg; break;
+        case OPT_DURATION: src->duration = optarg; break;
+        case OPT_SET:
+            if (cli_sources_add_set(src, "drillhil batch", optarg) < 0) {
+                return 2;
+            }
+            break;
+        default:
+            cli_option_error("drillhil batch", c, argv, batch_options);
             batch_usage(stderr);
             return 2;
         }
     }
+    if (optind < argc) {
+        fprintf(stderr, "drillhil batch: unexpected argument '%s'\n", argv[optind]);
+        batch_usage(stderr);
+        return 2;
+    }
+    return 0;
+}
+
+int cmd_batch(int argc, char **argv)
+{
+    static cli_sources src;
+    const char *csv_path = NULL;
+    char catalog[600];
+    const char *dbc_path = dbc_default_catalog(catalog, sizeof catalog);
+    char msg[512];
+    src = (cli_sources){.preset = "seed-lab"};
+    const int parsed = batch_options_parse(argc, argv, &src, &csv_path, &dbc_path);
+    if (parsed != 0) {
+        return parsed == 1 ? 0 : 2;
+    }
     sim_config sc;
     static config cfg;
     static hil_config hc; /* [loop] and [iomap]: how a trace's commands are taken */
-    if (cli_load_config("drillhil batch", argc, argv, preset, config_path, duration, &sc, &hc, &cfg) < 0) {
+    if (cli_load_config("drillhil batch", &src, &sc, &hc, &cfg) < 0) {
         return 2;
     }
 
@@ -133,7 +165,7 @@ int cmd_batch(int argc, char **argv)
     fprintf(stderr,
             "%s: %s, %llu steps of %g s: top %.4f..%.4f rad/s, bit %.4f..%.4f rad/s, "
             "SSI %.3f (max %.3f), stuck %.1f%%\n",
-            preset, plant_model_name(sc.plant.model), (unsigned long long)s.steps, sc.dt_s,
+            src.preset, plant_model_name(sc.plant.model), (unsigned long long)s.steps, sc.dt_s,
             s.omega_top_min, s.omega_top_max, s.omega_bit_min, s.omega_bit_max, s.ssi_end,
             s.ssi_max, 100.0 * s.stuck_fraction);
     return status;

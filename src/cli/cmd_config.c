@@ -2,9 +2,10 @@
  * cmd_config.c - `drillhil config`: every configuration key with its type, unit, range, value
  * in each preset and documentation; --markdown writes docs/configuration.md.
  */
+#include <getopt.h>
 #include <stdio.h>
-#include <string.h>
 
+#include "cli/cli_config.h"
 #include "cli/commands.h"
 #include "config/config.h"
 #include "config/hil.h"
@@ -26,7 +27,11 @@ static void range_text(const config_key *k, const char *sep, char *buf, size_t l
         }
         break;
     }
+    case CONFIG_BOOL:
+        snprintf(buf, len, "true%sfalse", sep);
+        break;
     case CONFIG_STRING:
+    case CONFIG_STRREF:
     default:
         snprintf(buf, len, "text");
         break;
@@ -42,28 +47,18 @@ static const char *type_name(config_type t)
         return "integer";
     case CONFIG_ENUM:
         return "choice";
+    case CONFIG_BOOL:
+        return "boolean";
     case CONFIG_STRING:
+    case CONFIG_STRREF:
     default:
         return "text";
     }
 }
 
-int cmd_config(int argc, char **argv)
+/* The [sim]/[plant]/[bit]/[drive] keys with their value in every preset. */
+static void print_sim_keys(int markdown)
 {
-    int markdown = 0;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
-            printf("usage: drillhil config [--markdown]\n\nLists every configuration key (INI "
-                   "section.key, also --set section.key=value)\nwith type, unit, range and "
-                   "the value in each preset. --markdown: docs/configuration.md.\n");
-            return 0;
-        } else if (strcmp(argv[i], "--markdown") == 0) {
-            markdown = 1;
-        } else {
-            fprintf(stderr, "drillhil config: unknown option '%s'\n", argv[i]);
-            return 2;
-        }
-    }
     enum { MAX_PRESETS = 8 };
     sim_config values[MAX_PRESETS];
     const size_t np = preset_count() < MAX_PRESETS ? preset_count() : MAX_PRESETS;
@@ -110,7 +105,11 @@ int cmd_config(int argc, char **argv)
             printf("\n    %s\n", keys[i].doc);
         }
     }
-    /* drillhil run's own keys: the same in every preset, one default column */
+}
+
+/* drillhil run's own keys: the same in every preset, one default column. */
+static void print_hil_keys(int markdown)
+{
     static hil_config hc;
     static config hcfg;
     hil_config_default(&hc);
@@ -133,5 +132,35 @@ int cmd_config(int argc, char **argv)
                    val[0] ? val : "\"\"", k->doc);
         }
     }
+}
+
+int cmd_config(int argc, char **argv)
+{
+    static const struct option options[] = {
+        {"help", no_argument, NULL, 'h'},
+        {"markdown", no_argument, NULL, 256},
+        {NULL, 0, NULL, 0},
+    };
+    int markdown = 0, c;
+    optind = 0;
+    while ((c = getopt_long(argc, argv, "+:h", options, NULL)) != -1) {
+        if (c == 'h') {
+            printf("usage: drillhil config [--markdown]\n\nLists every configuration key (INI "
+                   "section.key, also --set section.key=value)\nwith type, unit, range and "
+                   "the value in each preset. --markdown: docs/configuration.md.\n");
+            return 0;
+        }
+        if (c != 256) {
+            cli_option_error("drillhil config", c, argv, options);
+            return 2;
+        }
+        markdown = 1;
+    }
+    if (optind < argc) {
+        fprintf(stderr, "drillhil config: unexpected argument '%s'\n", argv[optind]);
+        return 2;
+    }
+    print_sim_keys(markdown);
+    print_hil_keys(markdown);
     return 0;
 }

@@ -7,6 +7,7 @@
  * the exit status is 2 when any line was bad.
  */
 #include <errno.h>
+#include <getopt.h>
 #include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
@@ -116,6 +117,68 @@ static void print_error_frame(const can_msg *m)
     }
 }
 
+/* One CSV row: time, message (or the raw frame when dm is NULL), then every signal's cell. */
+static void csv_row(decoder *d, const can_msg *m, const dbc_message *dm, const char *tstr)
+{
+    printf("%s,", tstr);
+    if (dm == NULL) {
+        print_frame_text(m, stdout);
+        for (size_t i = 0; i < d->n_cols; i++) {
+            putchar(',');
+        }
+        putchar('\n');
+        return;
+    }
+    fputs(dm->name, stdout);
+    long base = dbc_signal_index(d->db, &dm->signals[0]);
+    for (size_t i = 0; i < d->n_cols; i++) {
+        d->cells[i] = NULL;
+    }
+    for (size_t k = 0; k < dm->n_signals; k++) {
+        const dbc_signal *s = &dm->signals[k];
+        uint64_t raw;
+        if (!dbc_signal_active(dm, s, m->data, m->len) || dbc_signal_decode_raw(s, m->data, m->len, &raw) != 0) {
+            continue;
+        }
+        size_t col = (size_t)base + k;
+        format_value(s, raw, d->cellbuf + col * CELL, CELL);
+        d->cells[col] = d->cellbuf + col * CELL;
+    }
+    for (size_t i = 0; i < d->n_cols; i++) {
+        putchar(',');
+        if (d->cells[i] != NULL) {
+            fputs(d->cells[i], stdout);
+        }
+    }
+    putchar('\n');
+}
+
+/* The message name, signal=value [unit] for each signal carried, and the E2E verdict. */
+static void text_signals(decoder *d, const can_msg *m, const dbc_message *dm)
+{
+    fputs(dm->name, stdout);
+    for (size_t k = 0; k < dm->n_signals; k++) {
+        const dbc_signal *s = &dm->signals[k];
+        uint64_t raw;
+        if (!dbc_signal_active(dm, s, m->data, m->len) || dbc_signal_decode_raw(s, m->data, m->len, &raw) != 0) {
+            continue;
+        }
+        const char *name = s->value_type == DBC_VT_INT ? dbc_value_name(s, dbc_raw_to_signed(s, raw)) : NULL;
+        char v[CELL];
+        if (name != NULL) {
+            snprintf(v, sizeof v, "%s", name);
+        } else {
+            format_value(s, raw, v, sizeof v);
+        }
+        printf(" %s=%s%s%s", s->name, v, s->unit[0] != '\0' ? " " : "", s->unit);
+    }
+    if (dm->e2e && m->len == 8) {
+        size_t idx = (size_t)(dm - d->db->messages);
+        e2e_verdict v = e2e_check(&d->e2e[idx], (uint16_t)m->id, m->data, d->max_delta);
+        printf(" E2E=%s", e2e_verdict_name(v));
+    }
+}
+
 /* Returns false when the frame did not match its DBC message (reported by the caller). */
 static bool decode_frame(decoder *d, const can_log_record *r, const char *tstr, const char **why)
 {
@@ -131,37 +194,7 @@ static bool decode_frame(decoder *d, const can_log_record *r, const char *tstr, 
         dm = NULL;
     }
     if (d->csv) {
-        printf("%s,", tstr);
-        if (dm == NULL) {
-            print_frame_text(m, stdout);
-            for (size_t i = 0; i < d->n_cols; i++) {
-                putchar(',');
-            }
-            putchar('\n');
-            return ok;
-        }
-        fputs(dm->name, stdout);
-        long base = dbc_signal_index(d->db, &dm->signals[0]);
-        for (size_t i = 0; i < d->n_cols; i++) {
-            d->cells[i] = NULL;
-        }
-        for (size_t k = 0; k < dm->n_signals; k++) {
-            const dbc_signal *s = &dm->signals[k];
-            uint64_t raw;
-            if (!dbc_signal_active(dm, s, m->data, m->len) || dbc_signal_decode_raw(s, m->data, m->len, &raw) != 0) {
-                continue;
-            }
-            size_t col = (size_t)base + k;
-            format_value(s, raw, d->cellbuf + col * CELL, CELL);
-            d->cells[col] = d->cellbuf + col * CELL;
-        }
-        for (size_t i = 0; i < d->n_cols; i++) {
-            putchar(',');
-            if (d->cells[i] != NULL) {
-                fputs(d->cells[i], stdout);
-            }
-        }
-        putchar('\n');
+        csv_row(d, m, dm, tstr);
         return ok;
     }
     printf("%s %s ", tstr, r->iface);
@@ -177,27 +210,7 @@ static bool decode_frame(decoder *d, const can_log_record *r, const char *tstr, 
             printf(" (%u data bytes, the DBC says %u)", m->len, known->dlc);
         }
     } else {
-        fputs(dm->name, stdout);
-        for (size_t k = 0; k < dm->n_signals; k++) {
-            const dbc_signal *s = &dm->signals[k];
-            uint64_t raw;
-            if (!dbc_signal_active(dm, s, m->data, m->len) || dbc_signal_decode_raw(s, m->data, m->len, &raw) != 0) {
-                continue;
-            }
-            const char *name = s->value_type == DBC_VT_INT ? dbc_value_name(s, dbc_raw_to_signed(s, raw)) : NULL;
-            char v[CELL];
-            if (name != NULL) {
-                snprintf(v, sizeof v, "%s", name);
-            } else {
-                format_value(s, raw, v, sizeof v);
-            }
-            printf(" %s=%s%s%s", s->name, v, s->unit[0] != '\0' ? " " : "", s->unit);
-        }
-        if (dm->e2e && m->len == 8) {
-            size_t idx = (size_t)(dm - d->db->messages);
-            e2e_verdict v = e2e_check(&d->e2e[idx], (uint16_t)m->id, m->data, d->max_delta);
-            printf(" E2E=%s", e2e_verdict_name(v));
-        }
+        text_signals(d, m, dm);
     }
     putchar('\n');
     return ok;
@@ -254,61 +267,88 @@ static int run(decoder *d, FILE *in, const char *name)
     return 0;
 }
 
-int cmd_decode(int argc, char **argv)
+enum { OPT_DBC = 256, OPT_CSV, OPT_MAX_DELTA };
+
+static const struct option decode_options[] = {
+    {"help", no_argument, NULL, 'h'},
+    {"dbc", required_argument, NULL, OPT_DBC},
+    {"csv", no_argument, NULL, OPT_CSV},
+    {"e2e-max-delta", required_argument, NULL, OPT_MAX_DELTA},
+    {NULL, 0, NULL, 0},
+};
+
+typedef struct decode_args {
+    const char *dbc_path, *trace;
+    bool csv;
+    long max_delta;
+} decode_args;
+
+/* 0 to decode, 1 after --help, 2 on bad usage (message on stderr). Options and the one TRACE
+ * may come in any order, as getopt_long permutes them. */
+static int decode_options_parse(int argc, char **argv, decode_args *a)
 {
-    const char *dbc_path = NULL, *trace = NULL;
-    bool csv = false;
-    long max_delta = 1;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+    int c;
+    optind = 0;
+    while ((c = getopt_long(argc, argv, ":h", decode_options, NULL)) != -1) {
+        char *end;
+        switch (c) {
+        case 'h':
             usage(stdout);
-            return 0;
-        } else if (strcmp(a, "--dbc") == 0 && i + 1 < argc) {
-            dbc_path = argv[++i];
-        } else if (strncmp(a, "--dbc=", 6) == 0) {
-            dbc_path = a + 6;
-        } else if (strcmp(a, "--csv") == 0) {
-            csv = true;
-        } else if (strcmp(a, "--e2e-max-delta") == 0 && i + 1 < argc) {
-            char *end;
+            return 1;
+        case OPT_DBC: a->dbc_path = optarg; break;
+        case OPT_CSV: a->csv = true; break;
+        case OPT_MAX_DELTA:
             errno = 0;
-            max_delta = strtol(argv[++i], &end, 10);
-            if (errno != 0 || *end != '\0' || max_delta < 1 || max_delta > 14) {
-                fprintf(stderr, "drillhil decode: --e2e-max-delta '%s': expected 1..14\n", argv[i]);
+            a->max_delta = strtol(optarg, &end, 10);
+            if (errno != 0 || *end != '\0' || a->max_delta < 1 || a->max_delta > (long)E2E_MAX_DELTA_LIMIT) {
+                fprintf(stderr, "drillhil decode: --e2e-max-delta '%s': expected 1..%u\n", optarg,
+                        E2E_MAX_DELTA_LIMIT);
                 return 2;
             }
-        } else if (a[0] == '-' && a[1] != '\0') {
-            fprintf(stderr, "drillhil decode: unknown or incomplete option '%s' (see --help)\n", a);
-            return 2;
-        } else if (trace == NULL) {
-            trace = a;
-        } else {
-            fprintf(stderr, "drillhil decode: more than one TRACE ('%s', '%s')\n", trace, a);
+            break;
+        default:
+            cli_option_error("drillhil decode", c, argv, decode_options);
             return 2;
         }
     }
+    if (optind < argc) {
+        a->trace = argv[optind];
+    }
+    if (optind + 1 < argc) {
+        fprintf(stderr, "drillhil decode: more than one TRACE ('%s', '%s')\n", argv[optind], argv[optind + 1]);
+        return 2;
+    }
+    return 0;
+}
+
+int cmd_decode(int argc, char **argv)
+{
+    decode_args a = {.max_delta = 1};
+    const int parsed = decode_options_parse(argc, argv, &a);
+    if (parsed != 0) {
+        return parsed == 1 ? 0 : 2;
+    }
     dbc_db db;
-    if (cli_load_dbc("drillhil decode", dbc_path, &db) < 0) {
+    if (cli_load_dbc("drillhil decode", a.dbc_path, &db) < 0) {
         return 2;
     }
     FILE *in = stdin;
     const char *name = "<stdin>";
-    if (trace != NULL && strcmp(trace, "-") != 0) {
-        in = fopen(trace, "r");
+    if (a.trace != NULL && strcmp(a.trace, "-") != 0) {
+        in = fopen(a.trace, "r");
         if (in == NULL) {
-            fprintf(stderr, "drillhil decode: %s: %s\n", trace, strerror(errno));
+            fprintf(stderr, "drillhil decode: %s: %s\n", a.trace, strerror(errno));
             dbc_free(&db);
             return 1;
         }
-        name = trace;
+        name = a.trace;
     }
     size_t n_cols = 0;
     for (size_t i = 0; i < db.n_messages; i++) {
         n_cols += db.messages[i].n_signals;
     }
     int rc;
-    decoder d = {.db = &db, .csv = csv, .max_delta = (uint8_t)max_delta, .n_cols = n_cols};
+    decoder d = {.db = &db, .csv = a.csv, .max_delta = (uint8_t)a.max_delta, .n_cols = n_cols};
     d.e2e = calloc(db.n_messages + 1u, sizeof *d.e2e);
     d.cells = calloc(n_cols + 1u, sizeof *d.cells);
     d.cellbuf = calloc(n_cols + 1u, CELL);

@@ -3,6 +3,7 @@
  * Markdown. `make docs` writes docs/protocol.md with it, so the document is
  * regenerated from the DBC instead of being edited by hand.
  */
+#include <getopt.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -189,19 +190,28 @@ static void print_catalog(const dbc_db *db, const char *path)
 
 int cmd_protocol(int argc, char **argv)
 {
+    static const struct option options[] = {
+        {"help", no_argument, NULL, 'h'},
+        {"dbc", required_argument, NULL, 256},
+        {NULL, 0, NULL, 0},
+    };
     const char *path = NULL;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
+    int c;
+    optind = 0;
+    while ((c = getopt_long(argc, argv, "+:h", options, NULL)) != -1) {
+        if (c == 'h') {
             usage(stdout);
             return 0;
-        } else if (strcmp(argv[i], "--dbc") == 0 && i + 1 < argc) {
-            path = argv[++i];
-        } else if (strncmp(argv[i], "--dbc=", 6) == 0) {
-            path = argv[i] + 6;
-        } else {
-            fprintf(stderr, "drillhil protocol: unexpected argument '%s' (see --help)\n", argv[i]);
+        }
+        if (c != 256) {
+            cli_option_error("drillhil protocol", c, argv, options);
             return 2;
         }
+        path = optarg;
+    }
+    if (optind < argc) {
+        fprintf(stderr, "drillhil protocol: unexpected argument '%s' (see --help)\n", argv[optind]);
+        return 2;
     }
     dbc_db db;
     if (cli_load_dbc("drillhil protocol", path, &db) < 0) {

@@ -60,11 +60,9 @@ static void on_signal(int sig)
 
 typedef struct {
     const char *iface;
-    const char *preset;
-    const char *config_path;
+    cli_sources src; /* --preset, --config, --set, --duration */
     const char *dbc_path;
     const char *trace_path;
-    const char *duration;
     run_clock clock;
     int rt_prio;  /* 0 = none */
     int cpu;      /* -1 = any */
@@ -128,69 +126,93 @@ static int parse_int(const char *s, long lo, long hi, long *out)
     return 0;
 }
 
+enum { OPT_IFACE = 256, OPT_PRESET, OPT_CONFIG, OPT_DBC, OPT_TRACE, OPT_DURATION, OPT_SET, OPT_CLOCK, OPT_RT, OPT_CPU,
+       OPT_QUIET };
+
+static const struct option run_long_options[] = {
+    {"help", no_argument, NULL, 'h'},
+    {"iface", required_argument, NULL, OPT_IFACE},
+    {"preset", required_argument, NULL, OPT_PRESET},
+    {"config", required_argument, NULL, OPT_CONFIG},
+    {"dbc", required_argument, NULL, OPT_DBC},
+    {"trace", required_argument, NULL, OPT_TRACE},
+    {"duration", required_argument, NULL, OPT_DURATION},
+    {"set", required_argument, NULL, OPT_SET},
+    {"clock", required_argument, NULL, OPT_CLOCK},
+    {"rt", required_argument, NULL, OPT_RT},
+    {"cpu", required_argument, NULL, OPT_CPU},
+    {"quiet", no_argument, NULL, OPT_QUIET},
+    {NULL, 0, NULL, 0},
+};
+
+/* The options that take a number or a choice. */
+static int parse_value_option(int c, const char *v, run_options *o)
+{
+    long n;
+    if (c == OPT_CLOCK) {
+        if (strcmp(v, "lockstep") == 0) {
+            o->clock = RUN_LOCKSTEP;
+        } else if (strcmp(v, "realtime") == 0) {
+            o->clock = RUN_REALTIME;
+        } else if (strcmp(v, "free") == 0) {
+            o->clock = RUN_FREE;
+        } else {
+            fprintf(stderr, "drillhil run: --clock %s: expected lockstep, realtime or free\n", v);
+            return -EINVAL;
+        }
+        return 0;
+    }
+    if (c == OPT_RT) {
+        if (parse_int(v, 1, 99, &n) < 0) {
+            fprintf(stderr, "drillhil run: --rt %s: expected a priority 1..99\n", v);
+            return -EINVAL;
+        }
+        o->rt_prio = (int)n;
+        return 0;
+    }
+    if (parse_int(v, 0, CPU_SETSIZE - 1, &n) < 0) {
+        fprintf(stderr, "drillhil run: --cpu %s: expected a CPU number\n", v);
+        return -EINVAL;
+    }
+    o->cpu = (int)n;
+    return 0;
+}
+
 static int parse_options(int argc, char **argv, run_options *o)
 {
     static char catalog[600];
-    *o = (run_options){.preset = "field-wave", .dbc_path = dbc_default_catalog(catalog, sizeof catalog),
+    *o = (run_options){.src = {.preset = "field-wave"}, .dbc_path = dbc_default_catalog(catalog, sizeof catalog),
                        .clock = RUN_LOCKSTEP, .cpu = -1};
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        long n;
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+    int c;
+    optind = 0;
+    while ((c = getopt_long(argc, argv, "+:h", run_long_options, NULL)) != -1) {
+        int rc = 0;
+        switch (c) {
+        case 'h':
             run_usage(stdout);
             exit(0);
-        }
-        if (strcmp(a, "--quiet") == 0) {
-            o->quiet = 1;
-            continue;
-        }
-        if (v == NULL) {
-            fprintf(stderr, "drillhil run: '%s' needs a value (or is unknown; see --help)\n", a);
+        case OPT_IFACE: o->iface = optarg; break;
+        case OPT_PRESET: o->src.preset = optarg; break;
+        case OPT_CONFIG: o->src.config_path = optarg; break;
+        case OPT_DBC: o->dbc_path = optarg; break;
+        case OPT_TRACE: o->trace_path = optarg; break;
+        case OPT_DURATION: o->src.duration = optarg; break;
+        case OPT_SET: rc = cli_sources_add_set(&o->src, "drillhil run", optarg); break;
+        case OPT_QUIET: o->quiet = 1; break;
+        case OPT_CLOCK:
+        case OPT_RT:
+        case OPT_CPU: rc = parse_value_option(c, optarg, o); break;
+        default:
+            cli_option_error("drillhil run", c, argv, run_long_options);
             return -EINVAL;
         }
-        i++;
-        if (strcmp(a, "--iface") == 0) {
-            o->iface = v;
-        } else if (strcmp(a, "--preset") == 0) {
-            o->preset = v;
-        } else if (strcmp(a, "--config") == 0) {
-            o->config_path = v;
-        } else if (strcmp(a, "--dbc") == 0) {
-            o->dbc_path = v;
-        } else if (strcmp(a, "--trace") == 0) {
-            o->trace_path = v;
-        } else if (strcmp(a, "--duration") == 0) {
-            o->duration = v;
-        } else if (strcmp(a, "--set") == 0) {
-            /* applied after the preset and the file */
-        } else if (strcmp(a, "--clock") == 0) {
-            if (strcmp(v, "lockstep") == 0) {
-                o->clock = RUN_LOCKSTEP;
-            } else if (strcmp(v, "realtime") == 0) {
-                o->clock = RUN_REALTIME;
-            } else if (strcmp(v, "free") == 0) {
-                o->clock = RUN_FREE;
-            } else {
-                fprintf(stderr, "drillhil run: --clock %s: expected lockstep, realtime or free\n", v);
-                return -EINVAL;
-            }
-        } else if (strcmp(a, "--rt") == 0) {
-            if (parse_int(v, 1, 99, &n) < 0) {
-                fprintf(stderr, "drillhil run: --rt %s: expected a priority 1..99\n", v);
-                return -EINVAL;
-            }
-            o->rt_prio = (int)n;
-        } else if (strcmp(a, "--cpu") == 0) {
-            if (parse_int(v, 0, CPU_SETSIZE - 1, &n) < 0) {
-                fprintf(stderr, "drillhil run: --cpu %s: expected a CPU number\n", v);
-                return -EINVAL;
-            }
-            o->cpu = (int)n;
-        } else {
-            fprintf(stderr, "drillhil run: unknown option '%s' (see --help)\n", a);
+        if (rc < 0) {
             return -EINVAL;
         }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "drillhil run: unexpected argument '%s' (see --help)\n", argv[optind]);
+        return -EINVAL;
     }
     if (o->iface == NULL) {
         fprintf(stderr, "drillhil run: --iface is required (e.g. --iface vcan0)\n");
@@ -465,8 +487,7 @@ int cmd_run(int argc, char **argv)
     static config cfg;
     char msg[512];
     if (parse_options(argc, argv, &st.opt) < 0 ||
-        cli_load_config("drillhil run", argc, argv, st.opt.preset, st.opt.config_path, st.opt.duration, &sc, &hc,
-                        &cfg) < 0) {
+        cli_load_config("drillhil run", &st.opt.src, &sc, &hc, &cfg) < 0) {
         return 2;
     }
     if (st.opt.clock == RUN_FREE && sc.drive.source == DRIVE_TRACE) {
@@ -476,7 +497,7 @@ int cmd_run(int argc, char **argv)
     }
     st.sock.fd = -1; /* not open yet: nothing to close on an early exit */
     /* only --duration ends a HIL run: a preset's sim.duration is for batch runs */
-    st.duration_s = st.opt.duration != NULL ? sc.duration_s : HUGE_VAL;
+    st.duration_s = st.opt.src.duration != NULL ? sc.duration_s : HUGE_VAL;
     st.latency = calloc(1, sizeof *st.latency);
     drive internal;
     int rc = rig_open(&st.rig, &sc, &hc, st.opt.dbc_path, msg, sizeof msg);

@@ -2,9 +2,11 @@
 #include "config/config.h"
 
 #include <errno.h>
+#include <getopt.h>
 #include <ini.h>
 #include <limits.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -93,66 +95,109 @@ static void choices_list(const config_key *k, char *buf, size_t len)
     }
 }
 
-/* Parses and range-checks; writes the reason (without prefix) into why. */
-static int parse_value(const config_key *k, void *target, const char *value, char *why, size_t len)
+static int parse_double(const config_key *k, char *field, const char *value, char *why, size_t len)
 {
-    char *field = (char *)target + k->offset;
     char *end = NULL;
-    switch (k->type) {
-    case CONFIG_DOUBLE: {
-        errno = 0;
-        const double v = strtod(value, &end);
-        if (end == value || *end != '\0') {
-            snprintf(why, len, "'%s' is not a number", value);
-            return -EINVAL;
-        }
-        if (!isfinite(v) || errno == ERANGE) {
-            snprintf(why, len, "'%s' is not a finite number", value);
-            return -EINVAL;
-        }
-        const int low = (k->flags & CONFIG_MIN_OPEN) ? !(v > k->min) : !(v >= k->min);
-        if (low || v > k->max) {
-            snprintf(why, len, "%s is out of range %s%g, %g] %s", value,
-                     (k->flags & CONFIG_MIN_OPEN) ? "(" : "[", k->min, k->max, k->unit);
-            return -ERANGE;
-        }
-        memcpy(field, &v, sizeof v);
-        return 0;
+    errno = 0;
+    const double v = strtod(value, &end);
+    if (end == value || *end != '\0') {
+        snprintf(why, len, "'%s' is not a number", value);
+        return -EINVAL;
     }
-    case CONFIG_INT: {
-        errno = 0;
-        const long v = strtol(value, &end, 10);
-        if (end == value || *end != '\0') {
-            snprintf(why, len, "'%s' is not an integer", value);
-            return -EINVAL;
-        }
-        if (errno == ERANGE || (double)v < k->min || (double)v > k->max || v > INT_MAX || v < INT_MIN) {
-            snprintf(why, len, "%s is out of range [%g, %g]", value, k->min, k->max);
-            return -ERANGE;
-        }
+    const int inf_ok = (k->flags & CONFIG_INF_OK) && isinf(v) && v > 0.0;
+    if ((!isfinite(v) && !inf_ok) || errno == ERANGE) {
+        snprintf(why, len, "'%s' is not a finite number", value);
+        return -EINVAL;
+    }
+    const int low = (k->flags & CONFIG_MIN_OPEN) ? !(v > k->min) : !(v >= k->min);
+    if (!inf_ok && (low || v > k->max)) {
+        snprintf(why, len, "%s is out of range %s%g, %g]%s%s", value,
+                 (k->flags & CONFIG_MIN_OPEN) ? "(" : "[", k->min, k->max,
+                 (k->flags & CONFIG_INF_OK) ? " or inf " : " ", k->unit);
+        return -ERANGE;
+    }
+    memcpy(field, &v, sizeof v);
+    return 0;
+}
+
+static int parse_int(const config_key *k, char *field, const char *value, char *why, size_t len)
+{
+    char *end = NULL;
+    errno = 0;
+    const long v = strtol(value, &end, 10);
+    if (end == value || *end != '\0') {
+        snprintf(why, len, "'%s' is not an integer", value);
+        return -EINVAL;
+    }
+    const int as_long = k->size == sizeof(long);
+    if (errno == ERANGE || (double)v < k->min || (double)v > k->max ||
+        (!as_long && (v > INT_MAX || v < INT_MIN))) {
+        snprintf(why, len, "%s is out of range [%g, %g]", value, k->min, k->max);
+        return -ERANGE;
+    }
+    if (as_long) {
+        memcpy(field, &v, sizeof v);
+    } else {
         const int iv = (int)v;
         memcpy(field, &iv, sizeof iv);
-        return 0;
     }
-    case CONFIG_ENUM:
-        for (int i = 0; k->choices[i]; i++) {
-            if (strcmp(k->choices[i], value) == 0) {
-                memcpy(field, &i, sizeof i);
-                return 0;
-            }
+    return 0;
+}
+
+static int parse_enum(const config_key *k, char *field, const char *value, char *why, size_t len)
+{
+    for (int i = 0; k->choices[i]; i++) {
+        if (strcmp(k->choices[i], value) == 0) {
+            memcpy(field, &i, sizeof i);
+            return 0;
         }
-        {
-            char list[160];
-            choices_list(k, list, sizeof list);
-            snprintf(why, len, "'%s' is not one of %s", value, list);
-        }
+    }
+    char list[160];
+    choices_list(k, list, sizeof list);
+    snprintf(why, len, "'%s' is not one of %s", value, list);
+    return -EINVAL;
+}
+
+static int parse_bool(char *field, const char *value, char *why, size_t len)
+{
+    bool b;
+    if (strcmp(value, "true") == 0 || strcmp(value, "1") == 0) {
+        b = true;
+    } else if (strcmp(value, "false") == 0 || strcmp(value, "0") == 0) {
+        b = false;
+    } else {
+        snprintf(why, len, "'%s' is not true or false", value);
         return -EINVAL;
+    }
+    memcpy(field, &b, sizeof b);
+    return 0;
+}
+
+int config_parse(const config_key *k, void *target, const char *value, char *why, size_t len)
+{
+    char *field = (char *)target + k->offset;
+    switch (k->type) {
+    case CONFIG_DOUBLE:
+        return parse_double(k, field, value, why, len);
+    case CONFIG_INT:
+        return parse_int(k, field, value, why, len);
+    case CONFIG_ENUM:
+        return parse_enum(k, field, value, why, len);
     case CONFIG_STRING:
         if (strlen(value) >= k->size) {
             snprintf(why, len, "value longer than %zu characters", k->size - 1);
             return -ERANGE;
         }
         memcpy(field, value, strlen(value) + 1);
+        return 0;
+    case CONFIG_BOOL:
+        return parse_bool(field, value, why, len);
+    case CONFIG_STRREF:
+        if (value[0] == '\0') {
+            snprintf(why, len, "empty value");
+            return -EINVAL;
+        }
+        memcpy(field, &value, sizeof value);
         return 0;
     default:
         snprintf(why, len, "key of unknown type");
@@ -173,13 +218,32 @@ int config_set(config *c, const char *name, const char *value, const char *origi
         snprintf(msg, msg_len, "%s%sunknown key '%s' (drillhil config lists them)", pre, sep, name);
         return -ENOENT;
     }
-    const int rc = parse_value(k, target, value, why, sizeof why);
+    const int rc = config_parse(k, target, value, why, sizeof why);
     if (rc < 0) {
         snprintf(msg, msg_len, "%s%s%s: %s", pre, sep, name, why);
         return rc;
     }
     snprintf(c->origin[i], CONFIG_ORIGIN_MAX, "%s", origin ? origin : "");
     return 0;
+}
+
+void config_getopt_error(int c, char *const *argv, const struct option *longopts, char *msg, size_t msg_len)
+{
+    const char *name = NULL;
+    for (size_t i = 0; optopt > 255 && longopts[i].name != NULL; i++) {
+        if (longopts[i].val == optopt) {
+            name = longopts[i].name;
+        }
+    }
+    if (name != NULL) {
+        snprintf(msg, msg_len, c == ':' ? "--%s needs a value (see --help)" : "--%s takes no value", name);
+    } else if (optopt > 0 && optopt <= 255) {
+        snprintf(msg, msg_len, c == ':' ? "-%c needs a value (see --help)" : "unknown option '-%c' (see --help)",
+                 optopt);
+    } else {
+        const char *a = argv[optind - 1];
+        snprintf(msg, msg_len, "unknown option '%.*s' (see --help)", (int)strcspn(a, "="), a);
+    }
 }
 
 int config_set_arg(config *c, const char *arg, char *msg, size_t msg_len)
@@ -260,6 +324,9 @@ void config_format_at(const config_key *k, const void *target, char *buf, size_t
     const char *field = (const char *)target + k->offset;
     double d;
     int i;
+    long l;
+    bool b;
+    const char *ref;
     switch (k->type) {
     case CONFIG_DOUBLE:
         memcpy(&d, field, sizeof d);
@@ -277,6 +344,11 @@ void config_format_at(const config_key *k, const void *target, char *buf, size_t
         }
         break;
     case CONFIG_INT:
+        if (k->size == sizeof(long)) {
+            memcpy(&l, field, sizeof l);
+            snprintf(buf, len, "%ld", l);
+            break;
+        }
         memcpy(&i, field, sizeof i);
         snprintf(buf, len, "%d", i);
         break;
@@ -286,6 +358,14 @@ void config_format_at(const config_key *k, const void *target, char *buf, size_t
         break;
     case CONFIG_STRING:
         snprintf(buf, len, "%s", field);
+        break;
+    case CONFIG_BOOL:
+        memcpy(&b, field, sizeof b);
+        snprintf(buf, len, "%s", b ? "true" : "false");
+        break;
+    case CONFIG_STRREF:
+        memcpy(&ref, field, sizeof ref);
+        snprintf(buf, len, "%s", ref ? ref : "");
         break;
     default:
         snprintf(buf, len, "?");

@@ -8,8 +8,11 @@
  * [iomap] this way).
  *
  * Values: CONFIG_DOUBLE (strtod, the whole string, finite, in [min, max] or (min, max] with
- * CONFIG_MIN_OPEN), CONFIG_INT (base 10, int, in range), CONFIG_ENUM (one of choices, stored as
- * int), CONFIG_STRING (copied into a char[size] field, must fit).
+ * CONFIG_MIN_OPEN; CONFIG_INF_OK also admits +inf), CONFIG_INT (base 10, in range, stored as an
+ * int, or as a long when size == sizeof(long)), CONFIG_ENUM (one of choices, stored as int),
+ * CONFIG_STRING (copied into a char[size] field, must fit), CONFIG_BOOL (true|false|1|0, stored
+ * as bool), CONFIG_STRREF (a non-empty string stored as the const char * given: only for values
+ * that outlive the target, such as argv; drive-fw's command line).
  * Sources: an INI file (Debian's libinih) and "--set section.key=value" arguments; each key
  * remembers where it was last set (config_origin) so later cross-field errors can name it.
  *
@@ -22,9 +25,17 @@
 
 #include <stddef.h>
 
-typedef enum config_type { CONFIG_DOUBLE, CONFIG_INT, CONFIG_ENUM, CONFIG_STRING } config_type;
+typedef enum config_type {
+    CONFIG_DOUBLE,
+    CONFIG_INT,
+    CONFIG_ENUM,
+    CONFIG_STRING,
+    CONFIG_BOOL,
+    CONFIG_STRREF
+} config_type;
 
 #define CONFIG_MIN_OPEN 1u  /* the value must be > min (not >=) */
+#define CONFIG_INF_OK 2u    /* DOUBLE: +inf is admitted besides [min, max] */
 
 typedef struct config_key {
     const char *name;              /* "section.key" */
@@ -70,6 +81,24 @@ const config_key *config_find(const config *c, const char *name);
 /** Parses value into the key's field. origin (may be NULL) is remembered and prefixes msg. */
 int config_set(config *c, const char *name, const char *value, const char *origin, char *msg,
                size_t msg_len);
+
+/**
+ * The engine itself, for callers with their own bookkeeping (drive-fw's options): parses value
+ * into k's field of target. 0, -EINVAL or -ERANGE; why gets the reason without a prefix
+ * ("'12x' is not a number", "1.5 is out of range (0, 1]").
+ */
+int config_parse(const config_key *k, void *target, const char *value, char *why, size_t why_len);
+
+struct option;
+
+/**
+ * What getopt_long refused, as one line for the caller to print after its program name: c is
+ * its return value ('?' or ':', with an optstring that starts with ':'), argv and longopts the
+ * ones it was given (the long options' values must be above 255, so that optopt tells them
+ * from short options). "unknown option '--x' (see --help)", "--x needs a value (see --help)",
+ * "--x takes no value".
+ */
+void config_getopt_error(int c, char *const *argv, const struct option *longopts, char *msg, size_t msg_len);
 
 /** "--set section.key=value". */
 int config_set_arg(config *c, const char *arg, char *msg, size_t msg_len);

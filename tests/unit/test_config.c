@@ -6,6 +6,9 @@
 #include <cmocka.h>
 
 #include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -125,6 +128,97 @@ static void test_extension_table(void **state)
     assert_string_equal(buf, "0.002");
 }
 
+/* The types and flags drive-fw's options use, through config_parse (the engine alone). */
+typedef struct opt_target {
+    double rate;
+    long count;
+    bool flag;
+    const char *name;
+} opt_target;
+
+static const config_key opt_keys[] = {
+    {"rate", CONFIG_DOUBLE, "N m/s", offsetof(opt_target, rate), 0, 0.0, HUGE_VAL,
+     CONFIG_MIN_OPEN | CONFIG_INF_OK, NULL, "a rate, inf = none"},
+    {"count", CONFIG_INT, "", offsetof(opt_target, count), sizeof(long), 0, 1e6, 0, NULL, "frames"},
+    {"flag", CONFIG_BOOL, "", offsetof(opt_target, flag), 0, 0, 0, 0, NULL, "a switch"},
+    {"name", CONFIG_STRREF, "", offsetof(opt_target, name), 0, 0, 0, 0, NULL, "kept by pointer"},
+};
+
+static void expect_parse(size_t key, const char *value, int rc, const char *needle)
+{
+    opt_target t = {0};
+    char why[160] = "";
+    assert_int_equal(config_parse(&opt_keys[key], &t, value, why, sizeof why), rc);
+    if (needle != NULL) {
+        assert_non_null(strstr(why, needle));
+    }
+}
+
+static void test_option_types(void **state)
+{
+    (void)state;
+    opt_target t = {0};
+    char why[160], buf[32];
+    assert_int_equal(config_parse(&opt_keys[0], &t, "inf", why, sizeof why), 0);
+    assert_true(isinf(t.rate) && t.rate > 0.0);
+    assert_int_equal(config_parse(&opt_keys[0], &t, "2.5e5", why, sizeof why), 0);
+    assert_true(t.rate == 2.5e5);
+    expect_parse(0, "-inf", -EINVAL, "finite");
+    expect_parse(0, "nan", -EINVAL, "finite");
+    expect_parse(0, "0", -ERANGE, "(0, inf] or inf N m/s");
+    /* a long field: all of it is written, and formatted back */
+    t.count = -1;
+    assert_int_equal(config_parse(&opt_keys[1], &t, "999999", why, sizeof why), 0);
+    assert_true(t.count == 999999L);
+    config_format_at(&opt_keys[1], &t, buf, sizeof buf);
+    assert_string_equal(buf, "999999");
+    expect_parse(1, "1000001", -ERANGE, "[0, 1e+06]");
+    expect_parse(1, "1.5", -EINVAL, "not an integer");
+    assert_int_equal(config_parse(&opt_keys[2], &t, "true", why, sizeof why), 0);
+    assert_true(t.flag);
+    assert_int_equal(config_parse(&opt_keys[2], &t, "0", why, sizeof why), 0);
+    assert_false(t.flag);
+    expect_parse(2, "yes", -EINVAL, "not true or false");
+    config_format_at(&opt_keys[2], &t, buf, sizeof buf);
+    assert_string_equal(buf, "false");
+    static const char value[] = "vcan0";
+    assert_int_equal(config_parse(&opt_keys[3], &t, value, why, sizeof why), 0);
+    assert_ptr_equal(t.name, value);
+    expect_parse(3, "", -EINVAL, "empty");
+    /* the keys of the INI users keep their messages: no "inf" where it is not admitted */
+    assert_int_equal(config_set_arg(&cfg, "sim.dt=-1", msg, sizeof msg), -ERANGE);
+    assert_null(strstr(msg, "inf"));
+}
+
+static void test_getopt_error(void **state)
+{
+    (void)state;
+    static const struct option lo[] = {
+        {"iface", required_argument, NULL, 256},
+        {"quiet", no_argument, NULL, 257},
+        {NULL, 0, NULL, 0},
+    };
+    static const struct {
+        const char *arg;
+        const char *want;
+    } cases[] = {
+        {"--frob=1", "unknown option '--frob' (see --help)"},
+        {"--quiet=1", "--quiet takes no value"},
+        {"--iface", "--iface needs a value (see --help)"},
+        {"-x", "unknown option '-x' (see --help)"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char a0[] = "prog", a1[32];
+        snprintf(a1, sizeof a1, "%s", cases[i].arg);
+        char *argv[] = {a0, a1, NULL};
+        optind = 0;
+        const int c = getopt_long(2, argv, "+:h", lo, NULL);
+        assert_true(c == '?' || c == ':');
+        config_getopt_error(c, argv, lo, msg, sizeof msg);
+        assert_string_equal(msg, cases[i].want);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -133,6 +227,8 @@ int main(void)
         cmocka_unit_test_setup(test_ini_file, setup),
         cmocka_unit_test_setup(test_check_dt, setup),
         cmocka_unit_test_setup(test_extension_table, setup),
+        cmocka_unit_test_setup(test_option_types, setup),
+        cmocka_unit_test(test_getopt_error),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,15 +1,19 @@
 /* fw_tune against the published numbers (physics-and-control.md, NORCE
  * Simulator4nDOF, Aarsnes & Shor Well B). */
+#include <errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include <cmocka.h>
 
 #include "firmware-sim/core/fw.h"
 #include "firmware-sim/core/fw_tune.h"
+#include "firmware-sim/host/dfw_opts.h"
+#include "config/preset.h"
 
 #define PI 3.14159265358979323846
 
@@ -140,8 +144,9 @@ static void test_gains(void **state)
     assert_int_equal(fw_tune_gains(FW_LAW_PI, &p, -1.0, &c), -FW_EINVAL);
 }
 
-/* Aarsnes & Shor Well B (parameters_WellB.m): closed forms recomputed here. */
-static void test_well_b(void **state)
+/* Aarsnes & Shor Well B as published (parameters_WellB.m, its four collar sections): closed
+ * forms recomputed here. drive-fw's well-b preset is the emulator's Well B instead (below). */
+static void test_well_b_published(void **state)
 {
     (void)state;
     const double od = 0.146529, id = 0.123024, g = 61e9, rho = 7850.0;
@@ -177,6 +182,59 @@ static void test_well_b(void **state)
     assert_true(fabs(c.kp_nms_per_rad - 1993.0) < 0.1 && fabs(c.ki_nm_per_rad - 4271.0) < 0.1);
 }
 
+/* drive-fw's --string well-b is the string the emulator's field-lumped / field-wave presets
+ * build (config/wells.h): same pipe and material, and as lumped BHA what the plant has below
+ * the pipe, rho I_p L of the collars plus the bit. */
+static void test_well_b_is_the_plant(void **state)
+{
+    (void)state;
+    static const char *const presets[] = {"field-wave", "field-lumped"};
+    fw_string_data d;
+    assert_int_equal(dfw_opts_string_data(DFW_STRING_WELL_B, &d), 0);
+    for (size_t i = 0; i < 2; i++) {
+        sim_config sc;
+        assert_int_equal(preset_apply(presets[i], &sc), 0);
+        const plant_params *p = &sc.plant;
+        assert_true(d.pipe.od_m == p->pipe_od && d.pipe.id_m == p->pipe_id);
+        assert_true(d.pipe.length_m == p->pipe_length);
+        assert_true(d.pipe.shear_modulus_pa == p->g && d.pipe.density_kg_m3 == p->rho);
+        assert_true(d.bha_inertia_kgm2 ==
+                    p->rho * fw_tune_polar_moment(p->bha_od, p->bha_id) * p->bha_length + p->j_bit);
+    }
+    assert_true(fabs(d.bha_inertia_kgm2 - 317.6) < 0.05);
+    /* the tuning drive-fw derives from it (docs/firmware.md), J_TD = plant.j_top */
+    char *argv[] = {"drive-fw", "--iface", "vcan0", "--law", "softtorque", "--speed-rpm", "80",
+                    "--string", "well-b", NULL};
+    dfw_opts o;
+    assert_int_equal(dfw_opts_parse(&o, 9, argv, stdout, stderr), DFW_PARSE_OK);
+    fw_config c;
+    fw_string_props p;
+    assert_int_equal(dfw_opts_config(&o, 0.01, &c, &p, stderr), 0);
+    assert_true(c.j_td_kgm2 == 2900.0);
+    assert_true(fabs(p.zeta_nms_per_rad - 497.9) < 0.05);
+    assert_true(fabs(p.f1_hz - 0.1832) < 0.00005);
+    assert_true(fabs(c.kp_nms_per_rad - 1991.4) < 0.05 && fabs(c.ki_nm_per_rad - 3842.9) < 0.05);
+    assert_int_equal(dfw_opts_string_data(DFW_STRING_FIELD_2DOF, &d), -EINVAL);
+}
+
+/* --string field-2dof is the emulator's field-2dof preset: k, the BHA and the table inertia. */
+static void test_field_2dof_is_the_plant(void **state)
+{
+    (void)state;
+    sim_config sc;
+    assert_int_equal(preset_apply("field-2dof", &sc), 0);
+    char *argv[] = {"drive-fw", "--iface", "vcan0", "--law", "pi", "--speed-rpm", "60", "--string",
+                    "field-2dof", NULL};
+    dfw_opts o;
+    assert_int_equal(dfw_opts_parse(&o, 9, argv, stdout, stderr), DFW_PARSE_OK);
+    fw_config c;
+    fw_string_props p, q;
+    assert_int_equal(dfw_opts_config(&o, 0.01, &c, &p, stderr), 0);
+    assert_int_equal(fw_tune_lumped(sc.plant.k, sc.plant.j_bit, &q), 0);
+    assert_true(p.f1_hz == q.f1_hz && p.zeta_nms_per_rad == q.zeta_nms_per_rad);
+    assert_true(p.bha_inertia_kgm2 == sc.plant.j_bit && c.j_td_kgm2 == sc.plant.j_top);
+}
+
 /* Lumped 2-DOF: f_1 = sqrt(k/J_b) / 2 pi; zeta_eq = sqrt(k J_b). */
 static void test_lumped(void **state)
 {
@@ -210,7 +268,9 @@ int main(void)
         cmocka_unit_test(test_bha_from_geometry),
         cmocka_unit_test(test_rejects_bad_data),
         cmocka_unit_test(test_gains),
-        cmocka_unit_test(test_well_b),
+        cmocka_unit_test(test_well_b_published),
+        cmocka_unit_test(test_well_b_is_the_plant),
+        cmocka_unit_test(test_field_2dof_is_the_plant),
         cmocka_unit_test(test_lumped),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
