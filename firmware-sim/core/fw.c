@@ -4,7 +4,8 @@
 #include <math.h>
 #include <stddef.h>
 
-#define FW_PI 3.14159265358979323846
+#include "src/units.h"
+
 
 static double clamp(double x, double lo, double hi)
 {
@@ -20,7 +21,7 @@ static double clamp(double x, double lo, double hi)
 /* Pole of a first-order filter with corner fc, mapped exactly (z = e^{s dt}). */
 static double pole(double fc_hz, double dt_s)
 {
-    return exp(-2.0 * FW_PI * fc_hz * dt_s);
+    return exp(-2.0 * UNITS_PI * fc_hz * dt_s);
 }
 
 /* Low-pass with that pole, unit DC gain, fed the current sample (no added
@@ -222,6 +223,63 @@ static double safe_step(fw_state *s, fw_output *out, uint32_t flags)
     return s->cmd;
 }
 
+/* Measurement filters, the setpoint ramp and the speed error the law acts on (Z-Torque: less
+ * the high-passed string torque, *tau_hat before the filter). */
+static double control_error(fw_state *s, const fw_measurements *m, const fw_setpoints *sp, uint32_t *flags,
+                            double *tau_hat)
+{
+    const fw_config *c = &s->cfg;
+    /* Measurement filters and the acceleration (backward difference). */
+    s->w_f_prev = s->w_f;
+    s->w_f = lowpass(s->w_f, s->a_enc, m->speed_rad_s);
+    s->acc = lowpass(s->acc, s->a_acc, (s->w_f - s->w_f_prev) / c->dt_s);
+
+    /* Setpoint ramp. */
+    const double dw = c->speed_ramp_rad_per_s2 * c->dt_s;
+    const double gap = sp->speed_rad_s - s->w_ref;
+    if (gap > dw || gap < -dw) {
+        *flags |= FW_FLAG_RAMPING;
+    }
+    s->w_ref += clamp(gap, -dw, dw);
+
+    double e = s->w_ref - s->w_f;
+    if (c->law == FW_LAW_ZTORQUE) {
+        *tau_hat = ztorque_source(s, m);
+        /* High-pass with the same pole mapping and a zero at z = 1:
+         * y_k = a (y_{k-1} + x_k - x_{k-1}); then the low-pass. */
+        s->tau_hp = s->a_hp * (s->tau_hp + *tau_hat - s->tau_hat_prev);
+        s->tau_hat_prev = *tau_hat;
+        s->tau_lp = lowpass(s->tau_lp, s->a_lp, s->tau_hp);
+        e -= c->kz * s->tau_lp / c->zeta_nms_per_rad;
+    }
+    return e;
+}
+
+/* The law's output u through the magnitude and rate limits, and the integrator update. */
+static double limit_and_integrate(fw_state *s, double u, double e, uint32_t *flags)
+{
+    const fw_config *c = &s->cfg;
+    double cmd = clamp(u, c->torque_min_nm, c->torque_max_nm);
+    if (cmd < u || cmd > u) {
+        *flags |= FW_FLAG_TORQUE_LIMIT;
+    }
+    const double du = c->torque_rate_nm_per_s * c->dt_s;
+    const double limited = clamp(cmd, s->cmd - du, s->cmd + du);
+    if (limited < cmd || limited > cmd) {
+        *flags |= FW_FLAG_RATE_LIMIT;
+    }
+
+    /* Conditional integration: integrate unless a limit holds the command
+     * back and the error would push the law further into that limit. */
+    if ((limited < u && e > 0.0) || (limited > u && e < 0.0)) {
+        *flags |= FW_FLAG_INT_HELD;
+    } else {
+        s->integral += c->dt_s * e;
+    }
+    s->cmd = limited;
+    return limited;
+}
+
 double fw_step(fw_state *s, const fw_measurements *m, const fw_setpoints *sp, fw_output *out)
 {
     if (s == NULL) {
@@ -245,30 +303,8 @@ double fw_step(fw_state *s, const fw_measurements *m, const fw_setpoints *sp, fw
         restart(s, m);
     }
 
-    /* Measurement filters and the acceleration (backward difference). */
-    s->w_f_prev = s->w_f;
-    s->w_f = lowpass(s->w_f, s->a_enc, m->speed_rad_s);
-    s->acc = lowpass(s->acc, s->a_acc, (s->w_f - s->w_f_prev) / c->dt_s);
-
-    /* Setpoint ramp. */
-    const double dw = c->speed_ramp_rad_per_s2 * c->dt_s;
-    const double gap = sp->speed_rad_s - s->w_ref;
-    if (gap > dw || gap < -dw) {
-        flags |= FW_FLAG_RAMPING;
-    }
-    s->w_ref += clamp(gap, -dw, dw);
-
-    double e = s->w_ref - s->w_f;
     double tau_hat = 0.0;
-    if (c->law == FW_LAW_ZTORQUE) {
-        tau_hat = ztorque_source(s, m);
-        /* High-pass with the same pole mapping and a zero at z = 1:
-         * y_k = a (y_{k-1} + x_k - x_{k-1}); then the low-pass. */
-        s->tau_hp = s->a_hp * (s->tau_hp + tau_hat - s->tau_hat_prev);
-        s->tau_hat_prev = tau_hat;
-        s->tau_lp = lowpass(s->tau_lp, s->a_lp, s->tau_hp);
-        e -= c->kz * s->tau_lp / c->zeta_nms_per_rad;
-    }
+    const double e = control_error(s, m, sp, &flags, &tau_hat);
 
     /* Forward-Euler integrator: the law uses int(e) up to the last step, so
      * C(z) = Kp + Ki dt / (z - 1). */
@@ -276,25 +312,7 @@ double fw_step(fw_state *s, const fw_measurements *m, const fw_setpoints *sp, fw
     if (c->law == FW_LAW_SOFTTORQUE) {
         u += c->j_comp_kgm2 * s->acc;
     }
-
-    double cmd = clamp(u, c->torque_min_nm, c->torque_max_nm);
-    if (cmd < u || cmd > u) {
-        flags |= FW_FLAG_TORQUE_LIMIT;
-    }
-    const double du = c->torque_rate_nm_per_s * c->dt_s;
-    const double limited = clamp(cmd, s->cmd - du, s->cmd + du);
-    if (limited < cmd || limited > cmd) {
-        flags |= FW_FLAG_RATE_LIMIT;
-    }
-
-    /* Conditional integration: integrate unless a limit holds the command
-     * back and the error would push the law further into that limit. */
-    if ((limited < u && e > 0.0) || (limited > u && e < 0.0)) {
-        flags |= FW_FLAG_INT_HELD;
-    } else {
-        s->integral += c->dt_s * e;
-    }
-    s->cmd = limited;
+    const double limited = limit_and_integrate(s, u, e, &flags);
 
     if (out != NULL) {
         const fw_output o = {

@@ -4,7 +4,8 @@
 #include <math.h>
 #include <stddef.h>
 
-#define FW_PI 3.14159265358979323846
+#include "src/units.h"
+
 
 /* NORCE Simulator4nDOF factors (Configuration.cs): stiff Kp = 50 zeta,
  * Ki = 5 J_TD; SoftTorque Kp = 4 zeta. */
@@ -16,7 +17,7 @@ double fw_tune_polar_moment(double od_m, double id_m)
 {
     const double od2 = od_m * od_m;
     const double id2 = id_m * id_m;
-    return FW_PI * (od2 * od2 - id2 * id2) / 32.0;
+    return UNITS_PI * (od2 * od2 - id2 * id2) / 32.0;
 }
 
 double fw_tune_beta(double ratio)
@@ -25,10 +26,10 @@ double fw_tune_beta(double ratio)
         return -1.0;
     }
     if (isinf(ratio)) {
-        return FW_PI / 2.0;
+        return UNITS_PI / 2.0;
     }
     double lo = 0.0;
-    double hi = FW_PI / 2.0;
+    double hi = UNITS_PI / 2.0;
     for (int i = 0; i < 64; i++) {
         const double mid = 0.5 * (lo + hi);
         if (mid * sin(mid) - ratio * cos(mid) < 0.0) {
@@ -108,7 +109,7 @@ int fw_tune_string(const fw_string_data *d, fw_string_props *props, enum fw_tune
                              : d->bha.density_kg_m3 * fw_tune_polar_moment(d->bha.od_m, d->bha.id_m) *
                                    d->bha.length_m;
     r.beta = fw_tune_beta(r.pipe_inertia_kgm2 / r.bha_inertia_kgm2);
-    r.f1_hz = r.beta * r.wave_speed_m_s / (2.0 * FW_PI * p->length_m);
+    r.f1_hz = r.beta * r.wave_speed_m_s / (2.0 * UNITS_PI * p->length_m);
     *props = r;
     return 0;
 }
@@ -124,7 +125,7 @@ int fw_tune_lumped(double k_t_nm_per_rad, double j_b_kgm2, fw_string_props *prop
     fw_string_props r = {0};
     r.zeta_nms_per_rad = sqrt(k_t_nm_per_rad * j_b_kgm2);
     r.bha_inertia_kgm2 = j_b_kgm2;
-    r.f1_hz = sqrt(k_t_nm_per_rad / j_b_kgm2) / (2.0 * FW_PI);
+    r.f1_hz = sqrt(k_t_nm_per_rad / j_b_kgm2) / (2.0 * UNITS_PI);
     *props = r;
     return 0;
 }
@@ -151,7 +152,7 @@ int fw_tune_gains(enum fw_law law, const fw_string_props *props, double f_t_hz, 
         cfg->ki_nm_per_rad = FW_STIFF_KI_PER_JTD * j_td;
         break;
     case FW_LAW_SOFTTORQUE: {
-        const double w_t = 2.0 * FW_PI * (f_t_hz > 0.0 ? f_t_hz : props->f1_hz);
+        const double w_t = 2.0 * UNITS_PI * (f_t_hz > 0.0 ? f_t_hz : props->f1_hz);
         cfg->kp_nms_per_rad = FW_SOFT_KP_PER_ZETA * zeta;
         cfg->ki_nm_per_rad = w_t * w_t * (j_td - j_comp);
         break;

@@ -6,6 +6,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "units.h"
+
 static const char *const failsafe_choices[] = {"coast", "brake", "hold", NULL};
 static const char *const resume_choices[] = {"auto", "reset", NULL};
 static const char *const yes_no[] = {"no", "yes", NULL};
@@ -111,7 +113,7 @@ int hil_loop_config(const hil_config *hc, const sim_config *sc, double period_s,
                  period_s, sc->dt_s);
         return -EINVAL;
     }
-    const double rpm = 3.14159265358979323846 / 30.0;
+    const double rpm = UNITS_PI / 30.0; /* a multiplier, as it always was: x * (pi / 30) */
     const plant_params *pp = &sc->plant;
     *out = (loop_config){
         .steps_per_period = (unsigned)steps,

@@ -3,7 +3,7 @@
 # libm, apart from the four GCC documents a freestanding environment must
 # provide (memcpy, memmove, memset, memcmp: GCC may emit calls to them for
 # struct copies at any optimisation level), and its sources include only
-# freestanding headers plus <math.h>.
+# freestanding headers plus <math.h> (and the project's libc-free src/units.h).
 # Checks build/libfwcore.a as built by make, then recompiles the core with
 # -ffreestanding at -O0 and -Os (other code generation, other implicit calls).
 set -u
@@ -32,7 +32,7 @@ for f in firmware-sim/core/*.[ch]; do
         hdr=$(echo "$line" | sed -E 's/.*[<"]([^>"]+)[>"].*/\1/')
         case $hdr in
             float.h|iso646.h|limits.h|stdalign.h|stdarg.h|stdbool.h|stddef.h|stdint.h|stdnoreturn.h|math.h) ;;
-            fw.h|fw_tune.h) ;;
+            fw.h|fw_tune.h|src/units.h) ;;   # units.h: constants and inline arithmetic only
             *) echo "FAIL: $f includes <$hdr>, not freestanding"; exit 1 ;;
         esac
     done || exit 1
