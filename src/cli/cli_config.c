@@ -5,14 +5,22 @@
 #include <stdio.h>
 #include <string.h>
 
-int cli_sources_add_set(cli_sources *src, const char *prog, const char *arg)
+int cli_sources_option(cli_sources *src, const char *prog, int c, const char *arg)
 {
-    if (src->n_sets >= CLI_MAX_SETS) {
-        fprintf(stderr, "%s: more than %d --set options\n", prog, CLI_MAX_SETS);
-        return -ENOSPC;
+    switch (c) {
+    case CLI_OPT_PRESET: src->preset = arg; return 1;
+    case CLI_OPT_CONFIG: src->config_path = arg; return 1;
+    case CLI_OPT_DURATION: src->duration = arg; return 1;
+    case CLI_OPT_SET:
+        if (src->n_sets >= CLI_MAX_SETS) {
+            fprintf(stderr, "%s: more than %d --set options\n", prog, CLI_MAX_SETS);
+            return -ENOSPC;
+        }
+        src->sets[src->n_sets++] = arg;
+        return 1;
+    default:
+        return 0;
     }
-    src->sets[src->n_sets++] = arg;
-    return 0;
 }
 
 void cli_option_error(const char *prog, int c, char *const *argv, const struct option *longopts)

@@ -24,8 +24,21 @@ typedef struct cli_sources {
     size_t n_sets;
 } cli_sources;
 
-/** Records one --set. 0, or -ENOSPC after printing "PROG: more than N --set options". */
-int cli_sources_add_set(cli_sources *src, const char *prog, const char *arg);
+/* The getopt_long rows of the options a cli_sources collects (values from 256 up); a command
+ * numbers its own options from CLI_OPT_OWN. */
+enum { CLI_OPT_PRESET = 256, CLI_OPT_CONFIG, CLI_OPT_DURATION, CLI_OPT_SET, CLI_OPT_OWN };
+#define CLI_SOURCE_OPTIONS                                                                      \
+    {"preset", required_argument, NULL, CLI_OPT_PRESET},                                        \
+        {"config", required_argument, NULL, CLI_OPT_CONFIG},                                    \
+        {"duration", required_argument, NULL, CLI_OPT_DURATION},                                \
+        {"set", required_argument, NULL, CLI_OPT_SET}
+
+/**
+ * Takes getopt_long's option c with its argument into src when it is one of
+ * CLI_SOURCE_OPTIONS: 1 taken, 0 not one of them, -ENOSPC after printing "PROG: more than N
+ * --set options".
+ */
+int cli_sources_option(cli_sources *src, const char *prog, int c, const char *arg);
 
 /**
  * Fills sc, hc and cfg from src. On a problem prints "PROG: reason" (naming the file:line or

@@ -62,16 +62,13 @@ static int on_row(void *ctx, const plant_outputs *y, uint64_t step, uint64_t ste
     return 0;
 }
 
-enum { OPT_PRESET = 256, OPT_CONFIG, OPT_CSV, OPT_DBC, OPT_DURATION, OPT_SET };
+enum { OPT_CSV = CLI_OPT_OWN, OPT_DBC };
 
 static const struct option batch_options[] = {
     {"help", no_argument, NULL, 'h'},
-    {"preset", required_argument, NULL, OPT_PRESET},
-    {"config", required_argument, NULL, OPT_CONFIG},
+    CLI_SOURCE_OPTIONS,
     {"csv", required_argument, NULL, OPT_CSV},
     {"dbc", required_argument, NULL, OPT_DBC},
-    {"duration", required_argument, NULL, OPT_DURATION},
-    {"set", required_argument, NULL, OPT_SET},
     {NULL, 0, NULL, 0},
 };
 
@@ -82,21 +79,18 @@ static int batch_options_parse(int argc, char **argv, cli_sources *src, const ch
     int c;
     optind = 0;
     while ((c = getopt_long(argc, argv, "+:h", batch_options, NULL)) != -1) {
-        switch (c) {
-        case 'h':
+        const int taken = cli_sources_option(src, "drillhil batch", c, optarg);
+        if (taken < 0) {
+            return 2;
+        }
+        if (c == 'h') {
             batch_usage(stdout);
             return 1;
-        case OPT_PRESET: src->preset = optarg; break;
-        case OPT_CONFIG: src->config_path = optarg; break;
-        case OPT_CSV: *csv_path = optarg; break;
-        case OPT_DBC: *dbc_path = optarg; break;
-        case OPT_DURATION: src->duration = optarg; break;
-        case OPT_SET:
-            if (cli_sources_add_set(src, "drillhil batch", optarg) < 0) {
-                return 2;
-            }
-            break;
-        default:
+        } else if (c == OPT_CSV) {
+            *csv_path = optarg;
+        } else if (c == OPT_DBC) {
+            *dbc_path = optarg;
+        } else if (!taken) {
             cli_option_error("drillhil batch", c, argv, batch_options);
             batch_usage(stderr);
             return 2;

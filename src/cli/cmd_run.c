@@ -126,18 +126,14 @@ static int parse_int(const char *s, long lo, long hi, long *out)
     return 0;
 }
 
-enum { OPT_IFACE = 256, OPT_PRESET, OPT_CONFIG, OPT_DBC, OPT_TRACE, OPT_DURATION, OPT_SET, OPT_CLOCK, OPT_RT, OPT_CPU,
-       OPT_QUIET };
+enum { OPT_IFACE = CLI_OPT_OWN, OPT_DBC, OPT_TRACE, OPT_CLOCK, OPT_RT, OPT_CPU, OPT_QUIET };
 
 static const struct option run_long_options[] = {
     {"help", no_argument, NULL, 'h'},
     {"iface", required_argument, NULL, OPT_IFACE},
-    {"preset", required_argument, NULL, OPT_PRESET},
-    {"config", required_argument, NULL, OPT_CONFIG},
+    CLI_SOURCE_OPTIONS,
     {"dbc", required_argument, NULL, OPT_DBC},
     {"trace", required_argument, NULL, OPT_TRACE},
-    {"duration", required_argument, NULL, OPT_DURATION},
-    {"set", required_argument, NULL, OPT_SET},
     {"clock", required_argument, NULL, OPT_CLOCK},
     {"rt", required_argument, NULL, OPT_RT},
     {"cpu", required_argument, NULL, OPT_CPU},
@@ -186,18 +182,15 @@ static int parse_options(int argc, char **argv, run_options *o)
     int c;
     optind = 0;
     while ((c = getopt_long(argc, argv, "+:h", run_long_options, NULL)) != -1) {
-        int rc = 0;
-        switch (c) {
+        int rc = cli_sources_option(&o->src, "drillhil run", c, optarg);
+        switch (rc != 0 ? 0 : c) {
+        case 0: break;
         case 'h':
             run_usage(stdout);
             exit(0);
         case OPT_IFACE: o->iface = optarg; break;
-        case OPT_PRESET: o->src.preset = optarg; break;
-        case OPT_CONFIG: o->src.config_path = optarg; break;
         case OPT_DBC: o->dbc_path = optarg; break;
         case OPT_TRACE: o->trace_path = optarg; break;
-        case OPT_DURATION: o->src.duration = optarg; break;
-        case OPT_SET: rc = cli_sources_add_set(&o->src, "drillhil run", optarg); break;
         case OPT_QUIET: o->quiet = 1; break;
         case OPT_CLOCK:
         case OPT_RT:
