@@ -214,6 +214,10 @@ static void test_well_b_is_the_plant(void **state)
     assert_true(fabs(p.zeta_nms_per_rad - 497.9) < 0.05);
     assert_true(fabs(p.f1_hz - 0.1832) < 0.00005);
     assert_true(fabs(c.kp_nms_per_rad - 1991.4) < 0.05 && fabs(c.ki_nm_per_rad - 3842.9) < 0.05);
+    argv[4] = "pi";
+    assert_int_equal(dfw_opts_parse(&o, 9, argv, stdout, stderr), DFW_PARSE_OK);
+    assert_int_equal(dfw_opts_config(&o, 0.01, &c, &p, stderr), 0);
+    assert_true(fabs(c.kp_nms_per_rad - 24892.8) < 0.05 && c.ki_nm_per_rad == 5.0 * 2900.0);
     assert_int_equal(dfw_opts_string_data(DFW_STRING_FIELD_2DOF, &d), -EINVAL);
 }
 
