@@ -11,7 +11,8 @@
 #include <linux/can.h>
 #include <linux/can/error.h>
 
-#define RPM_PER_RAD_S (60.0 / (2.0 * 3.14159265358979323846))
+#include "units.h"
+
 
 static int need_signal(const dbc_message *m, const char *name, const dbc_signal **out,
                        const char **missing)
@@ -99,7 +100,7 @@ int hal_can_send_cmd(hal_can *h, double torque_nm, double speed_ref_rad_s)
         saturated |= rc == DBC_SATURATED;
     }
     if (rc >= 0) {
-        rc = dbc_signal_encode(h->cmd_speed, speed_ref_rad_s * RPM_PER_RAD_S, m.data, 8);
+        rc = dbc_signal_encode(h->cmd_speed, speed_ref_rad_s * UNITS_RPM_PER_RAD_S, m.data, 8);
         saturated |= rc == DBC_SATURATED;
     }
     if (rc < 0) {
@@ -161,7 +162,7 @@ int hal_can_recv_fb(hal_can *h, hal_feedback *fb, int64_t timeout_us)
     (void)dbc_signal_decode(h->fb_speed, m.data, 8, &rpm);
     (void)dbc_signal_decode(h->fb_torque, m.data, 8, &fb->torque_nm);
     fb->status = (unsigned)raw;
-    fb->speed_rad_s = rpm / RPM_PER_RAD_S;
+    fb->speed_rad_s = rpm / UNITS_RPM_PER_RAD_S;
     return 1;
 }
 

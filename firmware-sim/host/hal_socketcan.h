@@ -54,7 +54,7 @@ typedef struct hal_feedback {
     hal_fb_verdict verdict;
     double speed_rad_s;    /* TD_Speed (rpm on the bus); valid when verdict OK */
     double torque_nm;      /* TD_Torque, the torque sub reading; valid when OK */
-    unsigned status;       /* TD_FbStatus raw (0 OK, 1 WATCHDOG, 2 E2E_REJECT, 3 STOPPED) */
+    unsigned status;       /* TD_FbStatus raw (named by its VAL_ table) */
     uint8_t counter;       /* TD_FbCounter as received */
 } hal_feedback;
 

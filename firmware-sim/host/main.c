@@ -21,8 +21,8 @@
 #include "firmware-sim/core/fw.h"
 #include "firmware-sim/core/fw_tune.h"
 #include "hal_socketcan.h"
+#include "units.h"
 
-#define RPM_PER_RAD_S (60.0 / (2.0 * 3.14159265358979323846))
 #define NS_PER_MS 1000000
 
 /* CSV flags bit added by the host to the core's FW_FLAG_* bits: this period's
@@ -68,8 +68,8 @@ static const char *fb_fault_reason(const dfw_run *r, const hal_feedback *fb, cha
     /* Before our first TD_CMD the emulator cannot have a command to apply:
      * WATCHDOG or STOPPED then only says so. */
     if (fb->status != 0u && r->sent_any) {
-        static const char *const names[] = {"OK", "WATCHDOG", "E2E_REJECT", "STOPPED"};
-        snprintf(buf, size, "TD_FbStatus %s", fb->status < 4u ? names[fb->status] : "invalid");
+        const char *name = dbc_value_name(r->can.fb_status, (int64_t)fb->status);
+        snprintf(buf, size, "TD_FbStatus %s", name != NULL ? name : "invalid");
         return buf;
     }
     return NULL;
@@ -97,7 +97,7 @@ static int dfw_period(dfw_run *r, const hal_feedback *fb, const char *fault)
     r->m.feedback_fault = fault != NULL;
     bool was_safe = fw_in_safe_state(&r->fw);
     fw_output out;
-    double cmd = fw_step(&r->fw, &r->m, &(fw_setpoints){.speed_rad_s = r->opt.speed_rpm / RPM_PER_RAD_S}, &out);
+    double cmd = fw_step(&r->fw, &r->m, &(fw_setpoints){.speed_rad_s = r->opt.speed_rpm / UNITS_RPM_PER_RAD_S}, &out);
     if (!was_safe && fw_in_safe_state(&r->fw)) {
         r->safe_entries++;
         r->good_streak = 0;
@@ -122,8 +122,8 @@ static int dfw_period(dfw_run *r, const hal_feedback *fb, const char *fault)
     r->last_cmd_nm = cmd;
     r->periods++;
     if (r->csv) {
-        fprintf(r->csv, "%.3f,%.3f,%.3f,%.3f,%.3f,0x%03x\n", r->t_s, out.speed_ref_rad_s * RPM_PER_RAD_S,
-                r->m.speed_rad_s * RPM_PER_RAD_S, r->m.string_torque_nm, cmd,
+        fprintf(r->csv, "%.3f,%.3f,%.3f,%.3f,%.3f,0x%03x\n", r->t_s, out.speed_ref_rad_s * UNITS_RPM_PER_RAD_S,
+                r->m.speed_rad_s * UNITS_RPM_PER_RAD_S, r->m.string_torque_nm, cmd,
                 out.flags | (fault ? DFW_FLAG_FB_FAULT : 0u));
     }
     return 0;
@@ -328,7 +328,7 @@ static int run(dfw_run *r, dbc_db *db)
                " safe_entries=%" PRIu64 " resets=%" PRIu64 " overruns=%" PRIu64 " tx_dropped=%" PRIu64
                " t=%.3f s final_speed=%.2f rpm final_torque=%.1f N.m%s\n",
                r->can.tx_frames, r->can.rx_frames, r->can.rx_rejected, r->stale, r->safe_entries, r->resets,
-               r->overruns, r->can.sock.tx_dropped, r->t_s, r->m.speed_rad_s * RPM_PER_RAD_S, r->last_cmd_nm,
+               r->overruns, r->can.sock.tx_dropped, r->t_s, r->m.speed_rad_s * UNITS_RPM_PER_RAD_S, r->last_cmd_nm,
                fw_in_safe_state(&r->fw) ? " SAFE" : "");
     }
     if (r->csv != NULL && fclose(r->csv) != 0) {

@@ -6,6 +6,9 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "dbc/e2e.h"
+#include "units.h"
+
 static const char *const failsafe_choices[] = {"coast", "brake", "hold", NULL};
 static const char *const resume_choices[] = {"auto", "reset", NULL};
 static const char *const yes_no[] = {"no", "yes", NULL};
@@ -47,7 +50,7 @@ static const config_key loop_keys[] = {
         "Buoyed string weight: HOOK_Load = string_weight - WOB (the torsional models have no axial state)."),
     ENUM("iomap.e2e_check", e2e_check, yes_no,
          "Check CRC and counter of E2E-protected command messages (DrillhilE2E attribute)."),
-    INT("iomap.e2e_max_delta", "", e2e_max_delta, 1, 14,
+    INT("iomap.e2e_max_delta", "", e2e_max_delta, 1, E2E_MAX_DELTA_LIMIT,
         "Largest accepted step of the TD_CMD alive counter (2: one lost frame is tolerated). A repeated "
         "counter is always rejected."),
 };
@@ -111,7 +114,7 @@ int hil_loop_config(const hil_config *hc, const sim_config *sc, double period_s,
                  period_s, sc->dt_s);
         return -EINVAL;
     }
-    const double rpm = 3.14159265358979323846 / 30.0;
+    const double rpm = UNITS_PI / 30.0;
     const plant_params *pp = &sc->plant;
     *out = (loop_config){
         .steps_per_period = (unsigned)steps,

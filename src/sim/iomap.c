@@ -6,7 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#define PI 3.14159265358979323846
+#include "units.h"
 
 typedef enum {
     Q_NONE,          /* counts, enums, flags, ratios: no conversion */
@@ -63,9 +63,9 @@ typedef struct {
 
 static const unit_info units[] = {
     {Q_ANGULAR_SPEED, "rad/s", 1.0},
-    {Q_ANGULAR_SPEED, "rpm", 30.0 / PI},
-    {Q_ANGULAR_SPEED, "1/min", 30.0 / PI},
-    {Q_ANGULAR_SPEED, "deg/s", 180.0 / PI},
+    {Q_ANGULAR_SPEED, "rpm", 30.0 / UNITS_PI},
+    {Q_ANGULAR_SPEED, "1/min", 30.0 / UNITS_PI},
+    {Q_ANGULAR_SPEED, "deg/s", 180.0 / UNITS_PI},
     {Q_TORQUE, "N.m", 1.0},
     {Q_TORQUE, "Nm", 1.0},
     {Q_TORQUE, "N*m", 1.0},
@@ -80,8 +80,8 @@ static const unit_info units[] = {
     {Q_FORCE, "lbf", 0.2248089430997105},
     {Q_FORCE, "klbf", 2.248089430997105e-4},
     {Q_ANGLE, "rad", 1.0},
-    {Q_ANGLE, "deg", 180.0 / PI},
-    {Q_ANGLE, "rev", 1.0 / (2.0 * PI)},
+    {Q_ANGLE, "deg", 180.0 / UNITS_PI},
+    {Q_ANGLE, "rev", 1.0 / UNITS_TWO_PI},
     {Q_TIME, "s", 1.0},
     {Q_TIME, "ms", 1e3},
     {Q_LENGTH, "m", 1.0},
@@ -231,8 +231,8 @@ int iomap_init(iomap *m, const dbc_db *db, const iomap_config *cfg, double perio
 {
     *m = (iomap){.e2e_check = cfg->e2e_check, .e2e_max_delta = cfg->e2e_max_delta, .last_ctrl_seq = -1};
     e2e_rx_init(&m->cmd_e2e);
-    if (cfg->e2e_max_delta < 1u || cfg->e2e_max_delta > 14u) {
-        snprintf(msg, msg_len, "iomap.e2e_max_delta = %u: must be 1..14", cfg->e2e_max_delta);
+    if (cfg->e2e_max_delta < 1u || cfg->e2e_max_delta > E2E_MAX_DELTA_LIMIT) {
+        snprintf(msg, msg_len, "iomap.e2e_max_delta = %u: must be 1..%u", cfg->e2e_max_delta, E2E_MAX_DELTA_LIMIT);
         return -EINVAL;
     }
     for (int p = 0; p < (int)IOMAP_PORT_COUNT; p++) {

@@ -72,7 +72,7 @@ typedef struct {
     char binding[IOMAP_PORT_COUNT][IOMAP_BINDING_MAX];
     double scale[IOMAP_PORT_COUNT]; /* 0 = from the DBC unit */
     bool e2e_check;                 /* check E2E on protected command messages (default true) */
-    uint8_t e2e_max_delta;          /* largest accepted counter step, 1..14 */
+    uint8_t e2e_max_delta;          /* largest accepted counter step, 1..E2E_MAX_DELTA_LIMIT */
 } iomap_config;
 
 typedef struct {
