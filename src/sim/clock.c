@@ -1,0 +1,115 @@
+/* clock.c - see clock.h. */
+#include "sim/clock.h"
+
+#include <errno.h>
+#include <time.h>
+
+#define NS_PER_S 1000000000LL
+
+static int64_t mono_now(void *ctx)
+{
+    (void)ctx;
+    struct timespec ts;
+    (void)clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * NS_PER_S + (int64_t)ts.tv_nsec;
+}
+
+static int mono_sleep_until(void *ctx, int64_t t_ns)
+{
+    (void)ctx;
+    const struct timespec ts = {.tv_sec = (time_t)(t_ns / NS_PER_S), .tv_nsec = (long)(t_ns % NS_PER_S)};
+    const int rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
+    return rc == 0 ? 0 : -rc;
+}
+
+clk_time clk_monotonic(void)
+{
+    return (clk_time){mono_now, mono_sleep_until, NULL};
+}
+
+int clk_init(clk *c, const clk_config *cfg, clk_time time, lat_histogram *latency)
+{
+    if (cfg->period_ns <= 0 || (unsigned)cfg->mode > (unsigned)CLK_SYNC ||
+        (unsigned)cfg->overrun > (unsigned)CLK_OVERRUN_SKIP || time.now_ns == NULL || time.sleep_until_ns == NULL) {
+        return -EINVAL;
+    }
+    *c = (clk){.cfg = *cfg, .time = time, .latency = latency};
+    return 0;
+}
+
+void clk_start(clk *c)
+{
+    c->start_ns = c->time.now_ns(c->time.ctx);
+    c->next_ns = c->cfg.first_at_start ? c->start_ns : c->start_ns + c->cfg.period_ns;
+    c->rx_deadline_ns = c->start_ns;
+}
+
+int64_t clk_deadline(const clk *c)
+{
+    return c->next_ns;
+}
+
+int clk_sleep(clk *c)
+{
+    return c->time.sleep_until_ns(c->time.ctx, c->next_ns) == -EINTR ? -EINTR : 0;
+}
+
+clk_tick clk_wake(clk *c)
+{
+    const int64_t period = c->cfg.period_ns;
+    clk_tick t = {.now_ns = c->time.now_ns(c->time.ctx), .periods = 1};
+    t.late_ns = t.now_ns - c->next_ns;
+    if (c->latency != NULL) {
+        lat_record(c->latency, t.late_ns);
+    }
+    uint64_t missed = 0;
+    if (c->cfg.overrun == CLK_OVERRUN_CATCH_UP && t.late_ns > 0) {
+        missed = (uint64_t)(t.late_ns / period);
+    }
+    t.missed = (unsigned)(missed > UINT32_MAX ? UINT32_MAX : missed);
+    c->overruns += missed;
+    if (missed > c->cfg.max_catch_up) {
+        c->next_ns += (int64_t)(missed - c->cfg.max_catch_up) * period; /* counted, not run */
+        missed = c->cfg.max_catch_up;
+    }
+    t.periods += (unsigned)missed;
+    c->next_ns += (int64_t)t.periods * period;
+    return t;
+}
+
+void clk_work_done(clk *c)
+{
+    if (c->cfg.overrun != CLK_OVERRUN_SKIP) {
+        return;
+    }
+    const int64_t after = c->time.now_ns(c->time.ctx);
+    if (after > c->next_ns) {
+        const int64_t missed = (after - c->next_ns) / c->cfg.period_ns + 1;
+        c->overruns += (uint64_t)missed;
+        c->next_ns += missed * c->cfg.period_ns;
+    }
+}
+
+void clk_rx_begin(clk *c, int64_t wait_ns)
+{
+    c->rx_deadline_ns = c->time.now_ns(c->time.ctx) + wait_ns;
+}
+
+int64_t clk_rx_left_us(const clk *c)
+{
+    if (c->cfg.mode != CLK_LOCKSTEP && c->cfg.mode != CLK_SYNC) {
+        return 0;
+    }
+    const int64_t left_us = (c->rx_deadline_ns - c->time.now_ns(c->time.ctx)) / 1000;
+    return left_us > 0 ? left_us : 0;
+}
+
+bool clk_frame_ends_period(const clk *c, bool ends_period)
+{
+    return ends_period && (c->cfg.mode == CLK_LOCKSTEP || c->cfg.mode == CLK_SYNC);
+}
+
+bool clk_simulated(const clk *c)
+{
+    return c->cfg.mode == CLK_LOCKSTEP;
+}
