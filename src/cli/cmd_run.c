@@ -1,17 +1,17 @@
 /*
  * cmd_run.c - `drillhil run`: the HIL emulator on a SocketCAN interface.
  *
- * This file is the clock driver and the only part that talks to the user: it
- * loads the configuration and the DBC, then feeds received frames to the loop
- * (sim/loop.h) through the I/O map (sim/iomap.h) and sends what the loop
- * reports, on one of three clocks:
- *   lockstep  each TD_CMD advances the plant one command period and is answered
- *             at once (simulated time only: deterministic, CI);
- *   realtime  absolute deadlines every period (clock_nanosleep TIMER_ABSTIME);
- *             frames that arrived during the sleep are taken at the deadline;
- *             missed deadlines are counted and their periods run at once;
- *   free      the internal drive source (drive.*) turns the string, as fast as
- *             the bus takes the frames.
+ * This file is the driver and the only part that talks to the user: it loads the
+ * configuration and the DBC, then feeds received frames to the loop (sim/loop.h)
+ * through the rig's front end (sim/frontend.h) and sends the frames it says are due,
+ * on one of three clocks (sim/clock.h):
+ *   lockstep  each frame that ends a period (TD_CMD) advances the plant one command
+ *             period and is answered at once (simulated time only: deterministic, CI);
+ *   realtime  absolute deadlines every period; frames that arrived during the sleep
+ *             are taken at the deadline; missed deadlines per loop.overrun (catch up:
+ *             counted and their periods run at once; skip: counted only);
+ *   free      the internal drive source (drive.*) turns the string, as fast as the bus
+ *             takes the frames.
  */
 /* sched_setaffinity and CPU_SET are GNU extensions: this file is the front end, not numeric code. */
 #define _GNU_SOURCE
@@ -38,15 +38,16 @@
 #include "config/preset.h"
 #include "dbc/catalog.h"
 #include "dbc/dbc.h"
-#include "sim/iomap.h"
+#include "sim/clock.h"
+#include "sim/frontend.h"
 #include "sim/latency.h"
 #include "sim/loop.h"
 #include "sim/rig.h"
 
 #define NS_PER_S 1000000000LL
-#define MAX_FRAMES_PER_PERIOD 16u
-#define MAX_RX_PER_DEADLINE 256u /* frames taken per realtime period: bounded work */
+#define MAX_RX_PER_DEADLINE 256u /* frames taken per realtime or free period: bounded work */
 #define MAX_CATCH_UP_PERIODS 100u
+#define LOCKSTEP_RX_WAIT_NS 200000000LL /* longest receive before the stop condition is re-checked */
 
 typedef enum { RUN_LOCKSTEP, RUN_REALTIME, RUN_FREE } run_clock;
 
@@ -75,6 +76,7 @@ typedef struct {
     run_options opt;
     can_socket sock;
     rig rig;
+    clk_state clock;
     FILE *trace;
     double duration_s;
     uint64_t frames_in, frames_out, bus_errors, tx_failed;
@@ -227,7 +229,7 @@ static void trace_frame(run_state *st, const can_msg *f, int64_t wall_ns)
         return;
     }
     int64_t t_ns = wall_ns;
-    if (st->opt.clock == RUN_LOCKSTEP) {
+    if (clk_simulated(&st->clock)) {
         t_ns = (int64_t)llround(loop_last_report(&st->rig.lp)->t_s * 1e9);
     }
     can_log_record rec = {.t = {(uint64_t)(t_ns / NS_PER_S), (uint32_t)((t_ns % NS_PER_S) / 1000), 6, 1},
@@ -242,7 +244,7 @@ static void trace_frame(run_state *st, const can_msg *f, int64_t wall_ns)
 static int send_frame(run_state *st, const can_msg *f)
 {
     /* lockstep can afford to wait for the queue; a realtime period cannot */
-    const int64_t wait_us = st->opt.clock == RUN_LOCKSTEP ? 200000 : 500;
+    const int64_t wait_us = clk_simulated(&st->clock) ? 200000 : 500;
     const int rc = can_socket_send(&st->sock, f, wait_us);
     if (rc == -ENOBUFS) {
         st->tx_failed++;
@@ -258,10 +260,8 @@ static int send_frame(run_state *st, const can_msg *f)
     return 0;
 }
 
-static int publish(run_state *st, const loop_report *r)
+static int send_frames(run_state *st, const can_msg *frames, size_t n)
 {
-    can_msg frames[MAX_FRAMES_PER_PERIOD];
-    const size_t n = iomap_encode_due(&st->rig.map, r, frames, MAX_FRAMES_PER_PERIOD);
     for (size_t i = 0; i < n; i++) {
         const int rc = send_frame(st, &frames[i]);
         if (rc < 0) {
@@ -269,6 +269,12 @@ static int publish(run_state *st, const loop_report *r)
         }
     }
     return 0;
+}
+
+static int publish(run_state *st, const loop_report *r)
+{
+    can_msg frames[FE_MAX_FRAMES];
+    return send_frames(st, frames, frontend_frames_due(&st->rig.fe, r, frames, FE_MAX_FRAMES));
 }
 
 static void live_status(run_state *st, const loop_report *r)
@@ -287,46 +293,70 @@ static void live_status(run_state *st, const loop_report *r)
             r->rx_rejected);
 }
 
-/* A command advances one period in lockstep; returns 1 when it did. */
-static int handle_frame(run_state *st, const can_msg *f, const can_rx_info *info, int advance)
+static void bus_error_frame(run_state *st, const can_msg *f)
+{
+    can_error_info e;
+    if (can_error_decode(f, &e) == 0 && !st->opt.quiet) {
+        fprintf(stderr, "%sdrillhil run: bus error frame: %s\n", st->tty ? "\n" : "", can_bus_state_name(e.state));
+    }
+    st->bus_errors++;
+    loop_bus_fault(&st->rig.lp);
+}
+
+/* A frame that ends a period (lockstep) runs it; returns 1 when it did, 0, or -1 on a send failure. */
+static int handle_frame(run_state *st, const can_msg *f, const can_rx_info *info)
 {
     st->frames_in++;
     trace_frame(st, f, info->t_ns);
     if ((f->flags & CAN_MSG_ERR) != 0) {
-        can_error_info e;
-        if (can_error_decode(f, &e) == 0 && !st->opt.quiet) {
-            fprintf(stderr, "%sdrillhil run: bus error frame: %s\n", st->tty ? "\n" : "",
-                    can_bus_state_name(e.state));
-        }
-        st->bus_errors++;
-        loop_bus_fault(&st->rig.lp);
+        bus_error_frame(st, f);
         return 0;
     }
-    switch (iomap_classify(&st->rig.map, f)) {
-    case IOMAP_RX_COMMAND: {
-        loop_command cmd = {LOOP_MODE_COAST, 0.0, 0.0};
-        e2e_verdict verdict;
-        const bool valid = iomap_decode_command(&st->rig.map, f, &cmd, &verdict);
-        if (st->opt.clock == RUN_FREE) {
-            return 0; /* the internal drive turns the string */
-        }
-        loop_command_received(&st->rig.lp, &cmd, valid);
-        if (advance) {
-            const loop_report *r = loop_period(&st->rig.lp);
-            live_status(st, r);
-            return publish(st, r) < 0 ? -1 : 1;
-        }
+    fe_event ev;
+    can_msg replies[FE_MAX_FRAMES];
+    const size_t n = frontend_consume(&st->rig.fe, f, &ev, replies, FE_MAX_FRAMES);
+    if (send_frames(st, replies, n) < 0) {
+        return -1;
+    }
+    if (ev.kind == FE_COMMAND && st->opt.clock == RUN_FREE) {
+        return 0; /* the internal drive turns the string */
+    }
+    frontend_deliver(&ev, &st->rig.lp);
+    if (!clk_frame_ends_period(&st->clock, ev.ends_period)) {
         return 0;
     }
-    case IOMAP_RX_CONTROL: {
-        loop_control ctrl;
-        if (iomap_decode_control(&st->rig.map, f, &ctrl)) {
-            loop_control_received(&st->rig.lp, &ctrl);
-        }
+    const loop_report *r = loop_period(&st->rig.lp);
+    live_status(st, r);
+    return publish(st, r) < 0 ? -1 : 1;
+}
+
+/* The one receive: waits as long as the clock allows; 1 a frame, 0 none (timeout, signal), -1 failed. */
+static int receive(run_state *st, can_msg *f, can_rx_info *info)
+{
+    const int rc = can_socket_recv(&st->sock, f, info, clk_rx_left_us(&st->clock));
+    if (rc == -EINTR || rc == 0) {
         return 0;
     }
-    case IOMAP_RX_OTHER:
-        break;
+    if (rc < 0) {
+        fprintf(stderr, "drillhil run: receive on %s: %s\n", st->opt.iface, strerror(-rc));
+        return -1;
+    }
+    return 1;
+}
+
+/* Takes the frames waiting (at most MAX_RX_PER_DEADLINE); 0, or -1 on a bus failure. */
+static int drain(run_state *st)
+{
+    for (unsigned i = 0; i < MAX_RX_PER_DEADLINE; i++) {
+        can_msg f;
+        can_rx_info info;
+        const int rc = receive(st, &f, &info);
+        if (rc <= 0) {
+            return rc;
+        }
+        if (handle_frame(st, &f, &info) < 0) {
+            return -1;
+        }
     }
     return 0;
 }
@@ -336,20 +366,25 @@ static int done(const run_state *st)
     return stop_requested || loop_last_report(&st->rig.lp)->t_s >= st->duration_s - 1e-9;
 }
 
+/* One period after a deadline or a poll: run, publish, show. */
+static int run_period(run_state *st)
+{
+    const loop_report *r = loop_period(&st->rig.lp);
+    if (publish(st, r) < 0) {
+        return -1;
+    }
+    live_status(st, r);
+    return 0;
+}
+
 static int run_lockstep(run_state *st)
 {
     while (!done(st)) {
         can_msg f;
         can_rx_info info;
-        const int rc = can_socket_recv(&st->sock, &f, &info, 200000);
-        if (rc == -EINTR || rc == 0) {
-            continue;
-        }
-        if (rc < 0) {
-            fprintf(stderr, "drillhil run: receive on %s: %s\n", st->opt.iface, strerror(-rc));
-            return 1;
-        }
-        if (handle_frame(st, &f, &info, 1) < 0) {
+        clk_rx_begin(&st->clock, LOCKSTEP_RX_WAIT_NS);
+        const int rc = receive(st, &f, &info);
+        if (rc < 0 || (rc == 1 && handle_frame(st, &f, &info) < 0)) {
             return 1;
         }
     }
@@ -358,46 +393,21 @@ static int run_lockstep(run_state *st)
 
 static int run_realtime(run_state *st)
 {
-    const int64_t period_ns = (int64_t)llround(st->rig.map.period_s * 1e9);
-    int64_t next = now_ns(CLOCK_MONOTONIC);
+    clk_start(&st->clock);
     while (!done(st)) {
-        next += period_ns;
-        const struct timespec deadline = {(time_t)(next / NS_PER_S), (long)(next % NS_PER_S)};
-        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, NULL) == EINTR && !stop_requested) {
+        while (clk_sleep(&st->clock) == -EINTR && !stop_requested) {
         }
-        const int64_t late = now_ns(CLOCK_MONOTONIC) - next;
-        lat_record(st->latency, late);
-        for (unsigned i = 0; i < MAX_RX_PER_DEADLINE; i++) {
-            can_msg f;
-            can_rx_info info;
-            const int rc = can_socket_recv(&st->sock, &f, &info, 0);
-            if (rc == 0 || rc == -EINTR) {
-                break;
-            }
-            if (rc < 0) {
-                fprintf(stderr, "drillhil run: receive on %s: %s\n", st->opt.iface, strerror(-rc));
-                return 1;
-            }
-            if (handle_frame(st, &f, &info, 0) < 0) {
+        const clk_tick t = clk_wake(&st->clock);
+        if (drain(st) < 0) {
+            return 1;
+        }
+        loop_overruns(&st->rig.lp, t.missed);
+        for (unsigned k = 0; k < t.periods && !done(st); k++) {
+            if (run_period(st) < 0) {
                 return 1;
             }
         }
-        /* a late wake-up that spans whole periods: count each, and run them so
-         * that simulated time keeps up with the wall clock */
-        uint64_t missed = late > 0 ? (uint64_t)(late / period_ns) : 0;
-        loop_overruns(&st->rig.lp, (unsigned)(missed > UINT32_MAX ? UINT32_MAX : missed));
-        if (missed > MAX_CATCH_UP_PERIODS) {
-            next += (int64_t)(missed - MAX_CATCH_UP_PERIODS) * period_ns; /* counted, not simulated */
-            missed = MAX_CATCH_UP_PERIODS;
-        }
-        for (uint64_t k = 0; k <= missed && !done(st); k++) {
-            const loop_report *r = loop_period(&st->rig.lp);
-            if (publish(st, r) < 0) {
-                return 1;
-            }
-            live_status(st, r);
-        }
-        next += (int64_t)missed * period_ns;
+        loop_overruns(&st->rig.lp, clk_work_done(&st->clock));
     }
     return 0;
 }
@@ -406,23 +416,9 @@ static int run_free(run_state *st, drive *internal)
 {
     loop_use_internal_drive(&st->rig.lp, internal);
     while (!done(st)) {
-        can_msg f;
-        can_rx_info info;
-        int rc;
-        while ((rc = can_socket_recv(&st->sock, &f, &info, 0)) == 1) {
-            if (handle_frame(st, &f, &info, 0) < 0) {
-                return 1;
-            }
-        }
-        if (rc < 0 && rc != -EINTR) {
-            fprintf(stderr, "drillhil run: receive on %s: %s\n", st->opt.iface, strerror(-rc));
+        if (drain(st) < 0 || run_period(st) < 0) {
             return 1;
         }
-        const loop_report *r = loop_period(&st->rig.lp);
-        if (publish(st, r) < 0) {
-            return 1;
-        }
-        live_status(st, r);
     }
     return 0;
 }
@@ -440,7 +436,7 @@ static void print_summary(const run_state *st, const loop_report *r)
            r->t_s, r->period, st->frames_in, st->frames_out, r->rx_commands, r->rx_rejected, r->overruns, r->ssi);
     printf("drillhil run: tx_dropped=%" PRIu64 " rx_dropped=%" PRIu32 " bus_errors=%" PRIu64
            " saturated=%" PRIu64 " state=%s\n",
-           st->tx_failed, st->sock.rx_dropped, st->bus_errors, st->rig.map.saturated,
+           st->tx_failed, st->sock.rx_dropped, st->bus_errors, frontend_saturated(&st->rig.fe),
            r->faults & LOOP_FAULT_WATCHDOG ? "watchdog-fault" : "stopped");
     if (st->opt.clock == RUN_REALTIME && st->latency->count > 0) {
         printf("drillhil run: wake-up latency us: min=%.1f p50=%.1f p99=%.1f max=%.1f (%" PRIu64 " periods)\n",
@@ -450,11 +446,69 @@ static void print_summary(const run_state *st, const loop_report *r)
     }
 }
 
-/* A receive filter that passes this message's ID only (and only in its own ID format). */
-static can_filter_rule exact_filter(const dbc_message *m)
+static clk_mode clock_mode(run_clock c)
 {
-    return (can_filter_rule){m->id | (m->extended ? CAN_EFF_FLAG : 0u),
-                             (m->extended ? CAN_EFF_MASK : CAN_SFF_MASK) | CAN_EFF_FLAG};
+    switch (c) {
+    case RUN_LOCKSTEP: return CLK_LOCKSTEP;
+    case RUN_REALTIME: return CLK_REALTIME;
+    case RUN_FREE: return CLK_FREE;
+    }
+    return CLK_LOCKSTEP;
+}
+
+/* The clock of --clock with the loop.overrun policy, and the socket with the front end's filters. */
+static int open_bus(run_state *st, const hil_config *hc)
+{
+    const clk_config cc = {clock_mode(st->opt.clock), (clk_overrun_policy)hc->overrun,
+                           (int64_t)llround(frontend_period_s(&st->rig.fe) * 1e9), MAX_CATCH_UP_PERIODS, false};
+    (void)clk_init(&st->clock, &cc, clk_monotonic(), st->latency); /* period checked by the rig */
+    can_filter_rule filters[FE_MAX_FILTERS];
+    can_socket_opts so = can_socket_default_opts();
+    so.filters = filters;
+    so.n_filters = frontend_filters(&st->rig.fe, filters, FE_MAX_FILTERS);
+    so.set_filters = true;
+    so.err_mask = CAN_ERR_MASK;
+    const int rc = can_socket_open(&st->sock, st->opt.iface, &so);
+    if (rc < 0) {
+        fprintf(stderr, "drillhil run: --iface %s: %s\n", st->opt.iface, strerror(-rc));
+        return -1;
+    }
+    if (st->opt.trace_path != NULL) {
+        st->trace = fopen(st->opt.trace_path, "w");
+        if (st->trace == NULL) {
+            fprintf(stderr, "drillhil run: --trace %s: %s\n", st->opt.trace_path, strerror(errno));
+            return -1;
+        }
+        setvbuf(st->trace, NULL, _IOLBF, 0); /* nothing lost when we or the peer die */
+    }
+    return 0;
+}
+
+/* Time 0, the clock's loop, the final status frames; the exit status. */
+static int serve(run_state *st, drive *internal)
+{
+    struct sigaction sa = {.sa_handler = on_signal};
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL); /* no SA_RESTART: a blocked receive returns at once */
+    sigaction(SIGTERM, &sa, NULL);
+    set_realtime(&st->opt);
+    st->tty = isatty(STDERR_FILENO);
+    if (publish(st, loop_last_report(&st->rig.lp)) < 0) { /* time 0 */
+        return 1;
+    }
+    int rc = 0;
+    switch (st->opt.clock) {
+    case RUN_LOCKSTEP: rc = run_lockstep(st); break;
+    case RUN_REALTIME: rc = run_realtime(st); break;
+    case RUN_FREE: rc = run_free(st, internal); break;
+    }
+    const loop_report *last = loop_stop(&st->rig.lp);
+    can_msg frames[FE_MAX_FRAMES];
+    if (send_frames(st, frames, frontend_final_frames(&st->rig.fe, last, frames, FE_MAX_FRAMES)) < 0) {
+        rc = 1;
+    }
+    print_summary(st, last);
+    return rc;
 }
 
 int cmd_run(int argc, char **argv)
@@ -483,64 +537,14 @@ int cmd_run(int argc, char **argv)
     if (rc < 0) {
         fprintf(stderr, "drillhil run: %s\n", msg);
         rc = rc == -ENOMEM ? 1 : 2;
-        goto out;
-    }
-    if (st.latency == NULL) {
+    } else if (st.latency == NULL) {
         fprintf(stderr, "drillhil run: out of memory\n");
         rc = 1;
-        goto out;
+    } else {
+        (void)drive_init(&internal, &sc.drive); /* checked with the configuration */
+        lat_init(st.latency);
+        rc = open_bus(&st, &hc) < 0 ? 1 : serve(&st, &internal);
     }
-    (void)drive_init(&internal, &sc.drive); /* checked with the configuration */
-    lat_init(st.latency);
-
-    can_filter_rule filters[2] = {exact_filter(st.rig.map.cmd_msg)};
-    size_t n_filters = 1;
-    if (st.rig.map.ctrl_msg != NULL) {
-        filters[n_filters++] = exact_filter(st.rig.map.ctrl_msg);
-    }
-    can_socket_opts so = can_socket_default_opts();
-    so.filters = filters;
-    so.n_filters = n_filters;
-    so.set_filters = true;
-    so.err_mask = CAN_ERR_MASK;
-    if ((rc = can_socket_open(&st.sock, st.opt.iface, &so)) < 0) {
-        fprintf(stderr, "drillhil run: --iface %s: %s\n", st.opt.iface, strerror(-rc));
-        rc = 1;
-        goto out;
-    }
-    if (st.opt.trace_path != NULL) {
-        st.trace = fopen(st.opt.trace_path, "w");
-        if (st.trace == NULL) {
-            fprintf(stderr, "drillhil run: --trace %s: %s\n", st.opt.trace_path, strerror(errno));
-            rc = 1;
-            goto out;
-        }
-        setvbuf(st.trace, NULL, _IOLBF, 0); /* nothing lost when we or the peer die */
-    }
-    struct sigaction sa = {.sa_handler = on_signal};
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL); /* no SA_RESTART: a blocked receive returns at once */
-    sigaction(SIGTERM, &sa, NULL);
-    set_realtime(&st.opt);
-    st.tty = isatty(STDERR_FILENO);
-
-    if (publish(&st, loop_last_report(&st.rig.lp)) < 0) { /* time 0 */
-        rc = 1;
-        goto out;
-    }
-    switch (st.opt.clock) {
-    case RUN_LOCKSTEP: rc = run_lockstep(&st); break;
-    case RUN_REALTIME: rc = run_realtime(&st); break;
-    case RUN_FREE: rc = run_free(&st, &internal); break;
-    }
-    const loop_report *last = loop_stop(&st.rig.lp);
-    const dbc_message *status = iomap_status_message(&st.rig.map);
-    can_msg f;
-    if (status != NULL && iomap_encode_message(&st.rig.map, status, last, &f) && send_frame(&st, &f) < 0) {
-        rc = 1;
-    }
-    print_summary(&st, last);
-out:
     if (st.trace != NULL) {
         fclose(st.trace);
     }

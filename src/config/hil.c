@@ -12,6 +12,8 @@
 static const char *const failsafe_choices[] = {"coast", "brake", "hold", NULL};
 static const char *const resume_choices[] = {"auto", "reset", NULL};
 static const char *const yes_no[] = {"no", "yes", NULL};
+/* index = clk_overrun_policy (sim/clock.h) */
+static const char *const overrun_choices[] = {"catch-up", "skip", NULL};
 
 #define OFF(field) offsetof(hil_config, field)
 #define DBL(name, unit, field, lo, hi, doc) {name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, 0, NULL, doc}
@@ -31,6 +33,10 @@ static const config_key loop_keys[] = {
          "Leaving a watchdog FAULT: auto (on the next valid TD_CMD) or reset (only EMU_CTRL RESET)."),
     ENUM("loop.wait_start", wait_start, yes_no,
          "yes: start READY, the plant frozen until EMU_CTRL START; no: start RUNNING."),
+    ENUM("loop.overrun", overrun, overrun_choices,
+         "--clock realtime, a wake-up that missed deadlines: catch-up (each missed period is counted and run at "
+         "once, at most 100, so that simulated time keeps up with the wall clock) or skip (they are counted, not "
+         "run, and the clock resumes on its grid). Both count them in EMU_Overruns."),
     INT("loop.actuator_delay", "periods", actuator_delay, 0, CHAN_MAX_DELAY,
         "Emulated delay between a torque command and the motor."),
     INT("loop.sensor_delay", "periods", sensor_delay, 0, CHAN_MAX_DELAY,

@@ -1,6 +1,6 @@
 /*
  * hil.h - configuration of the HIL run (prefix hil_): the [loop] keys (watchdog,
- * fail-safe, delays, noise, command period) and the [iomap] keys (which DBC
+ * fail-safe, overrun policy, delays, noise, command period) and the [iomap] keys (which DBC
  * signal each emulator port is bound to), registered into a config (config.h)
  * next to the [sim]/[plant]/[bit]/[drive] keys of preset.h.
  *
@@ -28,6 +28,7 @@ typedef struct {
     int failsafe;             /* loop_failsafe */
     int resume;               /* 0 auto, 1 reset */
     int wait_start;           /* 0 no, 1 yes */
+    int overrun;              /* clk_overrun_policy: 0 catch-up, 1 skip */
     int actuator_delay;       /* periods */
     int sensor_delay;         /* periods */
     double speed_noise_rpm;
@@ -46,7 +47,7 @@ typedef struct {
     char iomap_key_docs[2u * IOMAP_PORT_COUNT][128];
 } hil_config;
 
-/** Defaults: timeout 10 periods, coast, auto resume, no delay or noise, E2E on, max delta 2. */
+/** Defaults: timeout 10 periods, coast, auto resume, catch up, no delay or noise, E2E on, max delta 2. */
 void hil_config_default(hil_config *hc);
 
 /** Registers the [loop] and [iomap] keys writing into hc. 0 or -ENOSPC. */

@@ -27,34 +27,39 @@ clk_time clk_monotonic(void)
     return (clk_time){mono_now, mono_sleep_until, NULL};
 }
 
-int clk_init(clk *c, const clk_config *cfg, clk_time time, lat_histogram *latency)
+int clk_init(clk_state *c, const clk_config *cfg, clk_time time, lat_histogram *latency)
 {
     if (cfg->period_ns <= 0 || (unsigned)cfg->mode > (unsigned)CLK_SYNC ||
         (unsigned)cfg->overrun > (unsigned)CLK_OVERRUN_SKIP || time.now_ns == NULL || time.sleep_until_ns == NULL) {
         return -EINVAL;
     }
-    *c = (clk){.cfg = *cfg, .time = time, .latency = latency};
+    *c = (clk_state){.cfg = *cfg, .time = time, .latency = latency};
     return 0;
 }
 
-void clk_start(clk *c)
+void clk_start(clk_state *c)
 {
     c->start_ns = c->time.now_ns(c->time.ctx);
     c->next_ns = c->cfg.first_at_start ? c->start_ns : c->start_ns + c->cfg.period_ns;
     c->rx_deadline_ns = c->start_ns;
 }
 
-int64_t clk_deadline(const clk *c)
+int64_t clk_deadline(const clk_state *c)
 {
     return c->next_ns;
 }
 
-int clk_sleep(clk *c)
+int clk_sleep(clk_state *c)
 {
     return c->time.sleep_until_ns(c->time.ctx, c->next_ns) == -EINTR ? -EINTR : 0;
 }
 
-clk_tick clk_wake(clk *c)
+static unsigned saturate_u32(uint64_t n)
+{
+    return (unsigned)(n > UINT32_MAX ? UINT32_MAX : n);
+}
+
+clk_tick clk_wake(clk_state *c)
 {
     const int64_t period = c->cfg.period_ns;
     clk_tick t = {.now_ns = c->time.now_ns(c->time.ctx), .periods = 1};
@@ -66,7 +71,7 @@ clk_tick clk_wake(clk *c)
     if (c->cfg.overrun == CLK_OVERRUN_CATCH_UP && t.late_ns > 0) {
         missed = (uint64_t)(t.late_ns / period);
     }
-    t.missed = (unsigned)(missed > UINT32_MAX ? UINT32_MAX : missed);
+    t.missed = saturate_u32(missed);
     c->overruns += missed;
     if (missed > c->cfg.max_catch_up) {
         c->next_ns += (int64_t)(missed - c->cfg.max_catch_up) * period; /* counted, not run */
@@ -77,25 +82,27 @@ clk_tick clk_wake(clk *c)
     return t;
 }
 
-void clk_work_done(clk *c)
+unsigned clk_work_done(clk_state *c)
 {
     if (c->cfg.overrun != CLK_OVERRUN_SKIP) {
-        return;
+        return 0;
     }
     const int64_t after = c->time.now_ns(c->time.ctx);
-    if (after > c->next_ns) {
-        const int64_t missed = (after - c->next_ns) / c->cfg.period_ns + 1;
-        c->overruns += (uint64_t)missed;
-        c->next_ns += missed * c->cfg.period_ns;
+    if (after <= c->next_ns) {
+        return 0;
     }
+    const int64_t missed = (after - c->next_ns) / c->cfg.period_ns + 1;
+    c->overruns += (uint64_t)missed;
+    c->next_ns += missed * c->cfg.period_ns;
+    return saturate_u32((uint64_t)missed);
 }
 
-void clk_rx_begin(clk *c, int64_t wait_ns)
+void clk_rx_begin(clk_state *c, int64_t wait_ns)
 {
     c->rx_deadline_ns = c->time.now_ns(c->time.ctx) + wait_ns;
 }
 
-int64_t clk_rx_left_us(const clk *c)
+int64_t clk_rx_left_us(const clk_state *c)
 {
     if (c->cfg.mode != CLK_LOCKSTEP && c->cfg.mode != CLK_SYNC) {
         return 0;
@@ -104,12 +111,12 @@ int64_t clk_rx_left_us(const clk *c)
     return left_us > 0 ? left_us : 0;
 }
 
-bool clk_frame_ends_period(const clk *c, bool ends_period)
+bool clk_frame_ends_period(const clk_state *c, bool ends_period)
 {
     return ends_period && (c->cfg.mode == CLK_LOCKSTEP || c->cfg.mode == CLK_SYNC);
 }
 
-bool clk_simulated(const clk *c)
+bool clk_simulated(const clk_state *c)
 {
     return c->cfg.mode == CLK_LOCKSTEP;
 }

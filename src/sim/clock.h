@@ -69,7 +69,7 @@ typedef struct {
     int64_t next_ns;        /* the deadline slept to next */
     int64_t rx_deadline_ns; /* end of the current bounded receive wait */
     uint64_t overruns;      /* periods missed, whichever the policy */
-} clk;
+} clk_state;
 
 /** What a wake-up at a deadline asks for. */
 typedef struct {
@@ -83,36 +83,39 @@ typedef struct {
 clk_time clk_monotonic(void);
 
 /** Sets c up; latency may be NULL. -EINVAL for a period <= 0 or an unknown mode/policy. */
-int clk_init(clk *c, const clk_config *cfg, clk_time time, lat_histogram *latency);
+int clk_init(clk_state *c, const clk_config *cfg, clk_time time, lat_histogram *latency);
 
 /** Starts the grid at now: the first deadline is now (first_at_start) or now + period. */
-void clk_start(clk *c);
+void clk_start(clk_state *c);
 
 /** The deadline the next clk_sleep waits for [ns]. */
-int64_t clk_deadline(const clk *c);
+int64_t clk_deadline(const clk_state *c);
 
 /** Sleeps until the deadline; 0, or -EINTR (the caller checks its stop flag and sleeps again). */
-int clk_sleep(clk *c);
+int clk_sleep(clk_state *c);
 
 /**
  * After the deadline: measures the wake-up, applies the catch-up rule and moves the
  * deadline on by every period it hands out (plus those skipped beyond the bound).
  */
-clk_tick clk_wake(clk *c);
+clk_tick clk_wake(clk_state *c);
 
-/** After the work of a wake-up: the skip rule (counts and skips passed deadlines); a no-op for catch-up. */
-void clk_work_done(clk *c);
+/**
+ * After the work of a wake-up: the skip rule counts and skips the deadlines passed
+ * meanwhile and returns how many (saturated at UINT32_MAX); catch-up returns 0.
+ */
+unsigned clk_work_done(clk_state *c);
 
 /** Starts a bounded receive wait of wait_ns from now. */
-void clk_rx_begin(clk *c, int64_t wait_ns);
+void clk_rx_begin(clk_state *c, int64_t wait_ns);
 
 /** What is left of the receive wait [us], 0 when it is over. Lockstep and sync only; 0 otherwise. */
-int64_t clk_rx_left_us(const clk *c);
+int64_t clk_rx_left_us(const clk_state *c);
 
 /** Whether a frame the front end says ends_period advances one period now (lockstep and sync). */
-bool clk_frame_ends_period(const clk *c, bool ends_period);
+bool clk_frame_ends_period(const clk_state *c, bool ends_period);
 
 /** Whether time is simulated only (lockstep): stamps from the loop, sends may wait for the queue. */
-bool clk_simulated(const clk *c);
+bool clk_simulated(const clk_state *c);
 
 #endif

@@ -27,8 +27,9 @@ static void on_step(void *ctx, const plant_outputs *y)
     r->step++;
 }
 
-/* Feeds the log to the loop until it ends, the duration is reached or row() objects. */
-static int feed(FILE *fp, const char *name, iomap *map, loop *lp, double duration_s, const replay_rows *rows,
+/* Feeds the log to the loop, as the lockstep clock does, until it ends, the duration is reached or
+ * row() objects. */
+static int feed(FILE *fp, const char *name, const frontend *fe, loop *lp, double duration_s, const replay_rows *rows,
                 char *msg, size_t msg_len)
 {
     char line[512];
@@ -48,24 +49,12 @@ static int feed(FILE *fp, const char *name, iomap *map, loop *lp, double duratio
             snprintf(msg, msg_len, "%s:%lu:%zu: %s", name, reader.line, col, can_log_strerror(rc));
             return rc == CAN_LOG_E_IO ? -EIO : -EBADMSG;
         }
-        switch (iomap_classify(map, &rec.msg)) {
-        case IOMAP_RX_COMMAND: {
-            loop_command cmd = {LOOP_MODE_COAST, 0.0, 0.0};
-            e2e_verdict verdict;
-            const bool valid = iomap_decode_command(map, &rec.msg, &cmd, &verdict);
-            loop_command_received(lp, &cmd, valid);
+        fe_event ev;
+        can_msg replies[FE_MAX_FRAMES]; /* offline: nobody to answer */
+        (void)frontend_consume(fe, &rec.msg, &ev, replies, FE_MAX_FRAMES);
+        frontend_deliver(&ev, lp);
+        if (ev.ends_period) {
             (void)loop_period(lp);
-            break;
-        }
-        case IOMAP_RX_CONTROL: {
-            loop_control ctrl;
-            if (iomap_decode_control(map, &rec.msg, &ctrl)) {
-                loop_control_received(lp, &ctrl);
-            }
-            break;
-        }
-        case IOMAP_RX_OTHER:
-            break;
         }
     }
     return rows->row_rc;
@@ -93,7 +82,7 @@ int replay_run(const sim_config *sc, const hil_config *hc, const char *dbc_path,
     } else {
         replay_rows rows = {&tally, row, ctx, 0, batch_steps(sc), 0};
         loop_set_step_observer(&r->lp, on_step, &rows);
-        rc = feed(fp, sc->drive.trace, &r->map, &r->lp, sc->duration_s, &rows, msg, msg_len);
+        rc = feed(fp, sc->drive.trace, &r->fe, &r->lp, sc->duration_s, &rows, msg, msg_len);
         fclose(fp);
     }
     batch_tally_finish(&tally, r->plant);

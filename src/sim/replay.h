@@ -2,8 +2,9 @@
  * replay.h - `drive.source=trace`: a candump -L log drives the plant offline (prefix replay_).
  *
  * The log's command frames (TD_CMD, or what [iomap] binds) and control frames (EMU_CTRL) are fed,
- * in order, to the same I/O map and loop that `drillhil run --clock lockstep` uses: each command
- * advances the plant one command period. So a replay of the emulator's own --trace reproduces
+ * in order, to the same front end (sim/frontend.h) and loop that `drillhil run --clock lockstep`
+ * uses: each frame that the front end says ends a period (a command) advances the plant one
+ * command period. So a replay of the emulator's own --trace reproduces
  * its run sample for sample, whatever else the log holds (TD_FB and the other frames the
  * emulator sent are ignored, as are unknown IDs).
  *

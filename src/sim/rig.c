@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "sim/frontend_dbc.h"
+
 int rig_open(rig *r, const sim_config *sc, const hil_config *hc, const char *dbc_path, char *msg, size_t msg_len)
 {
     memset(r, 0, sizeof *r);
@@ -37,6 +39,7 @@ int rig_open(rig *r, const sim_config *sc, const hil_config *hc, const char *dbc
         snprintf(msg, msg_len, "[loop]: values out of range for the loop");
         return rc;
     }
+    frontend_dbc(&r->fe, &r->map);
     return 0;
 }
 

@@ -1,7 +1,8 @@
 /*
  * rig.h - the emulator assembled (prefix rig_): catalog, I/O map, plant, SSI meter and loop,
- * set up from the configuration in one call. `drillhil run` puts a bus around it; the offline
- * replay of a trace (sim/replay.h) feeds it from a log: both get the same emulator.
+ * set up from the configuration in one call. Drivers talk to it about frames only through
+ * its front end (sim/frontend.h; the I/O map for now). `drillhil run` puts a bus around it;
+ * the offline replay of a trace (sim/replay.h) feeds it from a log: both get the same emulator.
  *
  * Set-up allocates (the plant, the SSI window); nothing after it does. The rig lives in
  * caller-owned memory; rig_close releases what rig_open took, and is safe on a zeroed or
@@ -18,6 +19,7 @@
 #include "config/hil.h"
 #include "config/preset.h"
 #include "dbc/dbc.h"
+#include "sim/frontend.h"
 #include "sim/iomap.h"
 #include "sim/loop.h"
 #include "sim/ssi.h"
@@ -25,6 +27,7 @@
 typedef struct {
     dbc_db db;
     iomap map;
+    frontend fe; /* the map as the bus protocol: what drivers use */
     plant *plant;
     ssi meter;
     double *ring;

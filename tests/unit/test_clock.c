@@ -42,9 +42,9 @@ static int fake_sleep_until(void *ctx, int64_t t_ns)
 
 static lat_histogram hist; /* large: keep it off the test's stack */
 
-static clk make(fake_time *f, clk_mode mode, clk_overrun_policy policy, bool first_at_start)
+static clk_state make(fake_time *f, clk_mode mode, clk_overrun_policy policy, bool first_at_start)
 {
-    clk c;
+    clk_state c;
     const clk_config cfg = {mode, policy, 10 * MS, 100, first_at_start};
     lat_init(&hist);
     assert_int_equal(clk_init(&c, &cfg, (clk_time){fake_now, fake_sleep_until, f}, &hist), 0);
@@ -56,7 +56,7 @@ static void rejects_bad_config(void **state)
 {
     (void)state;
     fake_time f = {0};
-    clk c;
+    clk_state c;
     const clk_time t = {fake_now, fake_sleep_until, &f};
     assert_int_equal(clk_init(&c, &(clk_config){CLK_REALTIME, CLK_OVERRUN_SKIP, 0, 1, false}, t, NULL), -EINVAL);
     assert_int_equal(clk_init(&c, &(clk_config){(clk_mode)9, CLK_OVERRUN_SKIP, MS, 1, false}, t, NULL), -EINVAL);
@@ -69,7 +69,7 @@ static void deadlines_are_absolute(void **state)
 {
     (void)state;
     fake_time f = {.now = 1000 * MS};
-    clk c = make(&f, CLK_REALTIME, CLK_OVERRUN_CATCH_UP, false);
+    clk_state c = make(&f, CLK_REALTIME, CLK_OVERRUN_CATCH_UP, false);
     assert_int_equal(clk_deadline(&c), 1010 * MS);
     for (int i = 1; i <= 3; i++) {
         assert_int_equal(clk_sleep(&c), 0);
@@ -89,7 +89,7 @@ static void first_deadline_at_start(void **state)
 {
     (void)state;
     fake_time f = {.now = 50 * MS};
-    clk c = make(&f, CLK_REALTIME, CLK_OVERRUN_SKIP, true);
+    clk_state c = make(&f, CLK_REALTIME, CLK_OVERRUN_SKIP, true);
     assert_int_equal(clk_deadline(&c), 50 * MS);
     assert_int_equal(c.start_ns, 50 * MS);
 }
@@ -98,7 +98,7 @@ static void catch_up_runs_missed_periods(void **state)
 {
     (void)state;
     fake_time f = {0};
-    clk c = make(&f, CLK_REALTIME, CLK_OVERRUN_CATCH_UP, false);
+    clk_state c = make(&f, CLK_REALTIME, CLK_OVERRUN_CATCH_UP, false);
     f.oversleep = 35 * MS; /* woke at 45 ms for the 10 ms deadline: 3 whole periods late */
     assert_int_equal(clk_sleep(&c), 0);
     const clk_tick t = clk_wake(&c);
@@ -107,7 +107,7 @@ static void catch_up_runs_missed_periods(void **state)
     assert_int_equal(t.periods, 4);
     assert_int_equal(c.overruns, 3);
     assert_int_equal(clk_deadline(&c), 50 * MS); /* 10, 20, 30, 40 run; next 50 */
-    clk_work_done(&c);                           /* no-op under catch-up */
+    assert_int_equal(clk_work_done(&c), 0);      /* no-op under catch-up */
     assert_int_equal(c.overruns, 3);
 }
 
@@ -115,7 +115,7 @@ static void catch_up_is_bounded(void **state)
 {
     (void)state;
     fake_time f = {0};
-    clk c = make(&f, CLK_REALTIME, CLK_OVERRUN_CATCH_UP, false);
+    clk_state c = make(&f, CLK_REALTIME, CLK_OVERRUN_CATCH_UP, false);
     f.oversleep = 2505 * MS; /* 250 periods late: 100 are run, 150 only counted */
     assert_int_equal(clk_sleep(&c), 0);
     const clk_tick t = clk_wake(&c);
@@ -129,13 +129,13 @@ static void skip_counts_and_resumes_on_the_grid(void **state)
 {
     (void)state;
     fake_time f = {0};
-    clk c = make(&f, CLK_REALTIME, CLK_OVERRUN_SKIP, true);
+    clk_state c = make(&f, CLK_REALTIME, CLK_OVERRUN_SKIP, true);
     assert_int_equal(clk_sleep(&c), 0);
     clk_tick t = clk_wake(&c);
     assert_int_equal(t.periods, 1);
     assert_int_equal(clk_deadline(&c), 10 * MS);
     f.now += 25 * MS; /* the work ran until 25 ms: the 10 and 20 ms deadlines passed */
-    clk_work_done(&c);
+    assert_int_equal(clk_work_done(&c), 2);
     assert_int_equal(c.overruns, 2);
     assert_int_equal(clk_deadline(&c), 30 * MS);
     /* a long sleep is not run either: counted when the work is done */
@@ -145,7 +145,7 @@ static void skip_counts_and_resumes_on_the_grid(void **state)
     assert_int_equal(t.periods, 1);
     assert_int_equal(t.missed, 0);
     assert_int_equal(t.late_ns, 21 * MS);
-    clk_work_done(&c);
+    assert_int_equal(clk_work_done(&c), 2);
     assert_int_equal(c.overruns, 4);
     assert_int_equal(clk_deadline(&c), 60 * MS);
 }
@@ -154,12 +154,12 @@ static void skip_without_overrun_counts_nothing(void **state)
 {
     (void)state;
     fake_time f = {0};
-    clk c = make(&f, CLK_REALTIME, CLK_OVERRUN_SKIP, true);
+    clk_state c = make(&f, CLK_REALTIME, CLK_OVERRUN_SKIP, true);
     for (int i = 0; i < 5; i++) {
         assert_int_equal(clk_sleep(&c), 0);
         (void)clk_wake(&c);
         f.now += 9 * MS;
-        clk_work_done(&c);
+        assert_int_equal(clk_work_done(&c), 0);
     }
     assert_int_equal(c.overruns, 0);
     assert_int_equal(clk_deadline(&c), 50 * MS);
@@ -169,7 +169,7 @@ static void sleep_reports_a_signal(void **state)
 {
     (void)state;
     fake_time f = {.interrupt = 1};
-    clk c = make(&f, CLK_REALTIME, CLK_OVERRUN_CATCH_UP, false);
+    clk_state c = make(&f, CLK_REALTIME, CLK_OVERRUN_CATCH_UP, false);
     assert_int_equal(clk_sleep(&c), -EINTR);
     assert_int_equal(f.now, 0);
     assert_int_equal(clk_sleep(&c), 0);
@@ -180,14 +180,14 @@ static void lockstep_receive_waits_are_bounded(void **state)
 {
     (void)state;
     fake_time f = {0};
-    clk c = make(&f, CLK_LOCKSTEP, CLK_OVERRUN_CATCH_UP, false);
+    clk_state c = make(&f, CLK_LOCKSTEP, CLK_OVERRUN_CATCH_UP, false);
     clk_rx_begin(&c, 200 * MS);
     assert_int_equal(clk_rx_left_us(&c), 200000);
     f.now += 150 * MS;
     assert_int_equal(clk_rx_left_us(&c), 50000);
     f.now += 60 * MS;
     assert_int_equal(clk_rx_left_us(&c), 0);
-    clk r = make(&f, CLK_REALTIME, CLK_OVERRUN_CATCH_UP, false);
+    clk_state r = make(&f, CLK_REALTIME, CLK_OVERRUN_CATCH_UP, false);
     clk_rx_begin(&r, 200 * MS);
     assert_int_equal(clk_rx_left_us(&r), 0); /* realtime polls at its deadline */
 }
@@ -199,7 +199,7 @@ static void frames_end_periods_in_lockstep_and_sync(void **state)
     const clk_mode modes[] = {CLK_LOCKSTEP, CLK_SYNC, CLK_REALTIME, CLK_FREE};
     const bool ends[] = {true, true, false, false};
     for (size_t i = 0; i < 4; i++) {
-        clk c = make(&f, modes[i], CLK_OVERRUN_CATCH_UP, false);
+        clk_state c = make(&f, modes[i], CLK_OVERRUN_CATCH_UP, false);
         assert_int_equal(clk_frame_ends_period(&c, true), ends[i]);
         assert_false(clk_frame_ends_period(&c, false));
         assert_int_equal(clk_simulated(&c), modes[i] == CLK_LOCKSTEP);

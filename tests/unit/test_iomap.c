@@ -14,10 +14,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "config/hil.h"
-#include "sim/iomap.h"
+#include <linux/can.h>
 
-#define PI 3.14159265358979323846
+#include "config/hil.h"
+#include "sim/frontend_dbc.h"
+#include "sim/iomap.h"
+#include "units.h"
+
+#define PI UNITS_PI
 #define TD_CMD 0x101u
 #define TD_FB 0x181u
 #define EMU_STATUS 0x301u
@@ -365,6 +369,77 @@ static void test_saturation_counted(void **state)
 /* --- the custom DBC of docs/hil-bench.md --------------------------------------------------- */
 
 /* The [iomap] and [loop] keys of tests/data/vfd-bench.ini, read as drillhil run reads them. */
+/* The map as a front end (sim/frontend_dbc.h): what each frame means and whether it ends a period. */
+static void test_frontend_events(void **state)
+{
+    fixture *fx = *state;
+    frontend fe;
+    frontend_dbc(&fe, &fx->map);
+    fe_event ev;
+    can_msg replies[FE_MAX_FRAMES];
+    can_msg f = td_cmd(1, 1, 2500000, 0);
+    assert_int_equal(frontend_consume(&fe, &f, &ev, replies, FE_MAX_FRAMES), 0);
+    assert_int_equal(ev.kind, FE_COMMAND);
+    assert_true(ev.ends_period && ev.valid);
+    assert_int_equal(ev.cmd.mode, LOOP_MODE_TORQUE);
+    assert_true(fabs(ev.cmd.torque_nm - 2500.0) < 1e-9);
+    /* a rejected command still ends the period: the loop counts it and the watchdog runs */
+    assert_int_equal(frontend_consume(&fe, &f, &ev, replies, FE_MAX_FRAMES), 0);
+    assert_int_equal(ev.kind, FE_COMMAND);
+    assert_true(ev.ends_period);
+    assert_false(ev.valid);
+    assert_int_equal(ev.verdict, E2E_REPEATED);
+
+    f = emu_ctrl_seq(LOOP_REQ_STOP, 0, 100, 0, 3);
+    (void)frontend_consume(&fe, &f, &ev, replies, FE_MAX_FRAMES);
+    assert_int_equal(ev.kind, FE_CONTROL);
+    assert_false(ev.ends_period);
+    assert_true(ev.valid);
+    assert_int_equal(ev.ctrl.request, LOOP_REQ_STOP);
+    (void)frontend_consume(&fe, &f, &ev, replies, FE_MAX_FRAMES); /* a repetition */
+    assert_int_equal(ev.kind, FE_CONTROL);
+    assert_false(ev.valid);
+
+    const can_msg others[] = {{.id = TD_FB, .len = 8}, {.id = TD_CMD, .len = 8, .flags = CAN_MSG_EXT},
+                              {.id = TD_CMD, .len = 8, .flags = CAN_MSG_ERR}, {.id = TD_CMD, .flags = CAN_MSG_RTR}};
+    for (size_t i = 0; i < sizeof others / sizeof others[0]; i++) {
+        (void)frontend_consume(&fe, &others[i], &ev, replies, FE_MAX_FRAMES);
+        assert_int_equal(ev.kind, FE_IGNORED);
+        assert_false(ev.ends_period);
+    }
+}
+
+static void test_frontend_frames_and_filters(void **state)
+{
+    fixture *fx = *state;
+    frontend fe;
+    frontend_dbc(&fe, &fx->map);
+    can_msg out[FE_MAX_FRAMES];
+    loop_report r = report_at(0);
+    size_t n = frontend_frames_due(&fe, &r, out, FE_MAX_FRAMES);
+    assert_int_equal(n, 5); /* tick 0: every message, EMU_STATUS included */
+    assert_true(has(out, n, EMU_STATUS));
+    r = report_at(1);
+    n = frontend_frames_due(&fe, &r, out, FE_MAX_FRAMES);
+    assert_int_equal(n, 4);
+    assert_false(has(out, n, EMU_STATUS));
+    r.state = LOOP_STATE_STOPPED;
+    n = frontend_final_frames(&fe, &r, out, FE_MAX_FRAMES);
+    assert_int_equal(n, 1);
+    assert_int_equal(out[0].id, EMU_STATUS);
+    assert_int_equal(out[0].data[0], LOOP_STATE_STOPPED); /* EMU_State: 0|8@1+ */
+    assert_int_equal(frontend_final_frames(&fe, &r, out, 0), 0);
+
+    can_filter_rule rules[FE_MAX_FILTERS];
+    assert_int_equal(frontend_filters(&fe, rules, FE_MAX_FILTERS), 2);
+    assert_int_equal(rules[0].id, TD_CMD);
+    assert_int_equal(rules[0].mask, CAN_SFF_MASK | CAN_EFF_FLAG);
+    assert_int_equal(rules[1].id, EMU_CTRL);
+    assert_int_equal(frontend_filters(&fe, rules, 1), 1);
+    assert_true(frontend_period_s(&fe) == 0.01);
+    assert_int_equal(frontend_saturated(&fe), fx->map.saturated);
+}
+
 static void load_bench_ini(hil_config *hc)
 {
     static config cfg;
@@ -492,6 +567,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_decode_command_unchecked, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_decode_control, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_saturation_counted, setup_catalog, teardown),
+        cmocka_unit_test_setup_teardown(test_frontend_events, setup_catalog, teardown),
+        cmocka_unit_test_setup_teardown(test_frontend_frames_and_filters, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_vfd_bindings_and_units, setup_vfd, teardown),
         cmocka_unit_test_setup_teardown(test_vfd_bad_bindings, setup_vfd, teardown),
     };

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "config/preset.h"
+#include "sim/frontend.h"
 #include "sim/loop.h"
 
 #define STEPS 10u /* field-2dof: dt 1 ms, 10 ms command period */
@@ -630,6 +631,36 @@ static void test_determinism(void **state)
     fixture_free(f[1]);
 }
 
+/* frontend_deliver: commands (valid or rejected) reach the loop, controls only when valid. */
+static void test_frontend_deliver(void **state)
+{
+    (void)state;
+    fixture *fx = fixture_new(NULL);
+    fe_event ev = {.kind = FE_COMMAND, .ends_period = true, .valid = true, .cmd = {LOOP_MODE_TORQUE, 3000.0, 0.0}};
+    frontend_deliver(&ev, &fx->l);
+    const loop_report *r = loop_period(&fx->l);
+    assert_int_equal(r->rx_commands, 1);
+    assert_true(r->torque_motor_nm == 3000.0);
+    ev.valid = false;
+    ev.cmd.torque_nm = -1.0;
+    frontend_deliver(&ev, &fx->l);
+    r = loop_period(&fx->l);
+    assert_int_equal(r->rx_rejected, 1);
+    assert_true(r->torque_motor_nm == 3000.0); /* the last valid command holds */
+    fe_event ctrl = {.kind = FE_CONTROL, .valid = false, .ctrl = {LOOP_REQ_STOP, NAN, NAN, LOOP_INJECT_NONE}};
+    frontend_deliver(&ctrl, &fx->l);
+    const fe_event ignored = {.kind = FE_IGNORED, .cmd = {LOOP_MODE_TORQUE, 1.0, 0.0}, .valid = true};
+    frontend_deliver(&ignored, &fx->l);
+    r = loop_period(&fx->l);
+    assert_int_equal(r->state, LOOP_STATE_RUNNING);
+    assert_int_equal(r->rx_commands, 2); /* the ignored event was not one */
+    ctrl.valid = true;
+    frontend_deliver(&ctrl, &fx->l);
+    r = loop_period(&fx->l);
+    assert_int_equal(r->state, LOOP_STATE_STOPPED);
+    fixture_free(fx);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -650,6 +681,7 @@ int main(void)
         cmocka_unit_test(test_internal_drive),
         cmocka_unit_test(test_step_observer_count),
         cmocka_unit_test(test_determinism),
+        cmocka_unit_test(test_frontend_deliver),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,0 +1,48 @@
+/* frontend.c - see frontend.h. */
+#include "sim/frontend.h"
+
+size_t frontend_consume(const frontend *fe, const can_msg *frame, fe_event *ev, can_msg *replies, size_t max)
+{
+    return fe->ops->consume(fe->state, frame, ev, replies, max);
+}
+
+size_t frontend_frames_due(const frontend *fe, const loop_report *report, can_msg *out, size_t max)
+{
+    return fe->ops->frames_due(fe->state, report, out, max);
+}
+
+size_t frontend_final_frames(const frontend *fe, const loop_report *report, can_msg *out, size_t max)
+{
+    return fe->ops->final_frames(fe->state, report, out, max);
+}
+
+size_t frontend_filters(const frontend *fe, can_filter_rule *out, size_t max)
+{
+    return fe->ops->filters(fe->state, out, max);
+}
+
+double frontend_period_s(const frontend *fe)
+{
+    return fe->ops->period_s(fe->state);
+}
+
+uint64_t frontend_saturated(const frontend *fe)
+{
+    return fe->ops->saturated(fe->state);
+}
+
+void frontend_deliver(const fe_event *ev, loop *lp)
+{
+    switch (ev->kind) {
+    case FE_COMMAND:
+        loop_command_received(lp, &ev->cmd, ev->valid);
+        break;
+    case FE_CONTROL:
+        if (ev->valid) {
+            loop_control_received(lp, &ev->ctrl);
+        }
+        break;
+    case FE_IGNORED:
+        break;
+    }
+}

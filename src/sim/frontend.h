@@ -1,0 +1,103 @@
+/*
+ * frontend.h - a bus protocol in front of the loop (prefix frontend_ / fe_).
+ *
+ * A front end turns received frames into loop events and loop reports into the
+ * frames due on the bus; the programs (`drillhil run`, the offline replay) and the
+ * clock (sim/clock.h) see only this interface. It is an ops table plus the
+ * implementation's private state, which the caller owns:
+ *
+ *     iomap map;  frontend fe;                      the DBC I/O map (sim/frontend_dbc.h)
+ *     iomap_init(&map, ...);  frontend_dbc(&fe, &map);
+ *     fe_event ev;  n = frontend_consume(&fe, &frame, &ev, replies, max);
+ *     frontend_deliver(&ev, &lp);  if (clk_frame_ends_period(&clk, ev.ends_period)) ...
+ *     n = frontend_frames_due(&fe, loop_period(&lp), out, max);
+ *
+ * The contract an implementation keeps:
+ *   consume      one received data frame (error frames are the driver's): fills *ev
+ *                (a command, a control, or ignored) and says whether the frame ends a
+ *                period (the DBC map: its command message; a CANopen node: SYNC).
+ *                Frames to answer at once (a CANopen SDO response) go to replies;
+ *                returns how many (the DBC map: none).
+ *   frames_due   after each period report, and once before the first period with
+ *                the initial report (tick 0): the frames the protocol sends now (the
+ *                DBC map: its output messages on their schedules; a CANopen node:
+ *                boot-up at tick 0, its TPDOs after a SYNC, heartbeat on a timer
+ *                counted in periods).
+ *   final_frames at shutdown, after loop_stop: the last status (the DBC map: EMU_STATUS).
+ *   filters      the receive filters the socket needs (can_socket.h rules).
+ *   period_s     the period in force [s].
+ *   saturated    output values clamped to their signal's range so far.
+ *
+ * None of them allocates, blocks or looks anything up by name: they run in the
+ * real-time path.
+ */
+#ifndef DRILLHIL_SIM_FRONTEND_H
+#define DRILLHIL_SIM_FRONTEND_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "canbus/can_msg.h"
+#include "canbus/can_socket.h"
+#include "dbc/e2e.h"
+#include "sim/loop.h"
+
+typedef enum { FE_IGNORED, FE_COMMAND, FE_CONTROL } fe_event_kind;
+
+/** What one received frame means to the loop. */
+typedef struct {
+    fe_event_kind kind;
+    bool ends_period;    /* a lockstep or sync clock advances one period after this frame */
+    bool valid;          /* COMMAND: checks passed (else rejected); CONTROL: to be acted on */
+    e2e_verdict verdict; /* COMMAND: the E2E result (E2E_OK when rejected for another reason) */
+    loop_command cmd;    /* COMMAND */
+    loop_control ctrl;   /* CONTROL, when valid */
+} fe_event;
+
+typedef struct {
+    const char *name;
+    size_t (*consume)(void *state, const can_msg *frame, fe_event *ev, can_msg *replies, size_t max);
+    size_t (*frames_due)(void *state, const loop_report *report, can_msg *out, size_t max);
+    size_t (*final_frames)(void *state, const loop_report *report, can_msg *out, size_t max);
+    size_t (*filters)(const void *state, can_filter_rule *out, size_t max);
+    double (*period_s)(const void *state);
+    uint64_t (*saturated)(const void *state);
+} fe_ops;
+
+typedef struct {
+    const fe_ops *ops;
+    void *state; /* the implementation's, owned by the caller */
+} frontend;
+
+/** Most frames any front end produces at one call (the callers' buffers). */
+#define FE_MAX_FRAMES 16u
+/** Most receive filters a front end asks for. */
+#define FE_MAX_FILTERS 8u
+
+/** Takes one received frame (see consume above); returns the number of replies written. */
+size_t frontend_consume(const frontend *fe, const can_msg *frame, fe_event *ev, can_msg *replies, size_t max);
+
+/** The frames due after report; returns how many were written (at most max). */
+size_t frontend_frames_due(const frontend *fe, const loop_report *report, can_msg *out, size_t max);
+
+/** The frames sent at shutdown after report (from loop_stop); returns how many. */
+size_t frontend_final_frames(const frontend *fe, const loop_report *report, can_msg *out, size_t max);
+
+/** The receive filters (at most max); returns how many. */
+size_t frontend_filters(const frontend *fe, can_filter_rule *out, size_t max);
+
+/** The period in force [s]. */
+double frontend_period_s(const frontend *fe);
+
+/** Output values clamped so far. */
+uint64_t frontend_saturated(const frontend *fe);
+
+/**
+ * Hands an event to the loop: a command (valid or rejected) to loop_command_received,
+ * a valid control to loop_control_received; nothing for the others. Does not end the
+ * period: that is the clock's decision.
+ */
+void frontend_deliver(const fe_event *ev, loop *lp);
+
+#endif
