@@ -6,7 +6,6 @@
 #include <errno.h>
 #include <math.h>
 #include <string.h>
-#include <time.h>
 
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -183,18 +182,4 @@ const char *hal_fb_verdict_name(hal_fb_verdict v)
     case HAL_FB_WRONG_SEQUENCE: return "WRONG_SEQUENCE";
     }
     return "?";
-}
-
-int64_t hal_now_ns(void)
-{
-    struct timespec ts;
-    (void)clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000000 + (int64_t)ts.tv_nsec;
-}
-
-int hal_sleep_until_ns(int64_t t_ns)
-{
-    struct timespec ts = {.tv_sec = (time_t)(t_ns / 1000000000), .tv_nsec = (long)(t_ns % 1000000000)};
-    int rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
-    return rc == 0 ? 0 : -rc;
 }

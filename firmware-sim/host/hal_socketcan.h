@@ -7,8 +7,8 @@
  *     the DBC engine, alive counter +1 modulo 16 per frame, CRC by e2e_protect,
  *     send without blocking longer than a bounded wait;
  *   - the TD_FB "receive mailbox": a socket filtered to TD_FB only, each frame
- *     checked for length, E2E (CRC, repeated or jumping counter) and decoded;
- *   - a monotonic clock and an absolute-deadline sleep (the periodic timer).
+ *     checked for length, E2E (CRC, repeated or jumping counter) and decoded.
+ * The periodic timer is the shared clock module (src/sim/clock.h).
  *
  * The caller owns a hal_can; hal_can_open() resolves every message and signal
  * once (the only step that walks the DBC by name), afterwards send and receive
@@ -105,15 +105,5 @@ void hal_can_close(hal_can *h);
 
 /* "OK", "BAD_LENGTH", "BAD_CRC", "REPEATED", "WRONG_SEQUENCE". */
 const char *hal_fb_verdict_name(hal_fb_verdict v);
-
-/* CLOCK_MONOTONIC now [ns]. */
-int64_t hal_now_ns(void);
-
-/*
- * Sleep until CLOCK_MONOTONIC reaches t_ns (clock_nanosleep TIMER_ABSTIME;
- * returns at once when t_ns is past). Returns 0, or -EINTR when a signal cut
- * the sleep short (the caller checks its stop flag and sleeps again).
- */
-int hal_sleep_until_ns(int64_t t_ns);
 
 #endif /* HAL_SOCKETCAN_H */

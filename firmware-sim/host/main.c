@@ -5,7 +5,8 @@
  * path (dfw_period and the two loops) does neither beyond the buffered CSV
  * row and the one line printed when the safe state is entered or left.
  * Every wait is bounded: by the next deadline (realtime) or by the feedback
- * and start timeouts (lockstep).
+ * and start timeouts (lockstep); the clock (sim/clock.h, shared with drillhil)
+ * keeps the deadlines, the receive waits and the overrun count.
  */
 #include <errno.h>
 #include <inttypes.h>
@@ -21,6 +22,7 @@
 #include "firmware-sim/core/fw.h"
 #include "firmware-sim/core/fw_tune.h"
 #include "hal_socketcan.h"
+#include "sim/clock.h"
 #include "units.h"
 
 #define NS_PER_MS 1000000
@@ -32,6 +34,9 @@
 /* Most TD_FB frames drained at one realtime deadline: a flooding sender must
  * not keep the loop from its deadline. */
 #define DFW_DRAIN_MAX 32
+
+/* Most missed periods run at one wake-up under the catch-up overrun policy. */
+#define DFW_MAX_CATCH_UP 100u
 
 /* The one piece of process-wide state: written by the signal handler. */
 static volatile sig_atomic_t stop_requested;
@@ -53,7 +58,9 @@ typedef struct dfw_run {
     bool have_fb;             /* a good TD_FB was seen */
     bool sent_any;            /* a TD_CMD went out (TD_FbStatus counts from then on) */
     uint64_t good_streak;     /* good periods in the safe state, for --auto-reset */
-    uint64_t periods, stale, safe_entries, resets, overruns;
+    uint64_t periods, stale, safe_entries, resets;
+    clk_overrun_policy overrun; /* realtime: skip (the default) or catch up */
+    clk_state clock;            /* deadlines, receive waits, overruns */
     double t_s;               /* time of the current period */
     double last_cmd_nm;       /* last torque command sent */
 } dfw_run;
@@ -129,6 +136,21 @@ static int dfw_period(dfw_run *r, const hal_feedback *fb, const char *fault)
     return 0;
 }
 
+/* Waits as long as the clock allows (lockstep: until the receive wait ends; realtime:
+ * a poll) for one TD_FB: 1 with *fb, 0 none, negative a bus error or a signal. */
+static int recv_fb(dfw_run *r, hal_feedback *fb)
+{
+    int rc = 0;
+    while (!stop_requested) {
+        const int64_t left_us = clk_rx_left_us(&r->clock);
+        rc = hal_can_recv_fb(&r->can, fb, left_us);
+        if (rc != 0 || left_us <= 0) {
+            break;
+        }
+    }
+    return rc;
+}
+
 /* Lockstep: one TD_CMD per TD_FB; a missing TD_FB after fb-timeout is stale. */
 static int run_lockstep(dfw_run *r)
 {
@@ -138,16 +160,9 @@ static int run_lockstep(dfw_run *r)
     bool first = true;
     char reason[96];
     while (!stop_requested && (n_periods == 0 || r->periods < n_periods)) {
-        const int64_t deadline = hal_now_ns() + wait_ns;
         hal_feedback fb;
-        int rc = 0;
-        while (!stop_requested) {
-            int64_t left_us = (deadline - hal_now_ns()) / 1000;
-            rc = hal_can_recv_fb(&r->can, &fb, left_us > 0 ? left_us : 0);
-            if (rc != 0 || left_us <= 0) {
-                break;
-            }
-        }
+        clk_rx_begin(&r->clock, wait_ns);
+        const int rc = recv_fb(r, &fb);
         if (stop_requested) {
             break;
         }
@@ -176,74 +191,96 @@ static int run_lockstep(dfw_run *r)
     return 0;
 }
 
-/* Realtime: absolute deadlines every dt; at each one, the frames that came in
- * since the last are checked in order and the newest good one is used. */
+/* The TD_FB frames received since the last deadline. */
+typedef struct {
+    hal_feedback newest; /* the newest good one, when got */
+    bool got;
+    const char *fault;   /* any bad frame in the period is a fault */
+} fb_batch;
+
+/* Takes at most DFW_DRAIN_MAX frames; 0, or 1 after a bus error. */
+static int drain_fb(dfw_run *r, fb_batch *b, char *reason, size_t size)
+{
+    *b = (fb_batch){.got = false};
+    for (int i = 0; i < DFW_DRAIN_MAX; i++) {
+        hal_feedback fb;
+        const int rc = recv_fb(r, &fb);
+        if (rc < 0) {
+            return bus_error("receiving TD_FB", rc);
+        }
+        if (rc == 0) {
+            break;
+        }
+        const char *why = fb_fault_reason(r, &fb, reason, size);
+        if (why != NULL) {
+            b->fault = why;
+        } else {
+            b->newest = fb;
+            b->got = true;
+        }
+    }
+    return 0;
+}
+
+/* Before the first measurement: the emulator answers TD_CMD, so keep sending zero torque
+ * without running the core, up to --start-timeout-ms. 0, or 1 to end the run. */
+static int wait_for_first_fb(dfw_run *r, int64_t since_start_ns)
+{
+    if (since_start_ns > (int64_t)(r->opt.start_timeout_ms * NS_PER_MS)) {
+        fprintf(stderr, "drive-fw: no TD_FB within --start-timeout-ms %.0f ms\n", r->opt.start_timeout_ms);
+        return 1;
+    }
+    const int rc = hal_can_send_cmd(&r->can, 0.0, 0.0);
+    if (rc < 0 && rc != -ENOBUFS) {
+        return bus_error("sending TD_CMD", rc);
+    }
+    r->sent_any = true;
+    return 0;
+}
+
+/* Realtime: absolute deadlines every dt (sim/clock.h, overruns per r->overrun); at each one,
+ * the frames that came in since the last are checked in order and the newest good one is used. */
 static int run_realtime(dfw_run *r)
 {
-    const int64_t dt_ns = llround(r->dt_s * 1e9);
     const int64_t fb_timeout_ns = (int64_t)(r->opt.fb_timeout_ms * NS_PER_MS);
-    const int64_t start_ns = hal_now_ns();
+    clk_start(&r->clock);
+    const int64_t start_ns = r->clock.start_ns;
     const int64_t end_ns = r->opt.duration_s > 0.0 ? start_ns + llround(r->opt.duration_s * 1e9) : INT64_MAX;
-    int64_t next = start_ns;
     int64_t last_good_ns = start_ns;
     char reason[96];
-    while (!stop_requested && next < end_ns) {
-        if (hal_sleep_until_ns(next) != 0) {
+    while (!stop_requested && clk_deadline(&r->clock) < end_ns) {
+        if (clk_sleep(&r->clock) != 0) {
             continue; /* a signal: re-check the stop flag, then sleep on */
         }
-        const int64_t now = hal_now_ns();
-        hal_feedback fb, newest;
-        bool got = false;
-        const char *fault = NULL;
-        for (int i = 0; i < DFW_DRAIN_MAX; i++) {
-            int rc = hal_can_recv_fb(&r->can, &fb, 0);
-            if (rc < 0) {
-                return bus_error("receiving TD_FB", rc);
-            }
-            if (rc == 0) {
-                break;
-            }
-            const char *why = fb_fault_reason(r, &fb, reason, sizeof reason);
-            if (why != NULL) {
-                fault = why; /* any bad frame in the period is a fault */
-            } else {
-                newest = fb;
-                got = true;
-                last_good_ns = now;
-            }
+        const clk_tick t = clk_wake(&r->clock);
+        fb_batch b;
+        if (drain_fb(r, &b, reason, sizeof reason) != 0) {
+            return 1;
         }
-        r->t_s = (double)(now - start_ns) * 1e-9;
-        if (!r->have_fb && !got && fault == NULL) {
-            if (now - start_ns > (int64_t)(r->opt.start_timeout_ms * NS_PER_MS)) {
-                fprintf(stderr, "drive-fw: no TD_FB within --start-timeout-ms %.0f ms\n", r->opt.start_timeout_ms);
+        last_good_ns = b.got ? t.now_ns : last_good_ns;
+        r->t_s = (double)(t.now_ns - start_ns) * 1e-9;
+        if (!r->have_fb && !b.got && b.fault == NULL) {
+            if (wait_for_first_fb(r, t.now_ns - start_ns) != 0) {
                 return 1;
             }
-            /* No measurement yet: the emulator answers TD_CMD, so keep sending
-             * zero torque without running the core. */
-            int rc = hal_can_send_cmd(&r->can, 0.0, 0.0);
-            if (rc < 0 && rc != -ENOBUFS) {
-                return bus_error("sending TD_CMD", rc);
-            }
-            r->sent_any = true;
         } else {
-            if (fault == NULL && now - last_good_ns > fb_timeout_ns) {
+            if (b.fault == NULL && t.now_ns - last_good_ns > fb_timeout_ns) {
                 r->stale++;
                 snprintf(reason, sizeof reason, "stale TD_FB (none for %.0f ms)", r->opt.fb_timeout_ms);
-                fault = reason;
+                b.fault = reason;
             }
-            if (dfw_period(r, got ? &newest : NULL, fault) != 0) {
+            if (dfw_period(r, b.got ? &b.newest : NULL, b.fault) != 0) {
                 return 1;
             }
         }
-        next += dt_ns;
-        const int64_t after = hal_now_ns();
-        if (after > next) {
-            /* Count the periods missed, then resume on the grid (cyclictest
-             * would skip them silently). */
-            int64_t missed = (after - next) / dt_ns + 1;
-            r->overruns += (uint64_t)missed;
-            next += missed * dt_ns;
+        /* catch-up: the missed periods step the core on the last measurement */
+        for (unsigned k = 1; k < t.periods && r->have_fb && !stop_requested; k++) {
+            r->t_s += r->dt_s;
+            if (dfw_period(r, NULL, NULL) != 0) {
+                return 1;
+            }
         }
+        (void)clk_work_done(&r->clock);
     }
     return 0;
 }
@@ -254,29 +291,56 @@ static const char *dbc_path(const dfw_opts *o, char *buf, size_t size)
     return o->dbc != NULL ? o->dbc : dbc_default_catalog(buf, size);
 }
 
-static int run(dfw_run *r, dbc_db *db)
+/* Loads the DBC and sets the period (--period-ms, else TD_CMD's GenMsgCycleTime), the
+ * clock and the mode's feedback timeout. 0, or the exit status 2. */
+static int load_timing(dfw_run *r, dbc_db *db, const char *path, double *period_ms)
 {
-    char pathbuf[600];
-    const char *path = dbc_path(&r->opt, pathbuf, sizeof pathbuf);
     dbc_diag diag;
-    int rc = dbc_load_file(db, path, &diag);
-    if (rc != 0) {
+    if (dbc_load_file(db, path, &diag) != 0) {
         char msg[512];
         fprintf(stderr, "drive-fw: --dbc: %s\n", dbc_diag_format(&diag, msg, sizeof msg));
         return 2;
     }
     const dbc_message *cmd = dbc_message_by_name(db, "TD_CMD");
-    double period_ms = r->opt.period_ms;
-    if (period_ms <= 0.0) {
+    *period_ms = r->opt.period_ms;
+    if (*period_ms <= 0.0) {
         if (cmd == NULL || cmd->cycle_time_ms <= 0) {
             fprintf(stderr, "drive-fw: --dbc %s: TD_CMD has no GenMsgCycleTime; give --period-ms\n", path);
             return 2;
         }
-        period_ms = (double)cmd->cycle_time_ms;
+        *period_ms = (double)cmd->cycle_time_ms;
     }
-    r->dt_s = period_ms * 1e-3;
+    r->dt_s = *period_ms * 1e-3;
     if (!dfw_opts_given(&r->opt, "fb-timeout-ms")) {
-        r->opt.fb_timeout_ms = r->opt.lockstep ? 1000.0 : 5.0 * period_ms;
+        r->opt.fb_timeout_ms = r->opt.lockstep ? 1000.0 : 5.0 * *period_ms;
+    }
+    const clk_config cc = {r->opt.lockstep ? CLK_LOCKSTEP : CLK_REALTIME, r->overrun, llround(r->dt_s * 1e9),
+                           DFW_MAX_CATCH_UP, true};
+    if (clk_init(&r->clock, &cc, clk_monotonic(), NULL) != 0) {
+        fprintf(stderr, "drive-fw: period %g ms: too short for the clock\n", *period_ms);
+        return 2;
+    }
+    return 0;
+}
+
+static void print_summary(const dfw_run *r)
+{
+    printf("drive-fw: summary sent=%" PRIu64 " received=%" PRIu64 " rejected=%" PRIu64 " stale=%" PRIu64
+           " safe_entries=%" PRIu64 " resets=%" PRIu64 " overruns=%" PRIu64 " tx_dropped=%" PRIu64
+           " t=%.3f s final_speed=%.2f rpm final_torque=%.1f N.m%s\n",
+           r->can.tx_frames, r->can.rx_frames, r->can.rx_rejected, r->stale, r->safe_entries, r->resets,
+           r->clock.overruns, r->can.sock.tx_dropped, r->t_s, r->m.speed_rad_s * UNITS_RPM_PER_RAD_S,
+           r->last_cmd_nm, fw_in_safe_state(&r->fw) ? " SAFE" : "");
+}
+
+static int run(dfw_run *r, dbc_db *db)
+{
+    char pathbuf[600];
+    const char *path = dbc_path(&r->opt, pathbuf, sizeof pathbuf);
+    double period_ms;
+    int rc = load_timing(r, db, path, &period_ms);
+    if (rc != 0) {
+        return rc;
     }
 
     fw_config cfg;
@@ -324,12 +388,7 @@ static int run(dfw_run *r, dbc_db *db)
     int status = r->opt.lockstep ? run_lockstep(r) : run_realtime(r);
 
     if (!r->opt.quiet) {
-        printf("drive-fw: summary sent=%" PRIu64 " received=%" PRIu64 " rejected=%" PRIu64 " stale=%" PRIu64
-               " safe_entries=%" PRIu64 " resets=%" PRIu64 " overruns=%" PRIu64 " tx_dropped=%" PRIu64
-               " t=%.3f s final_speed=%.2f rpm final_torque=%.1f N.m%s\n",
-               r->can.tx_frames, r->can.rx_frames, r->can.rx_rejected, r->stale, r->safe_entries, r->resets,
-               r->overruns, r->can.sock.tx_dropped, r->t_s, r->m.speed_rad_s * UNITS_RPM_PER_RAD_S, r->last_cmd_nm,
-               fw_in_safe_state(&r->fw) ? " SAFE" : "");
+        print_summary(r);
     }
     if (r->csv != NULL && fclose(r->csv) != 0) {
         fprintf(stderr, "drive-fw: --csv %s: %s\n", r->opt.csv, strerror(errno));
@@ -342,6 +401,7 @@ static int run(dfw_run *r, dbc_db *db)
 int main(int argc, char **argv)
 {
     static dfw_run r; /* large (CSV buffer): kept off the stack */
+    r.overrun = CLK_OVERRUN_SKIP;
     switch (dfw_opts_parse(&r.opt, argc, argv, stdout, stderr)) {
     case DFW_PARSE_HELP: return 0;
     case DFW_PARSE_BAD: return 2;
