@@ -2,9 +2,9 @@
  * frontend.h - a bus protocol in front of the loop (prefix frontend_ / fe_).
  *
  * A front end turns received frames into loop events and loop reports into the
- * frames due on the bus; the programs (`drillhil run`, the offline replay) and the
- * clock (sim/clock.h) see only this interface. It is an ops table plus the
- * implementation's private state, which the caller owns:
+ * frames due on the bus; the programs (`drillhil run`, the offline replay) see only
+ * this interface, and the clock (sim/clock.h) only the event's ends_period. It is an
+ * ops table plus the implementation's private state, which the caller owns:
  *
  *     iomap map;  frontend fe;                      the DBC I/O map (sim/frontend_dbc.h)
  *     iomap_init(&map, ...);  frontend_dbc(&fe, &map);
@@ -17,7 +17,8 @@
  *                (a command, a control, or ignored) and says whether the frame ends a
  *                period (the DBC map: its command message; a CANopen node: SYNC).
  *                Frames to answer at once (a CANopen SDO response) go to replies;
- *                returns how many (the DBC map: none).
+ *                returns how many (the DBC map: none). Values it answers with come
+ *                from the last report frames_due was given.
  *   frames_due   after each period report, and once before the first period with
  *                the initial report (tick 0): the frames the protocol sends now (the
  *                DBC map: its output messages on their schedules; a CANopen node:
