@@ -227,18 +227,15 @@ int preset_apply(const char *name, sim_config *sc)
 
 int sim_config_check(const config *cfg, const sim_config *sc, char *msg, size_t msg_len)
 {
-    char why[256];
-    int rc = plant_validate(&sc->plant, sc->dt_s, why, sizeof why);
+    plant_diag pd;
+    int rc = plant_validate(&sc->plant, sc->dt_s, &pd);
     if (rc < 0) {
-        /* the message starts with the key at fault: name where it was set */
-        char key[64];
-        size_t n = strcspn(why, " =:");
-        n = n < sizeof key ? n : sizeof key - 1;
-        memcpy(key, why, n);
-        key[n] = '\0';
-        const char *origin = cfg ? config_origin(cfg, key) : "";
-        if (rc == -ERANGE && origin[0] == '\0' && cfg) {
-            origin = config_origin(cfg, "sim.dt");
+        char why[256];
+        plant_diag_format(&pd, why, sizeof why);
+        /* where the refused key was set, else where the key it was checked against was */
+        const char *origin = cfg ? config_origin(cfg, plant_param_key(pd.param)) : "";
+        if (origin[0] == '\0' && cfg && pd.other != PLANT_PARAM_NONE) {
+            origin = config_origin(cfg, plant_param_key(pd.other));
         }
         snprintf(msg, msg_len, "%s%s%s", origin, origin[0] ? ": " : "", why);
         return rc;

@@ -1,7 +1,85 @@
-/* friction.c - see friction.h (the Karnopp law is inline there). */
+/* friction.c - the bit laws (components, plant_impl.h) over the friction of friction.h. */
+#include <errno.h>
+
 #include "plant/friction.h"
+#include "plant/plant_impl.h"
 
 double friction_seed_nm(double c, double t_c, double w)
 {
     return c * w + t_c * friction_sgn(w);
 }
+
+/* Seed: Coulomb torque t_coulomb_bit sgn(w) (the viscous c_bit is the string's), no stick. */
+static int seed_validate(const plant_params *q, plant_diag *diag)
+{
+    if (!(q->t_coulomb_bit >= 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_T_COULOMB_BIT, PLANT_REASON_NEGATIVE,
+                            q->t_coulomb_bit, 0.0);
+    }
+    return 0;
+}
+
+static void seed_eval(const plant_params *q, const plant_input *u, double w, double t_ext,
+                      friction_memo *memo, plant_bit_out *out)
+{
+    (void)t_ext;
+    (void)memo;
+    out->torque_nm = q->t_coulomb_bit * friction_sgn(w);
+    out->wob_n = u ? u->wob_n : 0.0;
+    out->stuck = 0;
+}
+
+static double seed_hold(const plant_params *q, const plant_input *u)
+{
+    (void)q;
+    (void)u;
+    return 0.0;
+}
+
+const plant_bit_law plant_bit_seed = {"seed-coulomb", seed_validate, seed_eval, seed_hold, 0};
+
+/* Karnopp + Stribeck (friction.h). */
+static int karnopp_validate(const plant_params *q, plant_diag *diag)
+{
+    if (!(q->r_bit > 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_R_BIT, PLANT_REASON_NOT_POSITIVE, q->r_bit, 0.0);
+    }
+    if (!(q->mu_coulomb >= 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_MU_COULOMB, PLANT_REASON_NEGATIVE,
+                            q->mu_coulomb, 0.0);
+    }
+    if (!(q->mu_static >= q->mu_coulomb)) {
+        const int rc = plant_refuse(diag, -EINVAL, PLANT_PARAM_MU_STATIC, PLANT_REASON_BELOW_OTHER,
+                                    q->mu_static, q->mu_coulomb);
+        if (diag) {
+            diag->other = PLANT_PARAM_MU_COULOMB;
+        }
+        return rc;
+    }
+    if (!(q->gamma >= 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_GAMMA, PLANT_REASON_NEGATIVE, q->gamma, 0.0);
+    }
+    if (!(q->v_f > 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_V_F, PLANT_REASON_NOT_POSITIVE, q->v_f, 0.0);
+    }
+    if (!(q->d_v > 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_D_V, PLANT_REASON_NOT_POSITIVE, q->d_v, 0.0);
+    }
+    return 0;
+}
+
+static void karnopp_eval(const plant_params *q, const plant_input *u, double w, double t_ext,
+                         friction_memo *memo, plant_bit_out *out)
+{
+    out->wob_n = u ? u->wob_n : 0.0;
+    out->torque_nm = friction_karnopp_nm(q, w, t_ext, out->wob_n, u ? u->friction_scale : 1.0,
+                                         &out->stuck, memo);
+}
+
+static double karnopp_hold(const plant_params *q, const plant_input *u)
+{
+    return friction_static_nm(q, u ? u->wob_n : 0.0, u ? u->friction_scale : 1.0);
+}
+
+const plant_bit_law plant_bit_karnopp = {"karnopp-stribeck", karnopp_validate, karnopp_eval,
+                                         karnopp_hold, 1};

@@ -8,21 +8,36 @@
  * and the Karnopp/Stribeck friction. Distributed damping: damping * (half the adjacent lengths)
  * to ground at every node, the lumped form of the wave model's source term.
  */
+#include <errno.h>
 #include <math.h>
 
 #include "plant/friction.h"
 #include "plant/plant_impl.h"
 
-int plant_lumped_counts(const plant_params *prm, int *n_pipe, int *n_bha)
+/* Private state: the ODE string, then per node inertia and damping to ground, per segment
+ * stiffness. */
+typedef struct lumped_state {
+    plant_ode ode;
+    double *j_node, *c_node, *k_seg;
+    int n;   /* segments; nodes 0..n */
+} lumped_state;
+
+static lumped_state *lumped_of(const plant *p)
+{
+    return (lumped_state *)p->model;
+}
+
+/* Segments of the pipe and the BHA: 0, or -EINVAL when they cannot be formed. */
+static int lumped_counts(const plant_params *prm, int *n_pipe, int *n_bha)
 {
     const int n = prm->n_segments;
     const double len = prm->pipe_length + prm->bha_length;
     if (n < 1 || !(prm->pipe_length > 0.0) || !(len > 0.0)) {
-        return -1;
+        return -EINVAL;
     }
     if (prm->bha_length > 0.0) {
         if (n < 2) {
-            return -1;
+            return -EINVAL;
         }
         long np = lround((double)n * prm->pipe_length / len);
         np = np < 1 ? 1 : (np > n - 1 ? n - 1 : np);
@@ -81,11 +96,11 @@ static void node(const plant_params *prm, int n_pipe, int n_bha, int i, double *
 }
 
 /* Gershgorin bounds: omega^2 <= max 2 (k_left + k_right) / J_i, damping rate <= max c_i / J_i. */
-double plant_lumped_omega_max(const plant_params *prm, double *rate_max)
+static double lumped_omega_max(const plant_params *prm, double *rate_max)
 {
     int np, nb;
     double w2 = 0.0, rate = 0.0;
-    if (plant_lumped_counts(prm, &np, &nb) < 0) {
+    if (lumped_counts(prm, &np, &nb) < 0) {
         *rate_max = 0.0;
         return 0.0;
     }
@@ -101,82 +116,132 @@ double plant_lumped_omega_max(const plant_params *prm, double *rate_max)
 
 static void lumped_rhs(plant *p, double t, const double *x, double *dx)
 {
-    const int n = p->n_bodies - 1;
+    lumped_state *ls = lumped_of(p);
+    const int n = ls->n;
     const double *phi = x, *w = x + n + 1;
     double *dphi = dx, *dw = dx + n + 1;
-    const double tm = plant_torque_at(p, t);
+    const double tm = p->desc->top->torque(p, t);
     double diss = 0.0;
     double tau_left = tm;   /* torque acting on node i from above */
     for (int i = 0; i < n; i++) {
-        const double tau = p->k_seg[i] * (phi[i] - phi[i + 1]);
+        const double tau = ls->k_seg[i] * (phi[i] - phi[i + 1]);
         dphi[i] = w[i];
-        dw[i] = (tau_left - tau - p->c_node[i] * w[i]) / p->j_node[i];
-        diss += p->c_node[i] * w[i] * w[i];
+        dw[i] = (tau_left - tau - ls->c_node[i] * w[i]) / ls->j_node[i];
+        diss += ls->c_node[i] * w[i] * w[i];
         tau_left = tau;
     }
-    const double t_ext = tau_left - p->c_node[n] * w[n];
-    int stuck;
-    const double tb = friction_karnopp_nm(&p->prm, w[n], t_ext, p->u ? p->u->wob_n : 0.0,
-                                          p->u ? p->u->friction_scale : 1.0, &stuck,
-                                          &p->fmemo);
+    const double t_ext = tau_left - ls->c_node[n] * w[n];
+    plant_bit_out b;
+    p->desc->bit->eval(&p->prm, p->u, w[n], t_ext, &ls->ode.fmemo, &b);
     dphi[n] = w[n];
-    dw[n] = (t_ext - tb) / p->j_node[n];
+    dw[n] = (t_ext - b.torque_nm) / ls->j_node[n];
     dx[2 * n + 2] = tm * w[0];
-    dx[2 * n + 3] = diss + p->c_node[n] * w[n] * w[n] + tb * w[n];
+    dx[2 * n + 3] = diss + ls->c_node[n] * w[n] * w[n] + b.torque_nm * w[n];
 }
 
-static double lumped_stored(const plant *p)
+static plant_energy lumped_energy(const plant *p)
 {
-    const int n = p->n_bodies - 1;
-    const double *phi = p->x, *w = p->x + n + 1;
+    const lumped_state *ls = lumped_of(p);
+    const int n = ls->n;
+    const double *phi = ls->ode.x, *w = ls->ode.x + n + 1;
     double e = 0.0;
     for (int i = 0; i <= n; i++) {
-        e += 0.5 * p->j_node[i] * w[i] * w[i];
+        e += 0.5 * ls->j_node[i] * w[i] * w[i];
         if (i < n) {
             const double tw = phi[i] - phi[i + 1];
-            e += 0.5 * p->k_seg[i] * tw * tw;
+            e += 0.5 * ls->k_seg[i] * tw * tw;
         }
     }
-    return e;
+    return plant_ode_energy(p, e);
 }
 
 static void lumped_observe(plant *p)
 {
-    const int n = p->n_bodies - 1;
-    const double *phi = p->x, *w = p->x + n + 1;
+    lumped_state *ls = lumped_of(p);
+    const int n = ls->n;
+    const double *phi = ls->ode.x, *w = ls->ode.x + n + 1;
     plant_outputs *o = &p->out;
-    const double t_ext = p->k_seg[n - 1] * (phi[n - 1] - phi[n]) - p->c_node[n] * w[n];
+    const double t_ext = ls->k_seg[n - 1] * (phi[n - 1] - phi[n]) - ls->c_node[n] * w[n];
+    plant_bit_out b;
+    p->desc->bit->eval(&p->prm, p->u, w[n], t_ext, &ls->ode.fmemo, &b);
     o->t_s = p->t_s;
     o->phi_top_rad = phi[0];
     o->phi_bit_rad = phi[n];
     o->omega_top_rad_s = w[0];
     o->omega_bit_rad_s = w[n];
-    o->torque_motor_nm = plant_torque_at(p, p->t_s);
-    o->torque_string_nm = p->k_seg[0] * (phi[0] - phi[1]);
-    o->wob_n = p->u ? p->u->wob_n : 0.0;
-    o->torque_bit_nm = friction_karnopp_nm(&p->prm, w[n], t_ext, o->wob_n,
-                                           p->u ? p->u->friction_scale : 1.0, &o->stuck,
-                                           &p->fmemo);
+    o->torque_motor_nm = p->desc->top->torque(p, p->t_s);
+    o->torque_string_nm = ls->k_seg[0] * (phi[0] - phi[1]);
+    o->wob_n = b.wob_n;
+    o->torque_bit_nm = b.torque_nm;
+    o->stuck = b.stuck;
 }
 
-static const struct plant_ops lumped_ops = {plant_ode_run, plant_ode_reset, lumped_stored,
-                                            lumped_observe};
-
-int plant_lumped_setup(plant *p)
+static int lumped_validate(const plant_params *q, plant_diag *diag)
 {
+    const int min_segments = q->bha_length > 0.0 ? 2 : 1;
+    if (!(q->j_bit >= 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_J_BIT, PLANT_REASON_NEGATIVE, q->j_bit, 0.0);
+    }
+    if (q->n_segments < min_segments) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_N_SEGMENTS, PLANT_REASON_TOO_FEW,
+                            (double)q->n_segments, (double)min_segments);
+    }
+    return plant_tube_validate(q, diag);
+}
+
+/* Nodes 0..n_segments: the ODE state (angles, speeds, work, dissipation), then j, c per node
+ * and k per segment (one more than needed, for a simple layout). */
+static size_t lumped_state_n(const plant_params *q)
+{
+    return 2 * ((size_t)q->n_segments + 1) + 2;
+}
+
+static size_t lumped_memory(const plant_params *q, double dt_s)
+{
+    (void)dt_s;
+    const size_t nodes = (size_t)q->n_segments + 1;
+    return sizeof(lumped_state) +
+           (plant_ode_doubles(lumped_state_n(q)) + 3 * nodes) * sizeof(double);
+}
+
+static int lumped_setup(plant *p, plant_diag *diag)
+{
+    lumped_state *ls = lumped_of(p);
     int np, nb;
-    if (plant_lumped_counts(&p->prm, &np, &nb) < 0) {
-        return -1;
+    if (lumped_counts(&p->prm, &np, &nb) < 0) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_N_SEGMENTS, PLANT_REASON_TOO_FEW,
+                            (double)p->prm.n_segments, 2.0);
     }
     const int n = np + nb;
+    const plant_state_desc sd = {.n_pos = (size_t)n + 1,
+                                 .i_work = 2 * (size_t)n + 2,
+                                 .i_diss = 2 * (size_t)n + 3,
+                                 .i_bit_speed = 2 * (size_t)n + 1,
+                                 .n = lumped_state_n(&p->prm)};
+    plant_ode_init(p, sizeof *ls, &sd, lumped_rhs);
+    ls->n = n;
+    ls->j_node = ls->ode.scratch + 5 * sd.n;
+    ls->c_node = ls->j_node + n + 1;
+    ls->k_seg = ls->c_node + n + 1;
     for (int i = 0; i <= n; i++) {
         double ks;
-        node(&p->prm, np, nb, i, &p->j_node[i], &p->c_node[i], &ks, i < n ? &p->k_seg[i] : &ks);
+        node(&p->prm, np, nb, i, &ls->j_node[i], &ls->c_node[i], &ks, i < n ? &ls->k_seg[i] : &ks);
     }
-    p->ops = &lumped_ops;
-    p->rhs = lumped_rhs;
-    p->n_bodies = n + 1;
-    p->j_catch = p->j_node[n];
+    if (p->desc->bit->sticks) {
+        ls->ode.j_catch = ls->j_node[n];
+    }
     p->size = n;
     return 0;
 }
+
+const plant_model_desc plant_lumped_desc = {
+    .name = "lumped",
+    .top = &plant_top_motor,
+    .bit = &plant_bit_karnopp,
+    .validate = lumped_validate,
+    .check_dt = plant_check_dt_bound,
+    .omega_max = lumped_omega_max,
+    .memory = lumped_memory,
+    .setup = lumped_setup,
+    .ops = {plant_ode_run, plant_ode_reset, lumped_energy, lumped_observe},
+};

@@ -4,8 +4,8 @@
  * Life cycle (allocation only in plant_create):
  *
  *     plant_params prm;  plant_params_default(&prm);   ...fill in...
- *     plant *p;  char msg[160];
- *     if (plant_create(&prm, dt_s, &p, msg, sizeof msg) < 0) { ...report msg... }
+ *     plant *p;  plant_diag d;
+ *     if (plant_create(&prm, dt_s, &p, &d) < 0) { ...plant_diag_format(&d, msg, n)... }
  *     plant_input u = PLANT_INPUT_INIT;           (friction_scale = 1)
  *     for (;;) { u.torque_motor_nm = ...; plant_step(p, &u, dt_s);
  *                const plant_outputs *y = plant_outputs_get(p); ... }
@@ -38,14 +38,18 @@
  * (zero at Courant number 1) in plant_energy.numerical_j.
  *
  * Error codes: -EINVAL (bad parameter, unknown model/integrator, dt not as created, NULL),
- * -ERANGE (dt_s too large for the integrator at the model's highest natural frequency),
- * -ENOMEM (allocation at set-up). Functions that fill msg write a one-line reason naming the
- * offending parameter (plant_params field / configuration key name).
+ * -ERANGE (dt_s too large for the integrator at the model's highest natural frequency, or the
+ * wave model's cells do not fit dt_s), -ENOMEM (allocation at set-up). plant_validate and
+ * plant_create also fill a plant_diag: which parameter was refused (plant_param), why
+ * (plant_reason) and the numbers; plant_param_key names the configuration key and
+ * plant_diag_format writes the one-line message. Nothing needs to parse the message.
  */
 #ifndef DRILLHIL_PLANT_H
 #define DRILLHIL_PLANT_H
 
 #include <stddef.h>
+
+#include "units.h"
 
 typedef enum plant_model {
     PLANT_SEED2DOF = 0,
@@ -94,6 +98,70 @@ typedef struct plant_params {
     int n_cells;           /* wave: target total number of cells */
 } plant_params;
 
+/** The parameter a set-up refused; plant_param_key() gives its configuration key. */
+typedef enum plant_param {
+    PLANT_PARAM_NONE = 0,   /* no parameter at fault (NULL prm, out of memory) */
+    PLANT_PARAM_MODEL,
+    PLANT_PARAM_INTEGRATOR,
+    PLANT_PARAM_DT,         /* the step dt_s: configuration key sim.dt */
+    PLANT_PARAM_J_TOP,
+    PLANT_PARAM_J_BIT,
+    PLANT_PARAM_K,
+    PLANT_PARAM_C,
+    PLANT_PARAM_C_TOP,
+    PLANT_PARAM_C_BIT,
+    PLANT_PARAM_T_COULOMB_TOP,
+    PLANT_PARAM_T_COULOMB_BIT,
+    PLANT_PARAM_R_BIT,
+    PLANT_PARAM_MU_STATIC,
+    PLANT_PARAM_MU_COULOMB,
+    PLANT_PARAM_GAMMA,
+    PLANT_PARAM_V_F,
+    PLANT_PARAM_D_V,
+    PLANT_PARAM_G,
+    PLANT_PARAM_RHO,
+    PLANT_PARAM_PIPE_OD,
+    PLANT_PARAM_PIPE_ID,
+    PLANT_PARAM_PIPE_LENGTH,
+    PLANT_PARAM_BHA_OD,
+    PLANT_PARAM_BHA_ID,
+    PLANT_PARAM_BHA_LENGTH,
+    PLANT_PARAM_DAMPING,
+    PLANT_PARAM_N_SEGMENTS,
+    PLANT_PARAM_N_CELLS,
+    PLANT_PARAM_COUNT
+} plant_param;
+
+/** Why it was refused; the fields of plant_diag each reason uses are listed. */
+typedef enum plant_reason {
+    PLANT_REASON_NONE = 0,
+    PLANT_REASON_NO_PARAMS,         /* prm is NULL */
+    PLANT_REASON_UNKNOWN,           /* model/integrator not one of the enum (value) */
+    PLANT_REASON_NOT_POSITIVE,      /* must be > 0 (value) */
+    PLANT_REASON_NOT_POSITIVE_FOR,  /* must be > 0 for diag.model (value) */
+    PLANT_REASON_NEGATIVE,          /* must be >= 0 (value) */
+    PLANT_REASON_BELOW_OTHER,       /* must be >= diag.other (value, limit = other's value) */
+    PLANT_REASON_OUTSIDE,           /* must be in (0, limit) m (value) */
+    PLANT_REASON_NOT_BELOW_OTHER,   /* must be >= 0 and < diag.other (value) */
+    PLANT_REASON_TOO_FEW,           /* count must be >= limit (value) */
+    PLANT_REASON_DT_UNSTABLE,       /* -ERANGE: dt value > stable limit (omega_max, model, integrator) */
+    PLANT_REASON_TOO_MANY_CELLS,    /* -ERANGE: n_cells value at dt limit needs too many cells/steps */
+    PLANT_REASON_CELLS_MISFIT,      /* -ERANGE: the cells do not fit dt (other = PLANT_PARAM_DT) */
+    PLANT_REASON_NO_MEMORY          /* -ENOMEM */
+} plant_reason;
+
+/** Structured result of plant_validate / plant_create (all zero when they return 0). */
+typedef struct plant_diag {
+    plant_param param;       /* the refused parameter */
+    plant_param other;       /* the parameter it was checked against, or PLANT_PARAM_NONE */
+    plant_reason reason;
+    double value;            /* the refused value (counts as doubles) */
+    double limit;            /* the bound it broke (see plant_reason) */
+    double omega_max;        /* PLANT_REASON_DT_UNSTABLE: highest natural frequency, rad/s */
+    plant_model model;
+    plant_integrator integrator;
+} plant_diag;
+
 typedef double (*plant_torque_fn)(void *ctx, double t_s);
 
 typedef struct plant_input {
@@ -129,8 +197,15 @@ typedef struct plant plant;
 /** Fills the seed-lab values (seed2dof, RK4) and neutral defaults elsewhere. */
 void plant_params_default(plant_params *prm);
 
-/** Checks prm and dt_s (> 0, within the stability bound). 0 or -EINVAL/-ERANGE and msg. */
-int plant_validate(const plant_params *prm, double dt_s, char *msg, size_t msg_len);
+/** Checks prm and dt_s (> 0, within the stability bound). 0 or -EINVAL/-ERANGE with diag filled
+ * (diag may be NULL). */
+int plant_validate(const plant_params *prm, double dt_s, plant_diag *diag);
+
+/** Configuration key of a parameter ("plant.j_top", "sim.dt"; "" for PLANT_PARAM_NONE). */
+const char *plant_param_key(plant_param param);
+
+/** The one-line message of a diag ("plant.j_top must be > 0 (got -1)") into buf (NUL-terminated). */
+void plant_diag_format(const plant_diag *diag, char *buf, size_t len);
 
 /** Largest stable dt [s] for prm's model and integrator (wave: no limit, returns +inf). */
 double plant_dt_max(const plant_params *prm);
@@ -138,8 +213,8 @@ double plant_dt_max(const plant_params *prm);
 /** Highest natural frequency estimate [rad/s] used by plant_dt_max (0 for wave). */
 double plant_omega_max(const plant_params *prm);
 
-/** Validates, allocates and resets a plant. 0 or -EINVAL/-ERANGE/-ENOMEM (msg filled). */
-int plant_create(const plant_params *prm, double dt_s, plant **out, char *msg, size_t msg_len);
+/** Validates, allocates and resets a plant. 0 or -EINVAL/-ERANGE/-ENOMEM (diag filled; may be NULL). */
+int plant_create(const plant_params *prm, double dt_s, plant **out, plant_diag *diag);
 
 /** Frees a plant from plant_create (NULL is fine). */
 void plant_free(plant *p);
@@ -166,9 +241,11 @@ int plant_size(const plant *p);
 double plant_courant_min(const plant *p);
 
 const char *plant_model_name(plant_model m);
+/** The model named name ("seed2dof", "twodof", "lumped", "wave"): 0, or -ENOENT. */
+int plant_model_find(const char *name, plant_model *m);
 const char *plant_integrator_name(plant_integrator i);
 
-static inline double plant_rpm(double omega_rad_s) { return omega_rad_s * 30.0 / 3.14159265358979323846; }
-static inline double plant_rad_s(double rpm) { return rpm * 3.14159265358979323846 / 30.0; }
+static inline double plant_rpm(double omega_rad_s) { return units_rpm(omega_rad_s); }
+static inline double plant_rad_s(double rpm) { return units_rad_s(rpm); }
 
 #endif

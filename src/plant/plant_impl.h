@@ -1,10 +1,33 @@
 /*
  * plant_impl.h - internals shared by the plant model files (not part of the public API).
  *
- * One struct for every model: the ops table selects the behaviour, the arrays are sized and
- * allocated once in plant_create. ODE models keep their state in x[]: angles of the n_bodies
- * bodies, then their speeds, then cumulative work in and dissipation (integrated by the same
- * integrator as the motion, which makes the energy balance a test of the integrator).
+ * A plant is a generic part (struct plant: parameters, time, outputs, the step's input) and
+ * one model's private state behind p->model, both in the one block plant_create allocates.
+ * A model is a descriptor (plant_model_desc) in the table of plant.c, built from components:
+ *
+ *   top boundary (plant_top_law)  what drives the top: today the motor torque of plant_input.
+ *   string                        the bodies between top and bit and their state: the two-body
+ *                                 spring (twobody.c), the lumped chain (lumped.c), the wave
+ *                                 (wave.c). It owns the state, the step and the energy.
+ *   bit law (plant_bit_law)       the rock's torque on the bit: seed Coulomb, Karnopp+Stribeck.
+ *
+ * How to add a component:
+ * - a bit law: a plant_bit_law in friction.c (validate, eval, hold_nm, sticks). eval returns
+ *   the torque AND the weight on bit (plant_bit_out), so a rate-of-penetration / depth-of-cut
+ *   law (RGD) that computes WOB from the axial state fills wob_n itself; today's laws pass
+ *   plant_input.wob_n through. The lumped and wave strings call the law through the table;
+ *   the 2-DOF models inline theirs (their own rhs, for speed), so a new law on the 2-DOF
+ *   string is a new model file like twodof.c.
+ * - a top boundary: a plant_top_law. An imposed speed or a hoist is a boundary that gives a
+ *   speed instead of a torque: add a speed op to plant_top_law and let the string read it at
+ *   its top node (lumped: node 0 becomes a constraint, wave: d_in = 2 w - u_0 with w imposed).
+ * - an axial string: a string whose state has axial positions and speeds next to the angles
+ *   (plant_state_desc: positions, then speeds, then accumulators), a descriptor in plant.c
+ *   that composes it with a bit law returning WOB and a hoist top; the integrator (ode.c) needs
+ *   no change, it only reads the descriptor.
+ * - a model: a plant_model_desc (validate, check_dt, omega_max, memory, setup, ops), one
+ *   plant_model enum value before PLANT_MODEL_COUNT, its name in model_choices of
+ *   src/config/preset.c (in enum order) and its row in the table of plant.c.
  */
 #ifndef DRILLHIL_PLANT_IMPL_H
 #define DRILLHIL_PLANT_IMPL_H
@@ -12,74 +35,161 @@
 #include "plant/friction.h"
 #include "plant/plant.h"
 
-typedef void (*plant_rhs_fn)(plant *p, double t, const double *x, double *dx);
-
-struct plant_ops {
+/* Operations on a created plant, from its model descriptor. */
+typedef struct plant_ops {
     int (*step)(plant *p, const plant_input *u, double dt_s);
     void (*reset)(plant *p);
-    double (*stored)(const plant *p);
+    plant_energy (*energy)(const plant *p);
     void (*observe)(plant *p);   /* outputs from the state at p->t_s */
-};
+} plant_ops;
 
-/* One wave section: a uniform pipe of cells (see wave.c). */
-typedef struct wave_section {
-    int n;            /* cells */
-    double dx;        /* m */
-    double zeta;      /* characteristic impedance, N.m.s/rad */
-    double lambda;    /* Courant number c*h/dx, <= 1 */
-    double decay;     /* damping per internal step: h * damping / (rho Ip) */
-    double e_cell;    /* energy per cell per unit invariant^2: zeta dx / (4 c) */
-    double *d, *u;    /* down- and up-going invariants, w = (d+u)/2, tau = zeta (d-u)/2 */
-} wave_section;
+/* Top boundary: the torque it applies at time t of the step in progress. */
+typedef struct plant_top_law {
+    const char *name;
+    int (*validate)(const plant_params *prm, plant_diag *diag);
+    double (*torque)(const plant *p, double t);
+} plant_top_law;
 
-#define WAVE_MAX_SECTIONS 2
+/* What a bit law returns: rock torque on the bit [N.m], weight on bit [N], stick flag. */
+typedef struct plant_bit_out {
+    double torque_nm;
+    double wob_n;
+    int stuck;
+} plant_bit_out;
+
+/* Bit law: eval gives the rock's torque at bit speed w [rad/s] with t_ext the sum of every
+ * other torque on the bit (string, viscous); memo is the plant's friction_memo (may be NULL).
+ * hold_nm is the static limit the bit can be held by (0: the law never sticks); sticks = 1
+ * asks the ODE step for the stick catch (ode.c). */
+typedef struct plant_bit_law {
+    const char *name;
+    int (*validate)(const plant_params *prm, plant_diag *diag);
+    void (*eval)(const plant_params *prm, const plant_input *u, double w, double t_ext,
+                 friction_memo *memo, plant_bit_out *out);
+    double (*hold_nm)(const plant_params *prm, const plant_input *u);
+    int sticks;
+} plant_bit_law;
+
+extern const plant_top_law plant_top_motor;
+extern const plant_bit_law plant_bit_seed;
+extern const plant_bit_law plant_bit_karnopp;
+
+/*
+ * A model. Validation runs: the common checks (model, integrator, dt), top->validate, c_bit,
+ * validate (the string's and the model's own), bit->validate, check_dt (the step against the
+ * scheme: plant_check_dt_bound for the explicit integrators, the wave's cell layout).
+ * omega_max (NULL: no explicit bound) also returns the fastest damping rate. memory: bytes of
+ * the private state after struct plant; setup lays it out from p->model (zeroed) and sets
+ * substeps, size and courant_min.
+ */
+typedef struct plant_model_desc {
+    const char *name;
+    const plant_top_law *top;
+    const plant_bit_law *bit;
+    int (*validate)(const plant_params *prm, plant_diag *diag);
+    int (*check_dt)(const plant_params *prm, double dt_s, plant_diag *diag);
+    double (*omega_max)(const plant_params *prm, double *rate);
+    size_t (*memory)(const plant_params *prm, double dt_s);
+    int (*setup)(plant *p, plant_diag *diag);
+    plant_ops ops;
+} plant_model_desc;
+
+extern const plant_model_desc plant_seed2dof_desc;
+extern const plant_model_desc plant_twodof_desc;
+extern const plant_model_desc plant_lumped_desc;
+extern const plant_model_desc plant_wave_desc;
+
+/* The descriptor of m, or NULL. */
+const plant_model_desc *plant_model_desc_get(plant_model m);
 
 struct plant {
-    const struct plant_ops *ops;
+    const plant_model_desc *desc;
     plant_params prm;
     double dt_s;              /* as created (the wave model requires it) */
     double t_s;
     plant_outputs out;
-    double numerical_j;       /* wave */
-    int substeps;             /* wave internal steps per dt_s */
+    const plant_input *u;     /* input of the step in progress (NULL between steps) */
+    double tm_hold;           /* zero-order-hold torque of the step in progress */
+    int substeps;             /* internal steps per dt_s */
     int size;
     double courant_min;
-
-    /* ODE models */
-    int n_bodies;
-    double *x;                /* 2 n_bodies + 2 */
-    double *scratch;          /* 5 * (2 n_bodies + 2) */
-    const plant_input *u;     /* input of the step in progress (for the rhs) */
-    double tm_hold;           /* zero-order-hold torque of the step in progress */
-    plant_rhs_fn rhs;
-    void (*advance)(plant *p, double h);   /* one integrator step: plant_ode_step or a model's own */
-    double j_catch;           /* > 0: bit inertia for the stick catch (Karnopp models) */
-    friction_memo fmemo;      /* twodof, lumped: last Stribeck factor (friction.h) */
-    /* lumped: per node inertia and damping to ground, per segment stiffness */
-    double *j_node, *c_node, *k_seg;
-
-    /* wave */
-    int n_sections;
-    wave_section sec[WAVE_MAX_SECTIONS];
-    double w_top, w_bit, phi_top, phi_bit, work_in_j, dissipated_j;
+    void *model;              /* the model's private state (same block) */
 };
 
-/* Motor torque at time t for the step in progress. */
+/* Motor torque at time t for the step in progress (the motor top boundary, inline for the
+ * 2-DOF models' own RK4). */
 static inline double plant_torque_at(const plant *p, double t)
 {
     return (p->u && p->u->torque_fn) ? p->u->torque_fn(p->u->torque_ctx, t) : p->tm_hold;
 }
 
+/* Weight on bit and friction scale of the step in progress (0 and 1 between steps). */
+static inline double plant_wob(const plant *p)
+{
+    return p->u ? p->u->wob_n : 0.0;
+}
+
+static inline double plant_friction_scale(const plant *p)
+{
+    return p->u ? p->u->friction_scale : 1.0;
+}
+
+/* Fills diag (may be NULL) and returns rc. */
+int plant_refuse(plant_diag *diag, int rc, plant_param param, plant_reason reason, double value,
+                 double limit);
+
 /*
- * Classic RK4 on the n-entry state p->x with rhs, k: 5 n doubles of scratch. The stages see
+ * ODE strings. The state vector x is described, not known: n_pos positions, then n_pos speeds
+ * (speed i is the rate of position i), then accumulators integrated with the motion (work in
+ * at i_work, dissipation at i_diss, and any a later string adds), n entries in all; the bit's
+ * speed is x[i_bit_speed] (the stick catch). Integrating work and dissipation with the motion
+ * makes the energy balance a test of the integrator.
+ */
+typedef struct plant_state_desc {
+    size_t n_pos;
+    size_t i_work;
+    size_t i_diss;
+    size_t i_bit_speed;
+    size_t n;
+} plant_state_desc;
+
+typedef void (*plant_rhs_fn)(plant *p, double t, const double *x, double *dx);
+
+/* Private state of an ODE string; a string with more state embeds it as its first member. */
+typedef struct plant_ode {
+    plant_state_desc sd;
+    double *x;                /* sd.n */
+    double *scratch;          /* 5 sd.n */
+    plant_rhs_fn rhs;
+    void (*advance)(plant *p, double h);   /* one integrator step: plant_ode_step or a model's own */
+    double j_catch;           /* bit inertia for the stick catch (bit law that sticks) */
+    friction_memo fmemo;      /* last Stribeck factor (friction.h) */
+} plant_ode;
+
+static inline plant_ode *plant_ode_of(const plant *p)
+{
+    return (plant_ode *)p->model;
+}
+
+/* Doubles an ODE string of n_state entries needs for x and scratch. */
+static inline size_t plant_ode_doubles(size_t n_state)
+{
+    return 6 * n_state;
+}
+
+/* Lays out x and scratch after the private struct of struct_size bytes, for the state sd. */
+void plant_ode_init(plant *p, size_t struct_size, const plant_state_desc *sd, plant_rhs_fn rhs);
+
+/*
+ * Classic RK4 on the n-entry state x with rhs, k: 5 n doubles of scratch. The stages see
  * t, t+h/2, t+h/2, t+h as in the seed's listing. Inline so that a model with a fixed state
  * size can call it with a constant n and its own static rhs: the compiler then unrolls the
  * loops and inlines the rhs (no indirect call per stage) with the very same arithmetic, so
  * the results are bit-identical to the generic path (tests/unit/test_plant_models.c).
  */
-static inline void plant_rk4(plant *p, double h, size_t n, plant_rhs_fn rhs, double *k)
+static inline void plant_rk4(plant *p, double *x, double h, size_t n, plant_rhs_fn rhs, double *k)
 {
-    double *x = p->x, *xt = k + 4 * n;
+    double *xt = k + 4 * n;
     const double t = p->t_s;
     const double h2 = h / 2.0;
     const double t_stage[4] = {t, t + h2, t + h2, t + h};
@@ -105,35 +215,33 @@ static inline void plant_rk4(plant *p, double h, size_t n, plant_rhs_fn rhs, dou
     }
 }
 
-/* ode.c: one step of the ODE state with p->rhs and p->prm.integrator. */
+/* ode.c: one step of the ODE state with its rhs and p->prm.integrator. */
 void plant_ode_step(plant *p, double h);
-/* ode.c: step wrapper shared by the ODE models (sets input, integrates, catches stick). */
+/* ode.c: the ops shared by the ODE strings (step with the stick catch, reset, energy). */
 int plant_ode_run(plant *p, const plant_input *u, double dt_s);
 void plant_ode_reset(plant *p);
+/* The stored energy is the string's (stored); work and dissipation are the accumulators. */
+plant_energy plant_ode_energy(const plant *p, double stored_j);
+/* check_dt of the explicit integrators: dt_s against plant_dt_max. */
+int plant_check_dt_bound(const plant_params *prm, double dt_s, plant_diag *diag);
 
-/* Model set-up: size the state, fill ops/rhs and the derived arrays. */
-int plant_seed2dof_setup(plant *p);
-/* twobody.c, shared by seed2dof and twodof (state of 6: angles, speeds, work, dissipation). */
+/* twobody.c: the two-body string shared by seed2dof and twodof (angles, speeds, work, dissipation). */
 #define PLANT_TWOBODY_STATE 6
-double plant_twobody_stored(const plant *p);
+int plant_twobody_validate(const plant_params *prm, plant_diag *diag);
+double plant_twobody_omega_max(const plant_params *prm, double *rate);
+size_t plant_twobody_memory(const plant_params *prm, double dt_s);
+plant_energy plant_twobody_energy(const plant *p);
 void plant_twobody_observe(plant *p, double string_nm, double bit_nm, int stuck);
-/* Fills ops, rhs, the model's own RK4 (used when prm.integrator is rk4) and the stick-catch
- * inertia (0: no catch); returns 0. */
-int plant_twobody_setup(plant *p, const struct plant_ops *ops, plant_rhs_fn rhs,
-                        void (*rk4)(plant *p, double h), double j_catch);
-int plant_twodof_setup(plant *p);
-int plant_lumped_setup(plant *p);
-int plant_wave_setup(plant *p, char *msg, size_t msg_len);
-/* Cells per section and internal steps per dt; returns the number of sections or -ERANGE. */
-int plant_wave_layout(const plant_params *prm, double dt_s, int *substeps, int cells[]);
-/* Derived quantities used for validation (no allocation). */
-double plant_lumped_omega_max(const plant_params *prm, double *rate_max);
-int plant_lumped_counts(const plant_params *prm, int *n_pipe, int *n_bha);
+/* Lays out the state, the rhs and the model's own RK4 (used when prm.integrator is rk4). */
+int plant_twobody_setup(plant *p, plant_rhs_fn rhs, void (*rk4)(plant *p, double h));
+
+/* Common checks of the distributed strings (lumped, wave): g, rho, damping, the tubes. */
+int plant_tube_validate(const plant_params *prm, plant_diag *diag);
 
 /* Polar moment of an annulus [m^4]. */
 static inline double plant_polar_moment(double od, double id)
 {
-    return 3.14159265358979323846 * (od * od * od * od - id * id * id * id) / 32.0;
+    return UNITS_PI * (od * od * od * od - id * id * id * id) / 32.0;
 }
 
 #endif

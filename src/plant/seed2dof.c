@@ -1,9 +1,13 @@
 /*
- * seed2dof.c - the seed's 2-DOF model (docs/model.md, "seed2dof"): top and bit joined by k and
- * c, viscous + Coulomb friction with a plain sign function at both ends, no stick state.
+ * seed2dof.c - the seed's 2-DOF model (docs/model.md, "seed2dof"): the two-body string with
+ * viscous + Coulomb friction (plain sign function) at both ends, no stick state.
  *   J_r w_r' = T_m - c (w_r - w_b) - k (phi_r - phi_b) - c_r w_r - T_cr sgn(w_r)
  *   J_b w_b' =       c (w_r - w_b) + k (phi_r - phi_b) - c_b w_b - T_cb sgn(w_b)
+ * The bit law is the seed Coulomb one (friction.c), inlined here in the seed's own grouping
+ * c_b w_b + T_cb sgn(w_b); the Coulomb torque at the top is this model's own parameter.
  */
+#include <errno.h>
+
 #include "plant/friction.h"
 #include "plant/plant_impl.h"
 
@@ -26,21 +30,41 @@ FRICTION_HOT void seed_rhs(plant *p, double t, const double *x, double *dx)
 static void seed_rk4(plant *p, double h)
 {
     double k[5 * PLANT_TWOBODY_STATE];
-    plant_rk4(p, h, PLANT_TWOBODY_STATE, seed_rhs, k);
+    plant_rk4(p, plant_ode_of(p)->x, h, PLANT_TWOBODY_STATE, seed_rhs, k);
 }
 
 static void seed_observe(plant *p)
 {
     const plant_params *q = &p->prm;
-    const double *x = p->x;
+    const double *x = plant_ode_of(p)->x;
     plant_twobody_observe(p, q->k * (x[0] - x[1]) + q->c * (x[2] - x[3]),
                           friction_seed_nm(q->c_bit, q->t_coulomb_bit, x[3]), 0);
 }
 
-static const struct plant_ops seed_ops = {plant_ode_run, plant_ode_reset, plant_twobody_stored,
-                                          seed_observe};
-
-int plant_seed2dof_setup(plant *p)
+static int seed_validate(const plant_params *q, plant_diag *diag)
 {
-    return plant_twobody_setup(p, &seed_ops, seed_rhs, seed_rk4, 0.0);
+    const int rc = plant_twobody_validate(q, diag);
+    if (rc < 0 || q->t_coulomb_top >= 0.0) {
+        return rc;
+    }
+    return plant_refuse(diag, -EINVAL, PLANT_PARAM_T_COULOMB_TOP, PLANT_REASON_NEGATIVE,
+                        q->t_coulomb_top, 0.0);
 }
+
+static int seed_setup(plant *p, plant_diag *diag)
+{
+    (void)diag;
+    return plant_twobody_setup(p, seed_rhs, seed_rk4);
+}
+
+const plant_model_desc plant_seed2dof_desc = {
+    .name = "seed2dof",
+    .top = &plant_top_motor,
+    .bit = &plant_bit_seed,
+    .validate = seed_validate,
+    .check_dt = plant_check_dt_bound,
+    .omega_max = plant_twobody_omega_max,
+    .memory = plant_twobody_memory,
+    .setup = seed_setup,
+    .ops = {plant_ode_run, plant_ode_reset, plant_twobody_energy, seed_observe},
+};

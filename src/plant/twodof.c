@@ -1,6 +1,7 @@
 /*
  * twodof.c - 2-DOF torsional model with a Karnopp stick-slip bit and Stribeck friction
- * (Navarro-Lopez style; docs/model.md, "twodof"):
+ * (Navarro-Lopez style; docs/model.md, "twodof"): the two-body string with the
+ * Karnopp + Stribeck bit law inlined (friction.h):
  *   J_r w_r' = T_m - c_r w_r - c (w_r - w_b) - k (phi_r - phi_b)
  *   J_b w_b' = c (w_r - w_b) + k (phi_r - phi_b) - c_b w_b - T_b
  * T_b from friction_karnopp_nm with T_ext = c (w_r - w_b) + k (phi_r - phi_b) - c_b w_b.
@@ -18,11 +19,9 @@ FRICTION_HOT twodof_torques twodof_eval(plant *p, const double *x)
 {
     const plant_params *q = &p->prm;
     twodof_torques r;
-    const double wob = p->u ? p->u->wob_n : 0.0;
-    const double scale = p->u ? p->u->friction_scale : 1.0;
     r.string_nm = q->k * (x[0] - x[1]) + q->c * (x[2] - x[3]);
-    r.bit_nm = friction_karnopp_nm(q, x[3], r.string_nm - q->c_bit * x[3], wob, scale, &r.stuck,
-                                   &p->fmemo);
+    r.bit_nm = friction_karnopp_nm(q, x[3], r.string_nm - q->c_bit * x[3], plant_wob(p),
+                                   plant_friction_scale(p), &r.stuck, &plant_ode_of(p)->fmemo);
     return r;
 }
 
@@ -45,19 +44,29 @@ FRICTION_HOT void twodof_rhs(plant *p, double t, const double *x, double *dx)
 static void twodof_rk4(plant *p, double h)
 {
     double k[5 * PLANT_TWOBODY_STATE];
-    plant_rk4(p, h, PLANT_TWOBODY_STATE, twodof_rhs, k);
+    plant_rk4(p, plant_ode_of(p)->x, h, PLANT_TWOBODY_STATE, twodof_rhs, k);
 }
 
 static void twodof_observe(plant *p)
 {
-    const twodof_torques r = twodof_eval(p, p->x);
+    const twodof_torques r = twodof_eval(p, plant_ode_of(p)->x);
     plant_twobody_observe(p, r.string_nm, r.bit_nm, r.stuck);
 }
 
-static const struct plant_ops twodof_ops = {plant_ode_run, plant_ode_reset, plant_twobody_stored,
-                                            twodof_observe};
-
-int plant_twodof_setup(plant *p)
+static int twodof_setup(plant *p, plant_diag *diag)
 {
-    return plant_twobody_setup(p, &twodof_ops, twodof_rhs, twodof_rk4, p->prm.j_bit);
+    (void)diag;
+    return plant_twobody_setup(p, twodof_rhs, twodof_rk4);
 }
+
+const plant_model_desc plant_twodof_desc = {
+    .name = "twodof",
+    .top = &plant_top_motor,
+    .bit = &plant_bit_karnopp,
+    .validate = plant_twobody_validate,
+    .check_dt = plant_check_dt_bound,
+    .omega_max = plant_twobody_omega_max,
+    .memory = plant_twobody_memory,
+    .setup = twodof_setup,
+    .ops = {plant_ode_run, plant_ode_reset, plant_twobody_energy, twodof_observe},
+};

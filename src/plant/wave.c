@@ -21,10 +21,35 @@
  */
 #include <errno.h>
 #include <math.h>
-#include <stdio.h>
 
 #include "plant/friction.h"
 #include "plant/plant_impl.h"
+
+/* One wave section: a uniform pipe of cells. */
+typedef struct wave_section {
+    int n;            /* cells */
+    double dx;        /* m */
+    double zeta;      /* characteristic impedance, N.m.s/rad */
+    double lambda;    /* Courant number c*h/dx, <= 1 */
+    double decay;     /* damping per internal step: h * damping / (rho Ip) */
+    double e_cell;    /* energy per cell per unit invariant^2: zeta dx / (4 c) */
+    double *d, *u;    /* down- and up-going invariants, w = (d+u)/2, tau = zeta (d-u)/2 */
+} wave_section;
+
+#define WAVE_MAX_SECTIONS 2
+
+/* Private state: the sections (their cells follow this struct), the two end bodies and the
+ * energy counters. */
+typedef struct wave_state {
+    int n_sections;
+    wave_section sec[WAVE_MAX_SECTIONS];
+    double w_top, w_bit, phi_top, phi_bit, work_in_j, dissipated_j, numerical_j;
+} wave_state;
+
+static wave_state *wave_of(const plant *p)
+{
+    return (wave_state *)p->model;
+}
 
 /* Transports one row of invariants by lambda, inflow at the start; returns sum of squared jumps. */
 static double transport_down(double *v, int n, double lambda, double inflow)
@@ -70,38 +95,40 @@ static double damp(wave_section *s)
 static void wave_substep(plant *p, double t, double h)
 {
     const plant_params *q = &p->prm;
-    const int last = p->n_sections - 1;
-    wave_section *top = &p->sec[0], *bot = &p->sec[last];
+    wave_state *ws = wave_of(p);
+    const int last = ws->n_sections - 1;
+    wave_section *top = &ws->sec[0], *bot = &ws->sec[last];
     double d_in[WAVE_MAX_SECTIONS], u_in[WAVE_MAX_SECTIONS];
 
     /* top drive */
-    const double tm = plant_torque_at(p, t + 0.5 * h);
+    const double tm = p->desc->top->torque(p, t + 0.5 * h);
     const double u_arr = top->u[0];
     const double a_t = 0.5 * (q->c_top + top->zeta);
-    const double w0 = p->w_top;
+    const double w0 = ws->w_top;
     const double w1 = (w0 * (q->j_top / h - a_t) + tm + top->zeta * u_arr) / (q->j_top / h + a_t);
     const double wm = 0.5 * (w0 + w1);
     d_in[0] = 2.0 * wm - u_arr;
     p->out.torque_string_nm = top->zeta * (wm - u_arr);
     p->out.torque_motor_nm = tm;
-    p->work_in_j += h * tm * wm;
-    p->dissipated_j += h * q->c_top * wm * wm;
-    p->phi_top += h * wm;
-    p->w_top = w1;
+    ws->work_in_j += h * tm * wm;
+    ws->dissipated_j += h * q->c_top * wm * wm;
+    ws->phi_top += h * wm;
+    ws->w_top = w1;
 
     /* bit */
     const double d_arr = bot->d[bot->n - 1];
     const double a_b = 0.5 * (q->c_bit + bot->zeta);
-    const double b0 = p->w_bit;
-    const double wob = p->u->wob_n, scale = p->u->friction_scale;
+    const double b0 = ws->w_bit;
     const double t_hold = bot->zeta * d_arr - a_b * b0 + q->j_bit * b0 / h;
-    int stuck;
-    double tf = friction_karnopp_nm(q, b0, t_hold, wob, scale, &stuck, NULL);
+    plant_bit_out bit;
+    p->desc->bit->eval(q, p->u, b0, t_hold, NULL, &bit);
+    double tf = bit.torque_nm;
+    int stuck = bit.stuck;
     double b1 = 0.0;
     if (!stuck) {
         b1 = (b0 * (q->j_bit / h - a_b) + bot->zeta * d_arr - tf) / (q->j_bit / h + a_b);
         if (((b0 > 0.0 && b1 < 0.0) || (b0 < 0.0 && b1 > 0.0)) &&
-            fabs(t_hold) <= friction_static_nm(q, wob, scale)) {
+            fabs(t_hold) <= p->desc->bit->hold_nm(q, p->u)) {
             b1 = 0.0;   /* friction stops the bit within the step */
             tf = t_hold;
             stuck = 1;
@@ -109,27 +136,27 @@ static void wave_substep(plant *p, double t, double h)
     }
     const double bm = 0.5 * (b0 + b1);
     u_in[last] = 2.0 * bm - d_arr;
-    p->dissipated_j += h * (q->c_bit * bm * bm + tf * bm);
-    p->phi_bit += h * bm;
-    p->w_bit = b1;
+    ws->dissipated_j += h * (q->c_bit * bm * bm + tf * bm);
+    ws->phi_bit += h * bm;
+    ws->w_bit = b1;
     p->out.torque_bit_nm = tf;
     p->out.stuck = stuck;
 
     /* interfaces, from the invariants before the transport */
     for (int s = 0; s < last; s++) {
-        const double zl = p->sec[s].zeta, zr = p->sec[s + 1].zeta;
-        const double dl = p->sec[s].d[p->sec[s].n - 1], ur = p->sec[s + 1].u[0];
+        const double zl = ws->sec[s].zeta, zr = ws->sec[s + 1].zeta;
+        const double dl = ws->sec[s].d[ws->sec[s].n - 1], ur = ws->sec[s + 1].u[0];
         d_in[s + 1] = (2.0 * zl * dl + (zr - zl) * ur) / (zl + zr);
         u_in[s] = ((zl - zr) * dl + 2.0 * zr * ur) / (zl + zr);
     }
 
     for (int s = 0; s <= last; s++) {
-        wave_section *sec = &p->sec[s];
+        wave_section *sec = &ws->sec[s];
         const double jumps = transport_down(sec->d, sec->n, sec->lambda, d_in[s]) +
                              transport_up(sec->u, sec->n, sec->lambda, u_in[s]);
-        p->numerical_j += sec->e_cell * sec->lambda * (1.0 - sec->lambda) * jumps;
+        ws->numerical_j += sec->e_cell * sec->lambda * (1.0 - sec->lambda) * jumps;
         if (sec->decay > 0.0) {
-            p->dissipated_j += damp(sec);
+            ws->dissipated_j += damp(sec);
         }
     }
 }
@@ -137,12 +164,13 @@ static void wave_substep(plant *p, double t, double h)
 /* Time, angles and speeds of the boundaries into the outputs. */
 static void wave_kinematics(plant *p)
 {
+    const wave_state *ws = wave_of(p);
     plant_outputs *o = &p->out;
     o->t_s = p->t_s;
-    o->phi_top_rad = p->phi_top;
-    o->phi_bit_rad = p->phi_bit;
-    o->omega_top_rad_s = p->w_top;
-    o->omega_bit_rad_s = p->w_bit;
+    o->phi_top_rad = ws->phi_top;
+    o->phi_bit_rad = ws->phi_bit;
+    o->omega_top_rad_s = ws->w_top;
+    o->omega_bit_rad_s = ws->w_bit;
 }
 
 static int wave_step(plant *p, const plant_input *u, double dt_s)
@@ -165,27 +193,30 @@ static int wave_step(plant *p, const plant_input *u, double dt_s)
 
 static void wave_reset(plant *p)
 {
-    for (int s = 0; s < p->n_sections; s++) {
-        for (int i = 0; i < p->sec[s].n; i++) {
-            p->sec[s].d[i] = 0.0;
-            p->sec[s].u[i] = 0.0;
+    wave_state *ws = wave_of(p);
+    for (int s = 0; s < ws->n_sections; s++) {
+        for (int i = 0; i < ws->sec[s].n; i++) {
+            ws->sec[s].d[i] = 0.0;
+            ws->sec[s].u[i] = 0.0;
         }
     }
-    p->w_top = p->w_bit = p->phi_top = p->phi_bit = 0.0;
-    p->work_in_j = p->dissipated_j = p->numerical_j = 0.0;
+    ws->w_top = ws->w_bit = ws->phi_top = ws->phi_bit = 0.0;
+    ws->work_in_j = ws->dissipated_j = ws->numerical_j = 0.0;
 }
 
-static double wave_stored(const plant *p)
+static plant_energy wave_energy(const plant *p)
 {
-    double e = 0.5 * p->prm.j_top * p->w_top * p->w_top + 0.5 * p->prm.j_bit * p->w_bit * p->w_bit;
-    for (int s = 0; s < p->n_sections; s++) {
+    const wave_state *ws = wave_of(p);
+    double e = 0.5 * p->prm.j_top * ws->w_top * ws->w_top + 0.5 * p->prm.j_bit * ws->w_bit * ws->w_bit;
+    for (int s = 0; s < ws->n_sections; s++) {
         double sum = 0.0;
-        for (int i = 0; i < p->sec[s].n; i++) {
-            sum += p->sec[s].d[i] * p->sec[s].d[i] + p->sec[s].u[i] * p->sec[s].u[i];
+        for (int i = 0; i < ws->sec[s].n; i++) {
+            sum += ws->sec[s].d[i] * ws->sec[s].d[i] + ws->sec[s].u[i] * ws->sec[s].u[i];
         }
-        e += p->sec[s].e_cell * sum;
+        e += ws->sec[s].e_cell * sum;
     }
-    return e;
+    plant_energy en = {e, ws->work_in_j, ws->dissipated_j, ws->numerical_j};
+    return en;
 }
 
 static void wave_observe(plant *p)
@@ -195,8 +226,6 @@ static void wave_observe(plant *p)
     o->torque_motor_nm = o->torque_string_nm = o->torque_bit_nm = o->wob_n = 0.0;
     o->stuck = 0;
 }
-
-static const struct plant_ops wave_ops = {wave_step, wave_reset, wave_stored, wave_observe};
 
 /* Section lengths and polar moments; returns the number of sections. */
 static int wave_sections(const plant_params *q, double len[], double ip[])
@@ -211,7 +240,8 @@ static int wave_sections(const plant_params *q, double len[], double ip[])
     return n;
 }
 
-int plant_wave_layout(const plant_params *prm, double dt_s, int *substeps, int cells[])
+/* Cells per section and internal steps per dt; returns the number of sections or -ERANGE. */
+static int wave_layout(const plant_params *prm, double dt_s, int *substeps, int cells[])
 {
     double len[WAVE_MAX_SECTIONS], ip[WAVE_MAX_SECTIONS];
     const int ns = wave_sections(prm, len, ip);
@@ -233,24 +263,72 @@ int plant_wave_layout(const plant_params *prm, double dt_s, int *substeps, int c
     return ns;
 }
 
-int plant_wave_setup(plant *p, char *msg, size_t msg_len)
+static int wave_validate(const plant_params *q, plant_diag *diag)
+{
+    if (!(q->j_bit > 0.0)) {
+        const int rc = plant_refuse(diag, -EINVAL, PLANT_PARAM_J_BIT, PLANT_REASON_NOT_POSITIVE_FOR,
+                                    q->j_bit, 0.0);
+        if (diag) {
+            diag->model = PLANT_WAVE;
+        }
+        return rc;
+    }
+    if (q->n_cells < 2) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_N_CELLS, PLANT_REASON_TOO_FEW,
+                            (double)q->n_cells, 2.0);
+    }
+    return plant_tube_validate(q, diag);
+}
+
+static int wave_check_dt(const plant_params *q, double dt_s, plant_diag *diag)
+{
+    int m, cells[WAVE_MAX_SECTIONS];
+    if (wave_layout(q, dt_s, &m, cells) < 0) {
+        const int rc = plant_refuse(diag, -ERANGE, PLANT_PARAM_N_CELLS,
+                                    PLANT_REASON_TOO_MANY_CELLS, (double)q->n_cells, dt_s);
+        if (diag) {
+            diag->other = PLANT_PARAM_DT;
+        }
+        return rc;
+    }
+    return 0;
+}
+
+/* The struct, then the down- and up-going invariants of every cell. */
+static size_t wave_memory(const plant_params *q, double dt_s)
+{
+    int m, cells[WAVE_MAX_SECTIONS];
+    const int ns = wave_layout(q, dt_s, &m, cells);
+    size_t n = 0;
+    for (int s = 0; s < ns; s++) {
+        n += 2 * (size_t)cells[s];
+    }
+    return sizeof(wave_state) + n * sizeof(double);
+}
+
+static int wave_setup(plant *p, plant_diag *diag)
 {
     const plant_params *q = &p->prm;
+    wave_state *ws = wave_of(p);
     double len[WAVE_MAX_SECTIONS], ip[WAVE_MAX_SECTIONS];
     int cells[WAVE_MAX_SECTIONS];
     const int ns = wave_sections(q, len, ip);
-    if (plant_wave_layout(q, p->dt_s, &p->substeps, cells) != ns) {
-        snprintf(msg, msg_len, "plant.n_cells: cannot fit the cells to sim.dt");
-        return -ERANGE;
+    if (wave_layout(q, p->dt_s, &p->substeps, cells) != ns) {
+        const int rc = plant_refuse(diag, -ERANGE, PLANT_PARAM_N_CELLS, PLANT_REASON_CELLS_MISFIT,
+                                    (double)q->n_cells, p->dt_s);
+        if (diag) {
+            diag->other = PLANT_PARAM_DT;
+        }
+        return rc;
     }
     const double c = sqrt(q->g / q->rho);
     const double h = p->dt_s / (double)p->substeps;
-    p->n_sections = ns;
+    ws->n_sections = ns;
     p->size = 0;
-    double *cell_mem = p->x;   /* 2 * total cells, allocated by plant_create from the layout */
+    double *cell_mem = (double *)(ws + 1);   /* 2 * total cells (wave_memory) */
     p->courant_min = 1.0;
     for (int s = 0; s < ns; s++) {
-        wave_section *sec = &p->sec[s];
+        wave_section *sec = &ws->sec[s];
         sec->n = cells[s];
         sec->d = cell_mem;
         sec->u = cell_mem + cells[s];
@@ -263,6 +341,17 @@ int plant_wave_setup(plant *p, char *msg, size_t msg_len)
         p->size += cells[s];
         p->courant_min = fmin(p->courant_min, sec->lambda);
     }
-    p->ops = &wave_ops;
     return 0;
 }
+
+const plant_model_desc plant_wave_desc = {
+    .name = "wave",
+    .top = &plant_top_motor,
+    .bit = &plant_bit_karnopp,
+    .validate = wave_validate,
+    .check_dt = wave_check_dt,
+    .omega_max = NULL,
+    .memory = wave_memory,
+    .setup = wave_setup,
+    .ops = {wave_step, wave_reset, wave_energy, wave_observe},
+};

@@ -70,8 +70,10 @@ int batch_run(const sim_config *sc, batch_row_fn row, void *ctx, batch_summary *
         return rc;
     }
     plant *p;
-    rc = plant_create(&sc->plant, sc->dt_s, &p, msg, msg_len);
+    plant_diag pd;
+    rc = plant_create(&sc->plant, sc->dt_s, &p, &pd);
     if (rc < 0) {
+        plant_diag_format(&pd, msg, msg_len);
         return rc;
     }
     batch_tally tally;

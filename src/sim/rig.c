@@ -20,8 +20,12 @@ int rig_open(rig *r, const sim_config *sc, const hil_config *hc, const char *dbc
     loop_config lc;
     hil_iomap_config(hc, &ic);
     if ((rc = iomap_init(&r->map, &r->db, &ic, hc->cmd_period_s, msg, msg_len)) < 0 ||
-        (rc = hil_loop_config(hc, sc, r->map.period_s, &lc, msg, msg_len)) < 0 ||
-        (rc = plant_create(&sc->plant, sc->dt_s, &r->plant, msg, msg_len)) < 0) {
+        (rc = hil_loop_config(hc, sc, r->map.period_s, &lc, msg, msg_len)) < 0) {
+        return rc;
+    }
+    plant_diag pd;
+    if ((rc = plant_create(&sc->plant, sc->dt_s, &r->plant, &pd)) < 0) {
+        plant_diag_format(&pd, msg, msg_len);
         return rc;
     }
     const size_t cap = ssi_capacity(sc->ssi_window_s, r->map.period_s);

@@ -55,7 +55,9 @@ int main(int argc, char **argv)
         }
     }
     plant *p;
-    if (plant_create(&sc.plant, sc.dt_s, &p, msg, sizeof msg) < 0) {
+    plant_diag pd;
+    if (plant_create(&sc.plant, sc.dt_s, &p, &pd) < 0) {
+        plant_diag_format(&pd, msg, sizeof msg);
         fprintf(stderr, "%s\n", msg);
         return 2;
     }

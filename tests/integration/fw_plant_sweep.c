@@ -321,7 +321,9 @@ static int run(const sim_config *sc, const fw_config *fc, const bus_signals *bus
         return 2;
     }
     plant *p;
-    if (plant_create(&sc->plant, sc->dt_s, &p, msg, sizeof msg) < 0) {
+    plant_diag pd;
+    if (plant_create(&sc->plant, sc->dt_s, &p, &pd) < 0) {
+        plant_diag_format(&pd, msg, sizeof msg);
         fprintf(stderr, PROG ": %s\n", msg);
         return 2;
     }

@@ -49,8 +49,7 @@ static fixture *fixture_new(const loop_config *over)
     fixture *fx = calloc(1, sizeof *fx);
     assert_non_null(fx);
     assert_int_equal(preset_apply("field-2dof", &fx->sc), 0);
-    char msg[160];
-    assert_int_equal(plant_create(&fx->sc.plant, fx->sc.dt_s, &fx->p, msg, sizeof msg), 0);
+    assert_int_equal(plant_create(&fx->sc.plant, fx->sc.dt_s, &fx->p, NULL), 0);
     assert_int_equal(ssi_init(&fx->meter, 1.0, STEPS * fx->sc.dt_s, fx->ring, fx->qmax, fx->qmin, SSI_CAP), 0);
     const loop_config cfg = over != NULL ? *over : base_config(&fx->sc);
     assert_int_equal(loop_init(&fx->l, &cfg, fx->p, &fx->meter), 0);

@@ -77,8 +77,7 @@ static double first_mode_hz(plant_model model, double *expected)
     *expected = ptu_beta(j_pipe / q.j_bit) * c / (2.0 * M_PI * q.pipe_length);
 
     plant *p;
-    char msg[256];
-    assert_int_equal(plant_create(&q, dt, &p, msg, sizeof msg), 0);
+    assert_int_equal(plant_create(&q, dt, &p, NULL), 0);
     enum { N = 200000, DEC = 10 };
     double *x = malloc(sizeof(double) * (N / DEC));
     assert_non_null(x);
@@ -151,9 +150,15 @@ static void test_dt_bound(void **state)
     char msg[256];
     const double dt_max = plant_dt_max(&sc.plant);
     assert_true(dt_max > 1e-3 && dt_max < 0.1);
-    assert_int_equal(plant_validate(&sc.plant, dt_max * 0.99, msg, sizeof msg), 0);
-    assert_int_equal(plant_validate(&sc.plant, dt_max * 1.01, msg, sizeof msg), -ERANGE);
+    plant_diag d;
+    assert_int_equal(plant_validate(&sc.plant, dt_max * 0.99, &d), 0);
+    assert_int_equal(plant_validate(&sc.plant, dt_max * 1.01, &d), -ERANGE);
+    assert_int_equal(d.param, PLANT_PARAM_DT);
+    assert_int_equal(d.reason, PLANT_REASON_DT_UNSTABLE);
+    assert_true(d.limit >= dt_max && d.limit <= dt_max);
+    plant_diag_format(&d, msg, sizeof msg);
     assert_non_null(strstr(msg, "sim.dt"));
+    assert_non_null(strstr(msg, "is too large for rk4 on lumped"));
     /* past the bound the integrator really does blow up (the bound is not over-cautious by 2x) */
     sc.plant.integrator = PLANT_SYMPLECTIC;
     assert_true(plant_dt_max(&sc.plant) < dt_max);
@@ -165,23 +170,25 @@ static void test_bad_params(void **state)
     sim_config sc = ptu_preset("field-wave");
     char msg[256];
     plant *p;
+    plant_diag d;
     sc.plant.pipe_id = sc.plant.pipe_od;
-    assert_int_equal(plant_create(&sc.plant, sc.dt_s, &p, msg, sizeof msg), -EINVAL);
-    assert_non_null(strstr(msg, "plant.pipe_id"));
+    assert_int_equal(plant_create(&sc.plant, sc.dt_s, &p, &d), -EINVAL);
+    plant_diag_format(&d, msg, sizeof msg);
+    assert_string_equal(msg, "plant.pipe_id must be >= 0 and < plant.pipe_od (got 0.1465)");
     sc = ptu_preset("field-2dof");
     sc.plant.j_bit = -1.0;
-    assert_int_equal(plant_validate(&sc.plant, sc.dt_s, msg, sizeof msg), -EINVAL);
-    assert_non_null(strstr(msg, "plant.j_bit"));
+    assert_int_equal(plant_validate(&sc.plant, sc.dt_s, &d), -EINVAL);
+    plant_diag_format(&d, msg, sizeof msg);
+    assert_string_equal(msg, "plant.j_bit must be > 0 (got -1)");
 }
 
 static void test_wave_dt_contract(void **state)
 {
     (void)state;
     sim_config sc = ptu_preset("field-wave");
-    char msg[256];
     plant *p;
     plant_input u = PLANT_INPUT_INIT;
-    assert_int_equal(plant_create(&sc.plant, sc.dt_s, &p, msg, sizeof msg), 0);
+    assert_int_equal(plant_create(&sc.plant, sc.dt_s, &p, NULL), 0);
     assert_true(plant_courant_min(p) > 0.95 && plant_courant_min(p) <= 1.0);
     assert_true(plant_size(p) > 800);
     assert_int_equal(plant_step(p, &u, sc.dt_s * 2.0), -EINVAL);
@@ -197,10 +204,9 @@ static void test_determinism_and_reset(void **state)
     for (size_t m = 0; m < 4; m++) {
         sim_config sc = ptu_preset(names[m]);
         plant *p;
-        char msg[256];
         plant_input u = PLANT_INPUT_INIT;
         u.wob_n = sc.wob_n;
-        assert_int_equal(plant_create(&sc.plant, sc.dt_s, &p, msg, sizeof msg), 0);
+        assert_int_equal(plant_create(&sc.plant, sc.dt_s, &p, NULL), 0);
         plant_outputs first = {0};
         for (int run = 0; run < 2; run++) {
             plant_reset(p);
@@ -259,12 +265,13 @@ static void test_fast_rk4_same_bits(void **state)
     for (size_t m = 0; m < 2; m++) {
         sim_config sc = ptu_preset(names[m]);
         plant *fast, *ref;
-        char msg[256];
-        assert_int_equal(plant_create(&sc.plant, sc.dt_s, &fast, msg, sizeof msg), 0);
-        assert_int_equal(plant_create(&sc.plant, sc.dt_s, &ref, msg, sizeof msg), 0);
-        assert_true(fast->advance != plant_ode_step);
-        ref->advance = plant_ode_step;
-        const size_t n = (size_t)(2 * fast->n_bodies + 2);
+        assert_int_equal(plant_create(&sc.plant, sc.dt_s, &fast, NULL), 0);
+        assert_int_equal(plant_create(&sc.plant, sc.dt_s, &ref, NULL), 0);
+        plant_ode *of = plant_ode_of(fast), *oref = plant_ode_of(ref);
+        assert_true(of->advance != plant_ode_step);
+        oref->advance = plant_ode_step;
+        const size_t n = of->sd.n;
+        assert_int_equal(n, PLANT_TWOBODY_STATE);
         plant_input u = PLANT_INPUT_INIT;
         int stuck_steps = 0, slip_steps = 0;
         for (int k = 0; k < 40000; k++) {
@@ -274,7 +281,7 @@ static void test_fast_rk4_same_bits(void **state)
             u.friction_scale = 1.0 + 0.1 * (double)((k / 1100) % 2);
             assert_int_equal(plant_step(fast, &u, sc.dt_s), 0);
             assert_int_equal(plant_step(ref, &u, sc.dt_s), 0);
-            assert_memory_equal(fast->x, ref->x, n * sizeof fast->x[0]);
+            assert_memory_equal(of->x, oref->x, n * sizeof of->x[0]);
             assert_memory_equal(plant_outputs_get(fast), plant_outputs_get(ref), sizeof(plant_outputs));
             stuck_steps += plant_outputs_get(fast)->stuck;
             slip_steps += fabs(plant_outputs_get(fast)->omega_bit_rad_s) > 1.0;

@@ -11,7 +11,6 @@
 int lw_run(plant_model model, int n_segments, int n_cells, double duration_s, lw_trace *t)
 {
     sim_config sc;
-    char msg[256];
     plant *p;
     const int rc_preset = preset_apply(model == PLANT_WAVE ? "field-wave" : "field-lumped", &sc);
     if (rc_preset < 0) {
@@ -19,7 +18,7 @@ int lw_run(plant_model model, int n_segments, int n_cells, double duration_s, lw
     }
     sc.plant.n_segments = n_segments;
     sc.plant.n_cells = n_cells;
-    const int rc = plant_create(&sc.plant, LW_DT_S, &p, msg, sizeof msg);
+    const int rc = plant_create(&sc.plant, LW_DT_S, &p, NULL);
     if (rc < 0) {
         return rc;
     }

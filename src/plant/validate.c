@@ -1,0 +1,202 @@
+/*
+ * validate.c - plant_validate: the checks every model shares, then its components' in the
+ * order of plant_impl.h; the structured diagnostic and its one-line message.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "plant/plant_impl.h"
+
+/* In plant_param order; the names of the configuration keys (src/config/preset.c). */
+static const char *const param_keys[PLANT_PARAM_COUNT] = {
+    "",               "plant.model",         "sim.integrator",      "sim.dt",
+    "plant.j_top",    "plant.j_bit",         "plant.k",             "plant.c",
+    "plant.c_top",    "plant.c_bit",         "plant.t_coulomb_top", "plant.t_coulomb_bit",
+    "plant.r_bit",    "plant.mu_static",     "plant.mu_coulomb",    "plant.gamma",
+    "plant.v_f",      "plant.d_v",           "plant.g",             "plant.rho",
+    "plant.pipe_od",  "plant.pipe_id",       "plant.pipe_length",   "plant.bha_od",
+    "plant.bha_id",   "plant.bha_length",    "plant.damping",       "plant.n_segments",
+    "plant.n_cells",
+};
+
+const char *plant_param_key(plant_param param)
+{
+    return (unsigned)param < PLANT_PARAM_COUNT ? param_keys[param] : "";
+}
+
+int plant_refuse(plant_diag *diag, int rc, plant_param param, plant_reason reason, double value,
+                 double limit)
+{
+    if (diag) {
+        memset(diag, 0, sizeof *diag);
+        diag->param = param;
+        diag->reason = reason;
+        diag->value = value;
+        diag->limit = limit;
+    }
+    return rc;
+}
+
+void plant_diag_format(const plant_diag *d, char *buf, size_t len)
+{
+    const char *key = plant_param_key(d->param), *other = plant_param_key(d->other);
+    switch (d->reason) {
+    case PLANT_REASON_NONE:
+        snprintf(buf, len, "ok");
+        break;
+    case PLANT_REASON_NO_PARAMS:
+        snprintf(buf, len, "no parameters");
+        break;
+    case PLANT_REASON_UNKNOWN:
+        if (d->param == PLANT_PARAM_MODEL) {
+            snprintf(buf, len, "%s: unknown model %d", key, (int)d->value);
+        } else {
+            snprintf(buf, len, "%s: unknown integrator", key);
+        }
+        break;
+    case PLANT_REASON_NOT_POSITIVE:
+        snprintf(buf, len, "%s must be > 0 (got %g)", key, d->value);
+        break;
+    case PLANT_REASON_NOT_POSITIVE_FOR:
+        snprintf(buf, len, "%s must be > 0 for the %s model (got %g)", key,
+                 plant_model_name(d->model), d->value);
+        break;
+    case PLANT_REASON_NEGATIVE:
+        snprintf(buf, len, "%s must be >= 0 (got %g)", key, d->value);
+        break;
+    case PLANT_REASON_BELOW_OTHER:
+        snprintf(buf, len, "%s (%g) must be >= %s (%g)", key, d->value, other, d->limit);
+        break;
+    case PLANT_REASON_OUTSIDE:
+        snprintf(buf, len, "%s must be in (0, %g) m (got %g)", key, d->limit, d->value);
+        break;
+    case PLANT_REASON_NOT_BELOW_OTHER:
+        snprintf(buf, len, "%s must be >= 0 and < %s (got %g)", key, other, d->value);
+        break;
+    case PLANT_REASON_TOO_FEW:
+        snprintf(buf, len, "%s must be >= %d (got %d)", key, (int)d->limit, (int)d->value);
+        break;
+    case PLANT_REASON_DT_UNSTABLE:
+        snprintf(buf, len,
+                 "%s=%g s is too large for %s on %s: highest natural frequency about %.4g rad/s,"
+                 " stable up to %.4g s",
+                 key, d->value, plant_integrator_name(d->integrator), plant_model_name(d->model),
+                 d->omega_max, d->limit);
+        break;
+    case PLANT_REASON_TOO_MANY_CELLS:
+        snprintf(buf, len, "%s=%d and %s=%g need too many cells or steps", key, (int)d->value,
+                 other, d->limit);
+        break;
+    case PLANT_REASON_CELLS_MISFIT:
+        snprintf(buf, len, "%s: cannot fit the cells to %s", key, other);
+        break;
+    case PLANT_REASON_NO_MEMORY:
+    default:
+        snprintf(buf, len, "out of memory");
+        break;
+    }
+}
+
+/* Model, integrator and dt: what every model needs before its descriptor is looked at. */
+static int validate_common(const plant_params *prm, double dt_s, plant_diag *diag)
+{
+    if (prm == NULL) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_NONE, PLANT_REASON_NO_PARAMS, 0.0, 0.0);
+    }
+    if (plant_model_desc_get(prm->model) == NULL) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_MODEL, PLANT_REASON_UNKNOWN,
+                            (double)prm->model, 0.0);
+    }
+    if ((unsigned)prm->integrator >= PLANT_INTEGRATOR_COUNT) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_INTEGRATOR, PLANT_REASON_UNKNOWN,
+                            (double)prm->integrator, 0.0);
+    }
+    if (!(isfinite(dt_s) && dt_s > 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_DT, PLANT_REASON_NOT_POSITIVE, dt_s, 0.0);
+    }
+    return 0;
+}
+
+int plant_validate(const plant_params *prm, double dt_s, plant_diag *diag)
+{
+    int rc = validate_common(prm, dt_s, diag);
+    if (rc < 0) {
+        return rc;
+    }
+    const plant_model_desc *m = plant_model_desc_get(prm->model);
+    if ((rc = m->top->validate(prm, diag)) < 0) {
+        return rc;
+    }
+    if (!(prm->c_bit >= 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_C_BIT, PLANT_REASON_NEGATIVE, prm->c_bit, 0.0);
+    }
+    if ((rc = m->validate(prm, diag)) < 0 || (rc = m->bit->validate(prm, diag)) < 0 ||
+        (rc = m->check_dt(prm, dt_s, diag)) < 0) {
+        return rc;
+    }
+    return plant_refuse(diag, 0, PLANT_PARAM_NONE, PLANT_REASON_NONE, 0.0, 0.0);
+}
+
+int plant_check_dt_bound(const plant_params *prm, double dt_s, plant_diag *diag)
+{
+    const double dt_max = plant_dt_max(prm);
+    if (dt_s > dt_max) {
+        (void)plant_refuse(diag, -ERANGE, PLANT_PARAM_DT, PLANT_REASON_DT_UNSTABLE, dt_s, dt_max);
+        if (diag) {
+            diag->omega_max = plant_omega_max(prm);
+            diag->model = prm->model;
+            diag->integrator = prm->integrator;
+        }
+        return -ERANGE;
+    }
+    return 0;
+}
+
+_Static_assert(PLANT_PARAM_PIPE_ID == PLANT_PARAM_PIPE_OD + 1 &&
+                   PLANT_PARAM_PIPE_LENGTH == PLANT_PARAM_PIPE_OD + 2 &&
+                   PLANT_PARAM_BHA_ID == PLANT_PARAM_BHA_OD + 1 &&
+                   PLANT_PARAM_BHA_LENGTH == PLANT_PARAM_BHA_OD + 2,
+               "a tube's od, id and length are consecutive");
+
+/* od in (0, 2) m, id in [0, od), length > 0 (od, id, length are consecutive plant_params). */
+static int validate_tube(plant_param p_od, double od, double id, double len, plant_diag *diag)
+{
+    if (!(od > 0.0 && od < 2.0)) {
+        return plant_refuse(diag, -EINVAL, p_od, PLANT_REASON_OUTSIDE, od, 2.0);
+    }
+    if (!(id >= 0.0 && id < od)) {
+        const int rc = plant_refuse(diag, -EINVAL, p_od + 1, PLANT_REASON_NOT_BELOW_OTHER, id, od);
+        if (diag) {
+            diag->other = p_od;
+        }
+        return rc;
+    }
+    if (!(len > 0.0)) {
+        return plant_refuse(diag, -EINVAL, p_od + 2, PLANT_REASON_NOT_POSITIVE, len, 0.0);
+    }
+    return 0;
+}
+
+int plant_tube_validate(const plant_params *q, plant_diag *diag)
+{
+    if (!(q->g > 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_G, PLANT_REASON_NOT_POSITIVE, q->g, 0.0);
+    }
+    if (!(q->rho > 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_RHO, PLANT_REASON_NOT_POSITIVE, q->rho, 0.0);
+    }
+    if (!(q->damping >= 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_DAMPING, PLANT_REASON_NEGATIVE, q->damping, 0.0);
+    }
+    if (!(q->bha_length >= 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_BHA_LENGTH, PLANT_REASON_NEGATIVE,
+                            q->bha_length, 0.0);
+    }
+    const int rc = validate_tube(PLANT_PARAM_PIPE_OD, q->pipe_od, q->pipe_id, q->pipe_length, diag);
+    if (rc < 0 || !(q->bha_length > 0.0)) {
+        return rc;
+    }
+    return validate_tube(PLANT_PARAM_BHA_OD, q->bha_od, q->bha_id, q->bha_length, diag);
+}
