@@ -12,11 +12,8 @@ double friction_seed_nm(double c, double t_c, double w)
 /* Seed: Coulomb torque t_coulomb_bit sgn(w) (the viscous c_bit is the string's), no stick. */
 static int seed_validate(const plant_params *q, plant_diag *diag)
 {
-    if (!(q->t_coulomb_bit >= 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_T_COULOMB_BIT, PLANT_REASON_NEGATIVE,
-                            q->t_coulomb_bit, 0.0);
-    }
-    return 0;
+    static const plant_sign_rule rule = {PLANT_PARAM_T_COULOMB_BIT, 0};
+    return plant_check_signs(q, &rule, 1, diag);
 }
 
 static void seed_eval(const plant_params *q, const plant_input *u, double w, double t_ext,
@@ -41,31 +38,18 @@ const plant_bit_law plant_bit_seed = {"seed-coulomb", seed_validate, seed_eval, 
 /* Karnopp + Stribeck (friction.h). */
 static int karnopp_validate(const plant_params *q, plant_diag *diag)
 {
-    if (!(q->r_bit > 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_R_BIT, PLANT_REASON_NOT_POSITIVE, q->r_bit, 0.0);
-    }
-    if (!(q->mu_coulomb >= 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_MU_COULOMB, PLANT_REASON_NEGATIVE,
-                            q->mu_coulomb, 0.0);
-    }
-    if (!(q->mu_static >= q->mu_coulomb)) {
-        const int rc = plant_refuse(diag, -EINVAL, PLANT_PARAM_MU_STATIC, PLANT_REASON_BELOW_OTHER,
-                                    q->mu_static, q->mu_coulomb);
-        if (diag) {
-            diag->other = PLANT_PARAM_MU_COULOMB;
-        }
+    static const plant_sign_rule before[] = {{PLANT_PARAM_R_BIT, 1}, {PLANT_PARAM_MU_COULOMB, 0}};
+    static const plant_sign_rule after[] = {
+        {PLANT_PARAM_GAMMA, 0}, {PLANT_PARAM_V_F, 1}, {PLANT_PARAM_D_V, 1}};
+    const int rc = plant_check_signs(q, before, sizeof before / sizeof before[0], diag);
+    if (rc < 0) {
         return rc;
     }
-    if (!(q->gamma >= 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_GAMMA, PLANT_REASON_NEGATIVE, q->gamma, 0.0);
+    if (!(q->mu_static >= q->mu_coulomb)) {
+        return plant_refuse_against(diag, -EINVAL, PLANT_PARAM_MU_STATIC, PLANT_PARAM_MU_COULOMB,
+                                    PLANT_REASON_BELOW_OTHER, q->mu_static, q->mu_coulomb);
     }
-    if (!(q->v_f > 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_V_F, PLANT_REASON_NOT_POSITIVE, q->v_f, 0.0);
-    }
-    if (!(q->d_v > 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_D_V, PLANT_REASON_NOT_POSITIVE, q->d_v, 0.0);
-    }
-    return 0;
+    return plant_check_signs(q, after, sizeof after / sizeof after[0], diag);
 }
 
 static void karnopp_eval(const plant_params *q, const plant_input *u, double w, double t_ext,

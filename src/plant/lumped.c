@@ -179,8 +179,9 @@ static void lumped_observe(plant *p)
 static int lumped_validate(const plant_params *q, plant_diag *diag)
 {
     const int min_segments = q->bha_length > 0.0 ? 2 : 1;
-    if (!(q->j_bit >= 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_J_BIT, PLANT_REASON_NEGATIVE, q->j_bit, 0.0);
+    static const plant_sign_rule j_bit = {PLANT_PARAM_J_BIT, 0};
+    if (plant_check_signs(q, &j_bit, 1, diag) < 0) {
+        return -EINVAL;
     }
     if (q->n_segments < min_segments) {
         return plant_refuse(diag, -EINVAL, PLANT_PARAM_N_SEGMENTS, PLANT_REASON_TOO_FEW,
@@ -218,7 +219,7 @@ static int lumped_setup(plant *p, plant_diag *diag)
                                  .i_diss = 2 * (size_t)n + 3,
                                  .i_bit_speed = 2 * (size_t)n + 1,
                                  .n = lumped_state_n(&p->prm)};
-    plant_ode_init(p, sizeof *ls, &sd, lumped_rhs);
+    plant_ode_init(p, (double *)(ls + 1), &sd, lumped_rhs);
     ls->n = n;
     ls->j_node = ls->ode.scratch + 5 * sd.n;
     ls->c_node = ls->j_node + n + 1;
@@ -235,13 +236,6 @@ static int lumped_setup(plant *p, plant_diag *diag)
 }
 
 const plant_model_desc plant_lumped_desc = {
-    .name = "lumped",
-    .top = &plant_top_motor,
-    .bit = &plant_bit_karnopp,
-    .validate = lumped_validate,
-    .check_dt = plant_check_dt_bound,
-    .omega_max = lumped_omega_max,
-    .memory = lumped_memory,
-    .setup = lumped_setup,
-    .ops = {plant_ode_run, plant_ode_reset, lumped_energy, lumped_observe},
-};
+    "lumped", &plant_top_motor, &plant_bit_karnopp, lumped_validate, plant_check_dt_bound,
+    lumped_omega_max, lumped_memory, lumped_setup,
+    {plant_ode_run, plant_ode_reset, lumped_energy, lumped_observe}};

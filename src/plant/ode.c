@@ -19,11 +19,11 @@
 
 #include "plant/plant_impl.h"
 
-void plant_ode_init(plant *p, size_t struct_size, const plant_state_desc *sd, plant_rhs_fn rhs)
+void plant_ode_init(plant *p, double *mem, const plant_state_desc *sd, plant_rhs_fn rhs)
 {
     plant_ode *o = plant_ode_of(p);
     o->sd = *sd;
-    o->x = (double *)((char *)p->model + struct_size);
+    o->x = mem;
     o->scratch = o->x + sd->n;
     o->rhs = rhs;
     o->advance = plant_ode_step;

@@ -92,13 +92,8 @@ static double motor_torque(const plant *p, double t)
 
 static int motor_validate(const plant_params *q, plant_diag *diag)
 {
-    if (!(q->j_top > 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_J_TOP, PLANT_REASON_NOT_POSITIVE, q->j_top, 0.0);
-    }
-    if (!(q->c_top >= 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_C_TOP, PLANT_REASON_NEGATIVE, q->c_top, 0.0);
-    }
-    return 0;
+    static const plant_sign_rule rules[] = {{PLANT_PARAM_J_TOP, 1}, {PLANT_PARAM_C_TOP, 0}};
+    return plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);
 }
 
 const plant_top_law plant_top_motor = {"motor-torque", motor_validate, motor_torque};

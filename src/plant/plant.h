@@ -144,8 +144,8 @@ typedef enum plant_reason {
     PLANT_REASON_OUTSIDE,           /* must be in (0, limit) m (value) */
     PLANT_REASON_NOT_BELOW_OTHER,   /* must be >= 0 and < diag.other (value) */
     PLANT_REASON_TOO_FEW,           /* count must be >= limit (value) */
-    PLANT_REASON_DT_UNSTABLE,       /* -ERANGE: dt value > stable limit (omega_max, model, integrator) */
-    PLANT_REASON_TOO_MANY_CELLS,    /* -ERANGE: n_cells value at dt limit needs too many cells/steps */
+    PLANT_REASON_DT_UNSTABLE,       /* -ERANGE: dt value > limit (omega_max, model, integrator) */
+    PLANT_REASON_TOO_MANY_CELLS,    /* -ERANGE: n_cells value at dt limit: too many cells/steps */
     PLANT_REASON_CELLS_MISFIT,      /* -ERANGE: the cells do not fit dt (other = PLANT_PARAM_DT) */
     PLANT_REASON_NO_MEMORY          /* -ENOMEM */
 } plant_reason;
@@ -204,7 +204,7 @@ int plant_validate(const plant_params *prm, double dt_s, plant_diag *diag);
 /** Configuration key of a parameter ("plant.j_top", "sim.dt"; "" for PLANT_PARAM_NONE). */
 const char *plant_param_key(plant_param param);
 
-/** The one-line message of a diag ("plant.j_top must be > 0 (got -1)") into buf (NUL-terminated). */
+/** The one-line message of diag ("plant.j_top must be > 0 (got -1)") into buf, NUL-terminated. */
 void plant_diag_format(const plant_diag *diag, char *buf, size_t len);
 
 /** Largest stable dt [s] for prm's model and integrator (wave: no limit, returns +inf). */
@@ -213,7 +213,8 @@ double plant_dt_max(const plant_params *prm);
 /** Highest natural frequency estimate [rad/s] used by plant_dt_max (0 for wave). */
 double plant_omega_max(const plant_params *prm);
 
-/** Validates, allocates and resets a plant. 0 or -EINVAL/-ERANGE/-ENOMEM (diag filled; may be NULL). */
+/** Validates, allocates and resets a plant. 0 or -EINVAL/-ERANGE/-ENOMEM with diag filled (diag
+ * may be NULL). */
 int plant_create(const plant_params *prm, double dt_s, plant **out, plant_diag *diag);
 
 /** Frees a plant from plant_create (NULL is fine). */

@@ -134,9 +134,22 @@ static inline double plant_friction_scale(const plant *p)
     return p->u ? p->u->friction_scale : 1.0;
 }
 
+/* A sign rule: the double parameter param must be > 0 (strict) or >= 0. */
+typedef struct plant_sign_rule {
+    plant_param param;
+    int strict;
+} plant_sign_rule;
+
+/* Applies the rules in order: 0, or -EINVAL with diag at the first parameter refused. */
+int plant_check_signs(const plant_params *q, const plant_sign_rule *rules, size_t n,
+                      plant_diag *diag);
+
 /* Fills diag (may be NULL) and returns rc. */
 int plant_refuse(plant_diag *diag, int rc, plant_param param, plant_reason reason, double value,
                  double limit);
+/* The same for a check of param against other (diag->other). */
+int plant_refuse_against(plant_diag *diag, int rc, plant_param param, plant_param other,
+                         plant_reason reason, double value, double limit);
 
 /*
  * ODE strings. The state vector x is described, not known: n_pos positions, then n_pos speeds
@@ -161,7 +174,7 @@ typedef struct plant_ode {
     double *x;                /* sd.n */
     double *scratch;          /* 5 sd.n */
     plant_rhs_fn rhs;
-    void (*advance)(plant *p, double h);   /* one integrator step: plant_ode_step or a model's own */
+    void (*advance)(plant *p, double h);   /* one step: plant_ode_step or the model's own */
     double j_catch;           /* bit inertia for the stick catch (bit law that sticks) */
     friction_memo fmemo;      /* last Stribeck factor (friction.h) */
 } plant_ode;
@@ -177,8 +190,8 @@ static inline size_t plant_ode_doubles(size_t n_state)
     return 6 * n_state;
 }
 
-/* Lays out x and scratch after the private struct of struct_size bytes, for the state sd. */
-void plant_ode_init(plant *p, size_t struct_size, const plant_state_desc *sd, plant_rhs_fn rhs);
+/* Lays out x and scratch from mem (right after the model's private struct) for the state sd. */
+void plant_ode_init(plant *p, double *mem, const plant_state_desc *sd, plant_rhs_fn rhs);
 
 /*
  * Classic RK4 on the n-entry state x with rhs, k: 5 n doubles of scratch. The stages see
@@ -225,18 +238,19 @@ plant_energy plant_ode_energy(const plant *p, double stored_j);
 /* check_dt of the explicit integrators: dt_s against plant_dt_max. */
 int plant_check_dt_bound(const plant_params *prm, double dt_s, plant_diag *diag);
 
-/* twobody.c: the two-body string shared by seed2dof and twodof (angles, speeds, work, dissipation). */
+/* twobody.c: the two-body string of seed2dof and twodof (angles, speeds, work, dissipation). */
 #define PLANT_TWOBODY_STATE 6
-int plant_twobody_validate(const plant_params *prm, plant_diag *diag);
-double plant_twobody_omega_max(const plant_params *prm, double *rate);
+int plant_twobody_validate(const plant_params *q, plant_diag *diag);
+double plant_twobody_omega_max(const plant_params *q, double *rate);
 size_t plant_twobody_memory(const plant_params *prm, double dt_s);
 plant_energy plant_twobody_energy(const plant *p);
 void plant_twobody_observe(plant *p, double string_nm, double bit_nm, int stuck);
 /* Lays out the state, the rhs and the model's own RK4 (used when prm.integrator is rk4). */
-int plant_twobody_setup(plant *p, plant_rhs_fn rhs, void (*rk4)(plant *p, double h));
+int plant_twobody_setup(plant *p, plant_diag *diag, plant_rhs_fn rhs,
+                        void (*rk4)(plant *p, double h));
 
 /* Common checks of the distributed strings (lumped, wave): g, rho, damping, the tubes. */
-int plant_tube_validate(const plant_params *prm, plant_diag *diag);
+int plant_tube_validate(const plant_params *q, plant_diag *diag);
 
 /* Polar moment of an annulus [m^4]. */
 static inline double plant_polar_moment(double od, double id)

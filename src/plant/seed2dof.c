@@ -41,30 +41,20 @@ static void seed_observe(plant *p)
                           friction_seed_nm(q->c_bit, q->t_coulomb_bit, x[3]), 0);
 }
 
-static int seed_validate(const plant_params *q, plant_diag *diag)
-{
-    const int rc = plant_twobody_validate(q, diag);
-    if (rc < 0 || q->t_coulomb_top >= 0.0) {
-        return rc;
-    }
-    return plant_refuse(diag, -EINVAL, PLANT_PARAM_T_COULOMB_TOP, PLANT_REASON_NEGATIVE,
-                        q->t_coulomb_top, 0.0);
-}
-
 static int seed_setup(plant *p, plant_diag *diag)
 {
-    (void)diag;
-    return plant_twobody_setup(p, seed_rhs, seed_rk4);
+    return plant_twobody_setup(p, diag, seed_rhs, seed_rk4);
+}
+
+/* The two-body string's checks, then the seed's Coulomb torque at the top. */
+static int seed_validate(const plant_params *q, plant_diag *diag)
+{
+    static const plant_sign_rule coulomb_top = {PLANT_PARAM_T_COULOMB_TOP, 0};
+    const int rc = plant_twobody_validate(q, diag);
+    return rc < 0 ? rc : plant_check_signs(q, &coulomb_top, 1, diag);
 }
 
 const plant_model_desc plant_seed2dof_desc = {
-    .name = "seed2dof",
-    .top = &plant_top_motor,
-    .bit = &plant_bit_seed,
-    .validate = seed_validate,
-    .check_dt = plant_check_dt_bound,
-    .omega_max = plant_twobody_omega_max,
-    .memory = plant_twobody_memory,
-    .setup = seed_setup,
-    .ops = {plant_ode_run, plant_ode_reset, plant_twobody_energy, seed_observe},
-};
+    "seed2dof", &plant_top_motor, &plant_bit_seed, seed_validate, plant_check_dt_bound,
+    plant_twobody_omega_max, plant_twobody_memory, seed_setup,
+    {plant_ode_run, plant_ode_reset, plant_twobody_energy, seed_observe}};

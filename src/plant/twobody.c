@@ -13,16 +13,9 @@ static const plant_state_desc twobody_state = {
 
 int plant_twobody_validate(const plant_params *q, plant_diag *diag)
 {
-    if (!(q->j_bit > 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_J_BIT, PLANT_REASON_NOT_POSITIVE, q->j_bit, 0.0);
-    }
-    if (!(q->k > 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_K, PLANT_REASON_NOT_POSITIVE, q->k, 0.0);
-    }
-    if (!(q->c >= 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_C, PLANT_REASON_NEGATIVE, q->c, 0.0);
-    }
-    return 0;
+    static const plant_sign_rule rules[] = {
+        {PLANT_PARAM_J_BIT, 1}, {PLANT_PARAM_K, 1}, {PLANT_PARAM_C, 0}};
+    return plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);
 }
 
 /* Exact: sqrt(k (1/J_top + 1/J_bit)); the damping rate from the row sums over J. */
@@ -64,10 +57,12 @@ void plant_twobody_observe(plant *p, double string_nm, double bit_nm, int stuck)
     o->stuck = stuck;
 }
 
-int plant_twobody_setup(plant *p, plant_rhs_fn rhs, void (*rk4)(plant *p, double h))
+int plant_twobody_setup(plant *p, plant_diag *diag, plant_rhs_fn rhs,
+                        void (*rk4)(plant *p, double h))
 {
+    (void)diag;   /* nothing to refuse after validation: the state has a fixed size */
     plant_ode *o = plant_ode_of(p);
-    plant_ode_init(p, sizeof *o, &twobody_state, rhs);
+    plant_ode_init(p, (double *)(o + 1), &twobody_state, rhs);
     if (p->prm.integrator == PLANT_RK4) {
         o->advance = rk4;
     }

@@ -55,18 +55,10 @@ static void twodof_observe(plant *p)
 
 static int twodof_setup(plant *p, plant_diag *diag)
 {
-    (void)diag;
-    return plant_twobody_setup(p, twodof_rhs, twodof_rk4);
+    return plant_twobody_setup(p, diag, twodof_rhs, twodof_rk4);
 }
 
 const plant_model_desc plant_twodof_desc = {
-    .name = "twodof",
-    .top = &plant_top_motor,
-    .bit = &plant_bit_karnopp,
-    .validate = plant_twobody_validate,
-    .check_dt = plant_check_dt_bound,
-    .omega_max = plant_twobody_omega_max,
-    .memory = plant_twobody_memory,
-    .setup = twodof_setup,
-    .ops = {plant_ode_run, plant_ode_reset, plant_twobody_energy, twodof_observe},
-};
+    "twodof", &plant_top_motor, &plant_bit_karnopp, plant_twobody_validate, plant_check_dt_bound,
+    plant_twobody_omega_max, plant_twobody_memory, twodof_setup,
+    {plant_ode_run, plant_ode_reset, plant_twobody_energy, twodof_observe}};

@@ -4,26 +4,72 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "plant/plant_impl.h"
 
-/* In plant_param order; the names of the configuration keys (src/config/preset.c). */
-static const char *const param_keys[PLANT_PARAM_COUNT] = {
-    "",               "plant.model",         "sim.integrator",      "sim.dt",
-    "plant.j_top",    "plant.j_bit",         "plant.k",             "plant.c",
-    "plant.c_top",    "plant.c_bit",         "plant.t_coulomb_top", "plant.t_coulomb_bit",
-    "plant.r_bit",    "plant.mu_static",     "plant.mu_coulomb",    "plant.gamma",
-    "plant.v_f",      "plant.d_v",           "plant.g",             "plant.rho",
-    "plant.pipe_od",  "plant.pipe_id",       "plant.pipe_length",   "plant.bha_od",
-    "plant.bha_id",   "plant.bha_length",    "plant.damping",       "plant.n_segments",
-    "plant.n_cells",
+/* Configuration key (src/config/preset.c) and, for the double fields, where in plant_params. */
+typedef struct param_info {
+    const char *key;
+    size_t offset;   /* NO_FIELD: not a double of plant_params */
+} param_info;
+
+#define NO_FIELD SIZE_MAX
+#define FIELD(f) offsetof(plant_params, f)
+
+static const param_info params[PLANT_PARAM_COUNT] = {
+    [PLANT_PARAM_NONE] = {"", NO_FIELD},
+    [PLANT_PARAM_MODEL] = {"plant.model", NO_FIELD},
+    [PLANT_PARAM_INTEGRATOR] = {"sim.integrator", NO_FIELD},
+    [PLANT_PARAM_DT] = {"sim.dt", NO_FIELD},
+    [PLANT_PARAM_J_TOP] = {"plant.j_top", FIELD(j_top)},
+    [PLANT_PARAM_J_BIT] = {"plant.j_bit", FIELD(j_bit)},
+    [PLANT_PARAM_K] = {"plant.k", FIELD(k)},
+    [PLANT_PARAM_C] = {"plant.c", FIELD(c)},
+    [PLANT_PARAM_C_TOP] = {"plant.c_top", FIELD(c_top)},
+    [PLANT_PARAM_C_BIT] = {"plant.c_bit", FIELD(c_bit)},
+    [PLANT_PARAM_T_COULOMB_TOP] = {"plant.t_coulomb_top", FIELD(t_coulomb_top)},
+    [PLANT_PARAM_T_COULOMB_BIT] = {"plant.t_coulomb_bit", FIELD(t_coulomb_bit)},
+    [PLANT_PARAM_R_BIT] = {"plant.r_bit", FIELD(r_bit)},
+    [PLANT_PARAM_MU_STATIC] = {"plant.mu_static", FIELD(mu_static)},
+    [PLANT_PARAM_MU_COULOMB] = {"plant.mu_coulomb", FIELD(mu_coulomb)},
+    [PLANT_PARAM_GAMMA] = {"plant.gamma", FIELD(gamma)},
+    [PLANT_PARAM_V_F] = {"plant.v_f", FIELD(v_f)},
+    [PLANT_PARAM_D_V] = {"plant.d_v", FIELD(d_v)},
+    [PLANT_PARAM_G] = {"plant.g", FIELD(g)},
+    [PLANT_PARAM_RHO] = {"plant.rho", FIELD(rho)},
+    [PLANT_PARAM_PIPE_OD] = {"plant.pipe_od", FIELD(pipe_od)},
+    [PLANT_PARAM_PIPE_ID] = {"plant.pipe_id", FIELD(pipe_id)},
+    [PLANT_PARAM_PIPE_LENGTH] = {"plant.pipe_length", FIELD(pipe_length)},
+    [PLANT_PARAM_BHA_OD] = {"plant.bha_od", FIELD(bha_od)},
+    [PLANT_PARAM_BHA_ID] = {"plant.bha_id", FIELD(bha_id)},
+    [PLANT_PARAM_BHA_LENGTH] = {"plant.bha_length", FIELD(bha_length)},
+    [PLANT_PARAM_DAMPING] = {"plant.damping", FIELD(damping)},
+    [PLANT_PARAM_N_SEGMENTS] = {"plant.n_segments", NO_FIELD},
+    [PLANT_PARAM_N_CELLS] = {"plant.n_cells", NO_FIELD},
 };
 
 const char *plant_param_key(plant_param param)
 {
-    return (unsigned)param < PLANT_PARAM_COUNT ? param_keys[param] : "";
+    return (unsigned)param < PLANT_PARAM_COUNT ? params[param].key : "";
+}
+
+int plant_check_signs(const plant_params *q, const plant_sign_rule *rules, size_t n,
+                      plant_diag *diag)
+{
+    for (size_t i = 0; i < n; i++) {
+        double v;
+        memcpy(&v, (const char *)q + params[rules[i].param].offset, sizeof v);
+        if (rules[i].strict ? !(v > 0.0) : !(v >= 0.0)) {
+            return plant_refuse(diag, -EINVAL, rules[i].param,
+                                rules[i].strict ? PLANT_REASON_NOT_POSITIVE : PLANT_REASON_NEGATIVE,
+                                v, 0.0);
+        }
+    }
+    return 0;
 }
 
 int plant_refuse(plant_diag *diag, int rc, plant_param param, plant_reason reason, double value,
@@ -35,6 +81,16 @@ int plant_refuse(plant_diag *diag, int rc, plant_param param, plant_reason reaso
         diag->reason = reason;
         diag->value = value;
         diag->limit = limit;
+    }
+    return rc;
+}
+
+int plant_refuse_against(plant_diag *diag, int rc, plant_param param, plant_param other,
+                         plant_reason reason, double value, double limit)
+{
+    (void)plant_refuse(diag, rc, param, reason, value, limit);
+    if (diag) {
+        diag->other = other;
     }
     return rc;
 }
@@ -125,14 +181,11 @@ int plant_validate(const plant_params *prm, double dt_s, plant_diag *diag)
     if (rc < 0) {
         return rc;
     }
+    /* the viscous damper at the bit belongs to no component: every string has one */
+    static const plant_sign_rule c_bit = {PLANT_PARAM_C_BIT, 0};
     const plant_model_desc *m = plant_model_desc_get(prm->model);
-    if ((rc = m->top->validate(prm, diag)) < 0) {
-        return rc;
-    }
-    if (!(prm->c_bit >= 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_C_BIT, PLANT_REASON_NEGATIVE, prm->c_bit, 0.0);
-    }
-    if ((rc = m->validate(prm, diag)) < 0 || (rc = m->bit->validate(prm, diag)) < 0 ||
+    if ((rc = m->top->validate(prm, diag)) < 0 ||
+        (rc = plant_check_signs(prm, &c_bit, 1, diag)) < 0 || (rc = m->validate(prm, diag)) < 0 || (rc = m->bit->validate(prm, diag)) < 0 ||
         (rc = m->check_dt(prm, dt_s, diag)) < 0) {
         return rc;
     }
@@ -167,11 +220,8 @@ static int validate_tube(plant_param p_od, double od, double id, double len, pla
         return plant_refuse(diag, -EINVAL, p_od, PLANT_REASON_OUTSIDE, od, 2.0);
     }
     if (!(id >= 0.0 && id < od)) {
-        const int rc = plant_refuse(diag, -EINVAL, p_od + 1, PLANT_REASON_NOT_BELOW_OTHER, id, od);
-        if (diag) {
-            diag->other = p_od;
-        }
-        return rc;
+        return plant_refuse_against(diag, -EINVAL, p_od + 1, p_od, PLANT_REASON_NOT_BELOW_OTHER,
+                                    id, od);
     }
     if (!(len > 0.0)) {
         return plant_refuse(diag, -EINVAL, p_od + 2, PLANT_REASON_NOT_POSITIVE, len, 0.0);
@@ -181,20 +231,15 @@ static int validate_tube(plant_param p_od, double od, double id, double len, pla
 
 int plant_tube_validate(const plant_params *q, plant_diag *diag)
 {
-    if (!(q->g > 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_G, PLANT_REASON_NOT_POSITIVE, q->g, 0.0);
+    static const plant_sign_rule rules[] = {{PLANT_PARAM_G, 1},
+                                            {PLANT_PARAM_RHO, 1},
+                                            {PLANT_PARAM_DAMPING, 0},
+                                            {PLANT_PARAM_BHA_LENGTH, 0}};
+    int rc = plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);
+    if (rc < 0) {
+        return rc;
     }
-    if (!(q->rho > 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_RHO, PLANT_REASON_NOT_POSITIVE, q->rho, 0.0);
-    }
-    if (!(q->damping >= 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_DAMPING, PLANT_REASON_NEGATIVE, q->damping, 0.0);
-    }
-    if (!(q->bha_length >= 0.0)) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_BHA_LENGTH, PLANT_REASON_NEGATIVE,
-                            q->bha_length, 0.0);
-    }
-    const int rc = validate_tube(PLANT_PARAM_PIPE_OD, q->pipe_od, q->pipe_id, q->pipe_length, diag);
+    rc = validate_tube(PLANT_PARAM_PIPE_OD, q->pipe_od, q->pipe_id, q->pipe_length, diag);
     if (rc < 0 || !(q->bha_length > 0.0)) {
         return rc;
     }

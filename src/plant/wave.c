@@ -207,7 +207,8 @@ static void wave_reset(plant *p)
 static plant_energy wave_energy(const plant *p)
 {
     const wave_state *ws = wave_of(p);
-    double e = 0.5 * p->prm.j_top * ws->w_top * ws->w_top + 0.5 * p->prm.j_bit * ws->w_bit * ws->w_bit;
+    double e =
+        0.5 * p->prm.j_top * ws->w_top * ws->w_top + 0.5 * p->prm.j_bit * ws->w_bit * ws->w_bit;
     for (int s = 0; s < ws->n_sections; s++) {
         double sum = 0.0;
         for (int i = 0; i < ws->sec[s].n; i++) {
@@ -284,12 +285,8 @@ static int wave_check_dt(const plant_params *q, double dt_s, plant_diag *diag)
 {
     int m, cells[WAVE_MAX_SECTIONS];
     if (wave_layout(q, dt_s, &m, cells) < 0) {
-        const int rc = plant_refuse(diag, -ERANGE, PLANT_PARAM_N_CELLS,
+        return plant_refuse_against(diag, -ERANGE, PLANT_PARAM_N_CELLS, PLANT_PARAM_DT,
                                     PLANT_REASON_TOO_MANY_CELLS, (double)q->n_cells, dt_s);
-        if (diag) {
-            diag->other = PLANT_PARAM_DT;
-        }
-        return rc;
     }
     return 0;
 }
@@ -314,12 +311,8 @@ static int wave_setup(plant *p, plant_diag *diag)
     int cells[WAVE_MAX_SECTIONS];
     const int ns = wave_sections(q, len, ip);
     if (wave_layout(q, p->dt_s, &p->substeps, cells) != ns) {
-        const int rc = plant_refuse(diag, -ERANGE, PLANT_PARAM_N_CELLS, PLANT_REASON_CELLS_MISFIT,
-                                    (double)q->n_cells, p->dt_s);
-        if (diag) {
-            diag->other = PLANT_PARAM_DT;
-        }
-        return rc;
+        return plant_refuse_against(diag, -ERANGE, PLANT_PARAM_N_CELLS, PLANT_PARAM_DT,
+                                    PLANT_REASON_CELLS_MISFIT, (double)q->n_cells, p->dt_s);
     }
     const double c = sqrt(q->g / q->rho);
     const double h = p->dt_s / (double)p->substeps;
@@ -345,13 +338,6 @@ static int wave_setup(plant *p, plant_diag *diag)
 }
 
 const plant_model_desc plant_wave_desc = {
-    .name = "wave",
-    .top = &plant_top_motor,
-    .bit = &plant_bit_karnopp,
-    .validate = wave_validate,
-    .check_dt = wave_check_dt,
-    .omega_max = NULL,
-    .memory = wave_memory,
-    .setup = wave_setup,
-    .ops = {wave_step, wave_reset, wave_energy, wave_observe},
-};
+    "wave", &plant_top_motor, &plant_bit_karnopp, wave_validate, wave_check_dt, NULL, wave_memory,
+    wave_setup,
+    {wave_step, wave_reset, wave_energy, wave_observe}};
