@@ -11,7 +11,8 @@
  *
  * Errors: -ENOENT unknown preset, -ENOSPC from config_add_table, and from sim_config_check the
  * codes of plant_validate (-EINVAL, -ERANGE) and drive_init (-EINVAL); its message names the
- * key and where it was set.
+ * key and where it was set (a plant refusal: where plant_diag's parameter was set, else where the
+ * parameter it was checked against was, e.g. sim.dt for too many wave cells).
  */
 #ifndef DRILLHIL_PRESET_H
 #define DRILLHIL_PRESET_H
