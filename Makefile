@@ -139,13 +139,11 @@ bench: all
 # clang-tidy warning an error (non-zero exit), cppcheck exits 1 on any finding, and
 # clang-format --dry-run -Werror fails on a file of FORMAT_SRC that .clang-format would change.
 # LINT_SRC/LINT_DIRS/FORMAT_SRC narrow it (tests/harness/test_lint.sh checks that a finding fails it).
-# FORMAT_SRC covers dbc/ and canbus/ only until the other directories are formatted; `make format`
-# writes the same set, so widening the filter to all of $(LINT_SRC) $(LINT_HDR) moves both.
 LINT_SRC  ?= $(LIB_SRC) $(CLI_SRC) $(FWC_SRC) $(FWH_SRC)
 LINT_HDR  ?= $(wildcard canbus/*.h dbc/*.h src/*.h src/*/*.h firmware-sim/*/*.h)
 LINT_DIRS ?= canbus dbc src firmware-sim
 LINT_JOBS ?= $(shell nproc 2>/dev/null || echo 1)
-FORMAT_SRC ?= $(filter canbus/% dbc/%,$(LINT_SRC) $(LINT_HDR))
+FORMAT_SRC ?= $(LINT_SRC) $(LINT_HDR)
 lint:
 	@rc=0; \
 	printf '%s\n' $(LINT_SRC) | xargs -P $(LINT_JOBS) -I{} clang-tidy --quiet {} -- $(CPPFLAGS) $(CSTD) || rc=1; \

@@ -6,7 +6,6 @@
 
 #include "src/units.h"
 
-
 static double clamp(double x, double lo, double hi)
 {
     if (x < lo) {
@@ -122,8 +121,7 @@ static enum fw_param check_config(const fw_config *c)
     if (!(isfinite(c->torque_min_nm) && c->torque_min_nm <= 0.0)) {
         return FW_PARAM_TORQUE_MIN;
     }
-    if (!(isfinite(c->torque_max_nm) && c->torque_max_nm >= 0.0 &&
-          c->torque_max_nm > c->torque_min_nm)) {
+    if (!(isfinite(c->torque_max_nm) && c->torque_max_nm >= 0.0 && c->torque_max_nm > c->torque_min_nm)) {
         return FW_PARAM_TORQUE_MAX;
     }
     if (!positive_rate(c->torque_rate_nm_per_s)) {
@@ -171,8 +169,7 @@ static bool inputs_finite(const fw_config *c, const fw_measurements *m, const fw
         if (c->zt_source == FW_ZT_TORQUE_SUB && !isfinite(m->string_torque_nm)) {
             return false;
         }
-        if (c->zt_source == FW_ZT_ESTIMATE && m->motor_torque_valid &&
-            !isfinite(m->motor_torque_nm)) {
+        if (c->zt_source == FW_ZT_ESTIMATE && m->motor_torque_valid && !isfinite(m->motor_torque_nm)) {
             return false;
         }
     }

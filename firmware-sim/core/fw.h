@@ -42,11 +42,7 @@ enum fw_error {
     FW_ESTATE = 3  /* the call is not allowed in the current state */
 };
 
-enum fw_law {
-    FW_LAW_PI = 0,
-    FW_LAW_SOFTTORQUE = 1,
-    FW_LAW_ZTORQUE = 2
-};
+enum fw_law { FW_LAW_PI = 0, FW_LAW_SOFTTORQUE = 1, FW_LAW_ZTORQUE = 2 };
 
 /* Where Z-Torque takes its string-torque signal from. */
 enum fw_zt_source {
@@ -90,62 +86,62 @@ enum fw_param {
  */
 typedef struct fw_config {
     enum fw_law law;
-    double dt_s;               /* step period, > 0 (0.01 s = the TD_CMD cycle) */
-    double j_td_kgm2;          /* top-drive (rotor + gearbox + quill) inertia, > 0 */
-    double kp_nms_per_rad;     /* proportional gain on the speed error, >= 0 */
-    double ki_nm_per_rad;      /* gain on the integral of the speed error, >= 0 */
-    double j_comp_kgm2;        /* SoftTorque inertia compensation, 0 <= J_comp < J_TD */
-    double zeta_nms_per_rad;   /* Z-Torque: pipe characteristic impedance, > 0 */
-    double kz;                 /* Z-Torque: tuning factor k_z, 0 < k_z <= 1 */
+    double dt_s;             /* step period, > 0 (0.01 s = the TD_CMD cycle) */
+    double j_td_kgm2;        /* top-drive (rotor + gearbox + quill) inertia, > 0 */
+    double kp_nms_per_rad;   /* proportional gain on the speed error, >= 0 */
+    double ki_nm_per_rad;    /* gain on the integral of the speed error, >= 0 */
+    double j_comp_kgm2;      /* SoftTorque inertia compensation, 0 <= J_comp < J_TD */
+    double zeta_nms_per_rad; /* Z-Torque: pipe characteristic impedance, > 0 */
+    double kz;               /* Z-Torque: tuning factor k_z, 0 < k_z <= 1 */
     enum fw_zt_source zt_source;
     /* First-order filter corner frequencies [Hz], > 0. Filters at or above
      * the Nyquist frequency 1/(2 dt) are legal and nearly transparent. */
-    double enc_fc_hz;          /* speed (encoder) low-pass, all laws */
-    double vfd_fc_hz;          /* motor-torque low-pass (Z-Torque estimate) */
-    double acc_fc_hz;          /* acceleration low-pass */
-    double hp_fc_hz;           /* Z-Torque string-torque high-pass */
-    double lp_fc_hz;           /* Z-Torque string-torque low-pass */
+    double enc_fc_hz; /* speed (encoder) low-pass, all laws */
+    double vfd_fc_hz; /* motor-torque low-pass (Z-Torque estimate) */
+    double acc_fc_hz; /* acceleration low-pass */
+    double hp_fc_hz;  /* Z-Torque string-torque high-pass */
+    double lp_fc_hz;  /* Z-Torque string-torque low-pass */
     /* Limits. torque_min_nm <= 0 <= torque_max_nm, min < max. */
     double torque_min_nm;
     double torque_max_nm;
-    double torque_rate_nm_per_s;   /* max |d tau/dt| of the command, > 0 */
-    double speed_ramp_rad_per_s2;  /* max |d w_ref/dt| of the setpoint, > 0 */
-    double safe_ramp_nm_per_s;     /* torque ramp to zero in the safe state, > 0 */
+    double torque_rate_nm_per_s;  /* max |d tau/dt| of the command, > 0 */
+    double speed_ramp_rad_per_s2; /* max |d w_ref/dt| of the setpoint, > 0 */
+    double safe_ramp_nm_per_s;    /* torque ramp to zero in the safe state, > 0 */
 } fw_config;
 
 /* Inputs of one step. */
 typedef struct fw_measurements {
-    double speed_rad_s;        /* top-drive speed (encoder or VFD) */
-    double string_torque_nm;   /* torque sub at the top of the string */
-    double motor_torque_nm;    /* applied motor torque, read when motor_torque_valid */
-    bool motor_torque_valid;   /* false: the core uses its own previous command */
-    bool feedback_fault;       /* host verdict: feedback stale or corrupt */
+    double speed_rad_s;      /* top-drive speed (encoder or VFD) */
+    double string_torque_nm; /* torque sub at the top of the string */
+    double motor_torque_nm;  /* applied motor torque, read when motor_torque_valid */
+    bool motor_torque_valid; /* false: the core uses its own previous command */
+    bool feedback_fault;     /* host verdict: feedback stale or corrupt */
 } fw_measurements;
 
 typedef struct fw_setpoints {
-    double speed_rad_s;        /* wanted top-drive speed; ramped internally */
+    double speed_rad_s; /* wanted top-drive speed; ramped internally */
 } fw_setpoints;
 
 /* fw_output.flags bits */
 #define FW_FLAG_TORQUE_LIMIT 0x01u /* magnitude limit active this step */
-#define FW_FLAG_RATE_LIMIT   0x02u /* torque rate limit active this step */
-#define FW_FLAG_INT_HELD     0x04u /* integrator not updated (anti-windup) */
-#define FW_FLAG_RAMPING      0x08u /* speed reference still ramping to the setpoint */
-#define FW_FLAG_SAFE         0x10u /* safe state latched */
-#define FW_FLAG_BAD_INPUT    0x20u /* a non-finite input latched the safe state */
+#define FW_FLAG_RATE_LIMIT 0x02u   /* torque rate limit active this step */
+#define FW_FLAG_INT_HELD 0x04u     /* integrator not updated (anti-windup) */
+#define FW_FLAG_RAMPING 0x08u      /* speed reference still ramping to the setpoint */
+#define FW_FLAG_SAFE 0x10u         /* safe state latched */
+#define FW_FLAG_BAD_INPUT 0x20u    /* a non-finite input latched the safe state */
 
 /* Diagnostics of the last step. */
 typedef struct fw_output {
-    double torque_cmd_nm;      /* the command (also fw_step's return value) */
-    double torque_law_nm;      /* the law's output before the limits */
-    double speed_ref_rad_s;    /* ramped setpoint w_ref */
-    double speed_filt_rad_s;   /* w_f */
-    double accel_rad_s2;       /* filtered w_f' */
-    double torque_est_nm;      /* Z-Torque string torque tau_hat (0 for other laws) */
-    double torque_hp_nm;       /* its high/low-passed part tau_hp (0 for other laws) */
-    double error_rad_s;        /* e fed to the PI */
-    double integral_rad;       /* int(e) after this step */
-    uint32_t flags;            /* FW_FLAG_* */
+    double torque_cmd_nm;    /* the command (also fw_step's return value) */
+    double torque_law_nm;    /* the law's output before the limits */
+    double speed_ref_rad_s;  /* ramped setpoint w_ref */
+    double speed_filt_rad_s; /* w_f */
+    double accel_rad_s2;     /* filtered w_f' */
+    double torque_est_nm;    /* Z-Torque string torque tau_hat (0 for other laws) */
+    double torque_hp_nm;     /* its high/low-passed part tau_hp (0 for other laws) */
+    double error_rad_s;      /* e fed to the PI */
+    double integral_rad;     /* int(e) after this step */
+    uint32_t flags;          /* FW_FLAG_* */
 } fw_output;
 
 /* Controller state: the caller owns it; fields are private to fw.c. */
@@ -156,9 +152,9 @@ typedef struct fw_state {
     double w_f, w_f_prev, acc;
     double tau_vfd, tau_hat_prev, tau_hp, tau_lp;
     double w_ref, integral, cmd;
-    bool started;              /* first step seen since init or reset */
+    bool started; /* first step seen since init or reset */
     bool safe;
-    bool last_fault;           /* the latest step saw a faulty input */
+    bool last_fault; /* the latest step saw a faulty input */
 } fw_state;
 
 /*
@@ -186,8 +182,7 @@ int fw_init(fw_state *s, const fw_config *cfg, enum fw_param *bad);
  * the next step, and fills *out when out is not NULL. Never fails: NULL
  * m or sp count as a faulty input (safe state). Bounded time, no loops.
  */
-double fw_step(fw_state *s, const fw_measurements *m, const fw_setpoints *sp,
-               fw_output *out);
+double fw_step(fw_state *s, const fw_measurements *m, const fw_setpoints *sp, fw_output *out);
 
 /*
  * Leave the safe state. Allowed only when the latest step saw good inputs

@@ -6,7 +6,6 @@
 
 #include "src/units.h"
 
-
 /* NORCE Simulator4nDOF factors (Configuration.cs): stiff Kp = 50 zeta,
  * Ki = 5 J_TD; SoftTorque Kp = 4 zeta. */
 #define FW_STIFF_KP_PER_ZETA 50.0
@@ -105,9 +104,8 @@ int fw_tune_string(const fw_string_data *d, fw_string_props *props, enum fw_tune
     r.zeta_nms_per_rad = r.polar_moment_m4 * sqrt(p->shear_modulus_pa * p->density_kg_m3);
     r.pipe_inertia_kgm2 = p->density_kg_m3 * r.polar_moment_m4 * p->length_m;
     r.bha_inertia_kgm2 = d->bha_inertia_kgm2 > 0.0
-                             ? d->bha_inertia_kgm2
-                             : d->bha.density_kg_m3 * fw_tune_polar_moment(d->bha.od_m, d->bha.id_m) *
-                                   d->bha.length_m;
+        ? d->bha_inertia_kgm2
+        : d->bha.density_kg_m3 * fw_tune_polar_moment(d->bha.od_m, d->bha.id_m) * d->bha.length_m;
     r.beta = fw_tune_beta(r.pipe_inertia_kgm2 / r.bha_inertia_kgm2);
     r.f1_hz = r.beta * r.wave_speed_m_s / (2.0 * UNITS_PI * p->length_m);
     *props = r;
@@ -140,8 +138,7 @@ int fw_tune_gains(enum fw_law law, const fw_string_props *props, double f_t_hz, 
     if (!pos(j_td) || !(isfinite(j_comp) && j_comp >= 0.0 && j_comp < j_td)) {
         return -FW_EINVAL;
     }
-    if (!pos(props->zeta_nms_per_rad) || !pos(props->f1_hz) ||
-        !(isfinite(f_t_hz) && f_t_hz >= 0.0)) {
+    if (!pos(props->zeta_nms_per_rad) || !pos(props->f1_hz) || !(isfinite(f_t_hz) && f_t_hz >= 0.0)) {
         return -FW_EINVAL;
     }
     const double zeta = props->zeta_nms_per_rad;

@@ -21,10 +21,10 @@
 /* One uniform tubular section. */
 typedef struct fw_tube {
     double od_m;
-    double id_m;               /* 0 <= ID < OD */
-    double shear_modulus_pa;   /* G > 0 */
-    double density_kg_m3;      /* rho > 0 */
-    double length_m;           /* > 0 */
+    double id_m;             /* 0 <= ID < OD */
+    double shear_modulus_pa; /* G > 0 */
+    double density_kg_m3;    /* rho > 0 */
+    double length_m;         /* > 0 */
 } fw_tube;
 
 /* The string as the tuning sees it: drill pipe plus a lumped BHA. */
@@ -37,13 +37,13 @@ typedef struct fw_string_data {
 } fw_string_data;
 
 typedef struct fw_string_props {
-    double polar_moment_m4;    /* pipe I_p */
-    double wave_speed_m_s;     /* pipe c */
-    double zeta_nms_per_rad;   /* pipe zeta */
-    double pipe_inertia_kgm2;  /* J_pipe */
-    double bha_inertia_kgm2;   /* J_BHA used */
-    double beta;               /* root of beta tan(beta) = J_pipe / J_BHA */
-    double f1_hz;              /* first torsional frequency, top held */
+    double polar_moment_m4;   /* pipe I_p */
+    double wave_speed_m_s;    /* pipe c */
+    double zeta_nms_per_rad;  /* pipe zeta */
+    double pipe_inertia_kgm2; /* J_pipe */
+    double bha_inertia_kgm2;  /* J_BHA used */
+    double beta;              /* root of beta tan(beta) = J_pipe / J_BHA */
+    double f1_hz;             /* first torsional frequency, top held */
 } fw_string_props;
 
 /* Which input fw_tune_string() rejected. */

@@ -32,19 +32,34 @@ static const char *const string_choices[] = {"5in-dp", "field-2dof", "well-b", N
 static const well_data *const string_wells[] = {&well_5in_dp, &well_field_2dof, &well_b};
 _Static_assert(sizeof string_wells / sizeof string_wells[0] == DFW_STRING_WELL_B + 1, "one well per --string");
 _Static_assert(sizeof(enum fw_law) == sizeof(int) && sizeof(enum fw_zt_source) == sizeof(int) &&
-                   sizeof(enum dfw_string) == sizeof(int), "choice options are stored as int");
+                   sizeof(enum dfw_string) == sizeof(int),
+               "choice options are stored as int");
 _Static_assert(FW_LAW_ZTORQUE == 2 && FW_ZT_TORQUE_SUB == 1, "choices in enum order");
 _Static_assert(E2E_MAX_DELTA_LIMIT == 14u, "--max-delta's help says 1..14");
 
+/* clang-format off: it would turn the braced row in each macro into a block */
 #define OFF(field) offsetof(dfw_opts, field)
-#define TEXT(name, field, arg, help) {{name, CONFIG_STRREF, "", OFF(field), 0, 0, 0, 0, NULL, help}, arg}
-#define FLAG(name, field, help) {{name, CONFIG_BOOL, "", OFF(field), 0, 0, 0, 0, NULL, help}, NULL}
+#define TEXT(name, field, arg, help) \
+    { \
+        {name, CONFIG_STRREF, "", OFF(field), 0, 0, 0, 0, NULL, help}, arg \
+    }
+#define FLAG(name, field, help) \
+    { \
+        {name, CONFIG_BOOL, "", OFF(field), 0, 0, 0, 0, NULL, help}, NULL \
+    }
 #define CHOICE(name, field, choices, arg, help) \
-    {{name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, help}, arg}
+    { \
+        {name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, help}, arg \
+    }
 #define NUM(name, field, arg, unit, lo, hi, flags, help) \
-    {{name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, flags, NULL, help}, arg}
+    { \
+        {name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, flags, NULL, help}, arg \
+    }
 #define WHOLE(name, field, lo, hi, help) \
-    {{name, CONFIG_INT, "", OFF(field), sizeof(long), lo, hi, 0, NULL, help}, "N"}
+    { \
+        {name, CONFIG_INT, "", OFF(field), sizeof(long), lo, hi, 0, NULL, help}, "N" \
+    }
+/* clang-format on */
 #define OPEN CONFIG_MIN_OPEN
 #define ANY HUGE_VAL
 
@@ -221,17 +236,28 @@ bool dfw_opts_given(const dfw_opts *o, const char *name)
 static const char *tune_param_option(enum fw_tune_param p)
 {
     switch (p) {
-    case FW_TUNE_PARAM_PIPE_OD: return "--pipe-od";
-    case FW_TUNE_PARAM_PIPE_ID: return "--pipe-id (must be < --pipe-od)";
-    case FW_TUNE_PARAM_PIPE_G: return "--g";
-    case FW_TUNE_PARAM_PIPE_RHO: return "--rho";
-    case FW_TUNE_PARAM_PIPE_LENGTH: return "--pipe-length";
-    case FW_TUNE_PARAM_BHA_INERTIA: return "--bha-inertia";
-    case FW_TUNE_PARAM_BHA_OD: return "--bha-od";
-    case FW_TUNE_PARAM_BHA_ID: return "--bha-id (must be < --bha-od)";
-    case FW_TUNE_PARAM_BHA_RHO: return "--rho";
-    case FW_TUNE_PARAM_BHA_LENGTH: return "--bha-length";
-    case FW_TUNE_PARAM_NONE: break;
+    case FW_TUNE_PARAM_PIPE_OD:
+        return "--pipe-od";
+    case FW_TUNE_PARAM_PIPE_ID:
+        return "--pipe-id (must be < --pipe-od)";
+    case FW_TUNE_PARAM_PIPE_G:
+        return "--g";
+    case FW_TUNE_PARAM_PIPE_RHO:
+        return "--rho";
+    case FW_TUNE_PARAM_PIPE_LENGTH:
+        return "--pipe-length";
+    case FW_TUNE_PARAM_BHA_INERTIA:
+        return "--bha-inertia";
+    case FW_TUNE_PARAM_BHA_OD:
+        return "--bha-od";
+    case FW_TUNE_PARAM_BHA_ID:
+        return "--bha-id (must be < --bha-od)";
+    case FW_TUNE_PARAM_BHA_RHO:
+        return "--rho";
+    case FW_TUNE_PARAM_BHA_LENGTH:
+        return "--bha-length";
+    case FW_TUNE_PARAM_NONE:
+        break;
     }
     return "the string data";
 }
@@ -239,18 +265,30 @@ static const char *tune_param_option(enum fw_tune_param p)
 const char *dfw_opts_param_option(enum fw_param p)
 {
     switch (p) {
-    case FW_PARAM_DT: return "--period-ms";
-    case FW_PARAM_J_TD: return "--j-td";
-    case FW_PARAM_KP: return "--kp";
-    case FW_PARAM_KI: return "--ki";
-    case FW_PARAM_J_COMP: return "--j-comp";
-    case FW_PARAM_ZETA: return "the string data (impedance)";
-    case FW_PARAM_KZ: return "--kz";
-    case FW_PARAM_ZT_SOURCE: return "--zt-source";
-    case FW_PARAM_TORQUE_MAX: return "--torque-max";
-    case FW_PARAM_TORQUE_RATE: return "--torque-rate";
-    case FW_PARAM_SPEED_RAMP: return "--speed-ramp";
-    case FW_PARAM_LAW: return "--law";
+    case FW_PARAM_DT:
+        return "--period-ms";
+    case FW_PARAM_J_TD:
+        return "--j-td";
+    case FW_PARAM_KP:
+        return "--kp";
+    case FW_PARAM_KI:
+        return "--ki";
+    case FW_PARAM_J_COMP:
+        return "--j-comp";
+    case FW_PARAM_ZETA:
+        return "the string data (impedance)";
+    case FW_PARAM_KZ:
+        return "--kz";
+    case FW_PARAM_ZT_SOURCE:
+        return "--zt-source";
+    case FW_PARAM_TORQUE_MAX:
+        return "--torque-max";
+    case FW_PARAM_TORQUE_RATE:
+        return "--torque-rate";
+    case FW_PARAM_SPEED_RAMP:
+        return "--speed-ramp";
+    case FW_PARAM_LAW:
+        return "--law";
     case FW_PARAM_NONE:
     case FW_PARAM_ENC_FC:
     case FW_PARAM_VFD_FC:
@@ -271,12 +309,14 @@ static fw_string_data well_string(const well_data *w)
 {
     fw_string_data d;
     memset(&d, 0, sizeof d);
-    d.pipe = (fw_tube){.od_m = w->pipe.od_m, .id_m = w->pipe.id_m, .shear_modulus_pa = w->g_pa,
-                       .density_kg_m3 = w->rho_kg_m3, .length_m = w->pipe.length_m};
+    d.pipe = (fw_tube){.od_m = w->pipe.od_m,
+                       .id_m = w->pipe.id_m,
+                       .shear_modulus_pa = w->g_pa,
+                       .density_kg_m3 = w->rho_kg_m3,
+                       .length_m = w->pipe.length_m};
     d.bha_inertia_kgm2 = w->bha.length_m > 0.0
-                             ? w->rho_kg_m3 * fw_tune_polar_moment(w->bha.od_m, w->bha.id_m) * w->bha.length_m +
-                                   w->j_bit_kgm2
-                             : w->bha_inertia_kgm2;
+        ? w->rho_kg_m3 * fw_tune_polar_moment(w->bha.od_m, w->bha.id_m) * w->bha.length_m + w->j_bit_kgm2
+        : w->bha_inertia_kgm2;
     return d;
 }
 
@@ -289,8 +329,8 @@ int dfw_opts_string_data(enum dfw_string s, fw_string_data *d)
     return 0;
 }
 
-static const char *const pipe_opts[] = {"pipe-od", "pipe-id", "pipe-length", "g", "rho",
-                                        "bha-inertia", "bha-od", "bha-id", "bha-length"};
+static const char *const pipe_opts[] = {"pipe-od",     "pipe-id", "pipe-length", "g",         "rho",
+                                        "bha-inertia", "bha-od",  "bha-id",      "bha-length"};
 
 /* field-2dof: a lumped model, no pipe data to override. */
 static int lumped_props(const dfw_opts *o, const well_data *w, fw_config *cfg, fw_string_props *props, FILE *err)
@@ -312,7 +352,9 @@ static int bha_data(const dfw_opts *o, fw_string_data *d, FILE *err)
 {
     const bool collars = dfw_opts_given(o, "bha-od") || dfw_opts_given(o, "bha-id") || dfw_opts_given(o, "bha-length");
     if (collars && dfw_opts_given(o, "bha-inertia")) {
-        fprintf(err, "drive-fw: --bha-inertia and the collar geometry (--bha-od/--bha-id/--bha-length) exclude each other\n");
+        fprintf(
+            err,
+            "drive-fw: --bha-inertia and the collar geometry (--bha-od/--bha-id/--bha-length) exclude each other\n");
         return -EINVAL;
     }
     if (collars) {
@@ -322,8 +364,11 @@ static int bha_data(const dfw_opts *o, fw_string_data *d, FILE *err)
             return -EINVAL;
         }
         d->bha_inertia_kgm2 = 0.0;
-        d->bha = (fw_tube){.od_m = o->bha_od_m, .id_m = o->bha_id_m, .shear_modulus_pa = d->pipe.shear_modulus_pa,
-                           .density_kg_m3 = d->pipe.density_kg_m3, .length_m = o->bha_length_m};
+        d->bha = (fw_tube){.od_m = o->bha_od_m,
+                           .id_m = o->bha_id_m,
+                           .shear_modulus_pa = d->pipe.shear_modulus_pa,
+                           .density_kg_m3 = d->pipe.density_kg_m3,
+                           .length_m = o->bha_length_m};
     } else if (dfw_opts_given(o, "bha-inertia")) {
         d->bha_inertia_kgm2 = o->bha_inertia_kgm2;
     }
@@ -334,11 +379,16 @@ static int bha_data(const dfw_opts *o, fw_string_data *d, FILE *err)
 static int tube_props(const dfw_opts *o, const well_data *w, fw_config *cfg, fw_string_props *props, FILE *err)
 {
     fw_string_data d = well_string(w);
-    if (dfw_opts_given(o, "pipe-od")) d.pipe.od_m = o->pipe_od_m;
-    if (dfw_opts_given(o, "pipe-id")) d.pipe.id_m = o->pipe_id_m;
-    if (dfw_opts_given(o, "pipe-length")) d.pipe.length_m = o->pipe_length_m;
-    if (dfw_opts_given(o, "g")) d.pipe.shear_modulus_pa = o->g_pa;
-    if (dfw_opts_given(o, "rho")) d.pipe.density_kg_m3 = o->rho_kg_m3;
+    if (dfw_opts_given(o, "pipe-od"))
+        d.pipe.od_m = o->pipe_od_m;
+    if (dfw_opts_given(o, "pipe-id"))
+        d.pipe.id_m = o->pipe_id_m;
+    if (dfw_opts_given(o, "pipe-length"))
+        d.pipe.length_m = o->pipe_length_m;
+    if (dfw_opts_given(o, "g"))
+        d.pipe.shear_modulus_pa = o->g_pa;
+    if (dfw_opts_given(o, "rho"))
+        d.pipe.density_kg_m3 = o->rho_kg_m3;
     if (bha_data(o, &d, err) != 0) {
         return -EINVAL;
     }
@@ -362,19 +412,21 @@ int dfw_opts_config(const dfw_opts *o, double dt_s, fw_config *cfg, fw_string_pr
     if (rc != 0) {
         return rc;
     }
-    if (dfw_opts_given(o, "j-td")) cfg->j_td_kgm2 = o->j_td_kgm2;
+    if (dfw_opts_given(o, "j-td"))
+        cfg->j_td_kgm2 = o->j_td_kgm2;
     cfg->j_comp_kgm2 = o->j_comp_kgm2;
     if (cfg->j_comp_kgm2 >= cfg->j_td_kgm2) {
-        fprintf(err, "drive-fw: --j-comp: %g must be below J_TD = %g kg m^2\n", cfg->j_comp_kgm2,
-                cfg->j_td_kgm2);
+        fprintf(err, "drive-fw: --j-comp: %g must be below J_TD = %g kg m^2\n", cfg->j_comp_kgm2, cfg->j_td_kgm2);
         return -EINVAL;
     }
     if (fw_tune_gains(o->law, props, o->ft_hz, cfg) != 0) {
         fprintf(err, "drive-fw: --ft-hz / string data: the gains cannot be derived\n");
         return -EINVAL;
     }
-    if (dfw_opts_given(o, "kp")) cfg->kp_nms_per_rad = o->kp;
-    if (dfw_opts_given(o, "ki")) cfg->ki_nm_per_rad = o->ki;
+    if (dfw_opts_given(o, "kp"))
+        cfg->kp_nms_per_rad = o->kp;
+    if (dfw_opts_given(o, "ki"))
+        cfg->ki_nm_per_rad = o->ki;
     cfg->kz = o->kz;
     cfg->zt_source = o->zt_source;
     cfg->torque_max_nm = o->torque_max_nm;

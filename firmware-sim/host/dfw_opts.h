@@ -27,8 +27,8 @@ enum dfw_string {
 
 typedef struct dfw_opts {
     const char *iface;
-    const char *dbc;          /* NULL: the default search (see dfw_opts_dbc_path) */
-    const char *csv;          /* NULL: no CSV */
+    const char *dbc; /* NULL: the default search (see dfw_opts_dbc_path) */
+    const char *csv; /* NULL: no CSV */
     enum fw_law law;
     enum fw_zt_source zt_source;
     enum dfw_string string;
@@ -41,20 +41,20 @@ typedef struct dfw_opts {
     double kp, ki, j_comp_kgm2, kz, ft_hz;
     double torque_max_nm, torque_rate_nm_s, speed_ramp_rpm_s;
     /* timing */
-    double duration_s;        /* 0 = until SIGINT/SIGTERM */
-    double period_ms;         /* 0 = the DBC's TD_CMD GenMsgCycleTime */
-    double fb_timeout_ms;     /* 0 = mode default (5 periods realtime, 1000 ms lockstep) */
+    double duration_s;    /* 0 = until SIGINT/SIGTERM */
+    double period_ms;     /* 0 = the DBC's TD_CMD GenMsgCycleTime */
+    double fb_timeout_ms; /* 0 = mode default (5 periods realtime, 1000 ms lockstep) */
     double start_timeout_ms;
     long max_delta;
-    long auto_reset;          /* good frames before leaving the safe state; 0 = never */
-    bool given[64];           /* indexed by the option table; see dfw_opts_given */
+    long auto_reset; /* good frames before leaving the safe state; 0 = never */
+    bool given[64];  /* indexed by the option table; see dfw_opts_given */
 } dfw_opts;
 
 /* Result of dfw_opts_parse. */
 enum dfw_parse {
     DFW_PARSE_OK = 0,
-    DFW_PARSE_HELP = 1,       /* --help: text printed, exit 0 */
-    DFW_PARSE_BAD = 2         /* message printed, exit 2 */
+    DFW_PARSE_HELP = 1, /* --help: text printed, exit 0 */
+    DFW_PARSE_BAD = 2   /* message printed, exit 2 */
 };
 
 /* Parse argv into *o (fully initialised with defaults first). Messages and

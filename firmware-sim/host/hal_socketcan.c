@@ -12,9 +12,7 @@
 
 #include "units.h"
 
-
-static int need_signal(const dbc_message *m, const char *name, const dbc_signal **out,
-                       const char **missing)
+static int need_signal(const dbc_message *m, const char *name, const dbc_signal **out, const char **missing)
 {
     *out = dbc_signal_by_name(m, name);
     if (*out == NULL) {
@@ -24,8 +22,7 @@ static int need_signal(const dbc_message *m, const char *name, const dbc_signal 
     return 0;
 }
 
-static int need_message(const dbc_db *db, const char *name, const dbc_message **out,
-                        const char **missing)
+static int need_message(const dbc_db *db, const char *name, const dbc_message **out, const char **missing)
 {
     *out = dbc_message_by_name(db, name);
     /* e2e_protect works on 8 bytes and an 11-bit ID: anything else is a DBC
@@ -37,8 +34,7 @@ static int need_message(const dbc_db *db, const char *name, const dbc_message **
     return 0;
 }
 
-int hal_can_open(hal_can *h, const char *iface, const dbc_db *db, uint8_t max_delta,
-                 const char **missing)
+int hal_can_open(hal_can *h, const char *iface, const dbc_db *db, uint8_t max_delta, const char **missing)
 {
     const char *dummy = NULL;
     if (missing == NULL) {
@@ -50,13 +46,20 @@ int hal_can_open(hal_can *h, const char *iface, const dbc_db *db, uint8_t max_de
     memset(h, 0, sizeof *h);
     h->sock.fd = -1;
     int rc = need_message(db, "TD_CMD", &h->cmd, missing);
-    if (rc == 0) rc = need_message(db, "TD_FB", &h->fb, missing);
-    if (rc == 0) rc = need_signal(h->cmd, "TD_CmdMode", &h->cmd_mode, missing);
-    if (rc == 0) rc = need_signal(h->cmd, "TD_TorqueCmd", &h->cmd_torque, missing);
-    if (rc == 0) rc = need_signal(h->cmd, "TD_SpeedCmd", &h->cmd_speed, missing);
-    if (rc == 0) rc = need_signal(h->fb, "TD_FbStatus", &h->fb_status, missing);
-    if (rc == 0) rc = need_signal(h->fb, "TD_Speed", &h->fb_speed, missing);
-    if (rc == 0) rc = need_signal(h->fb, "TD_Torque", &h->fb_torque, missing);
+    if (rc == 0)
+        rc = need_message(db, "TD_FB", &h->fb, missing);
+    if (rc == 0)
+        rc = need_signal(h->cmd, "TD_CmdMode", &h->cmd_mode, missing);
+    if (rc == 0)
+        rc = need_signal(h->cmd, "TD_TorqueCmd", &h->cmd_torque, missing);
+    if (rc == 0)
+        rc = need_signal(h->cmd, "TD_SpeedCmd", &h->cmd_speed, missing);
+    if (rc == 0)
+        rc = need_signal(h->fb, "TD_FbStatus", &h->fb_status, missing);
+    if (rc == 0)
+        rc = need_signal(h->fb, "TD_Speed", &h->fb_speed, missing);
+    if (rc == 0)
+        rc = need_signal(h->fb, "TD_Torque", &h->fb_torque, missing);
     if (rc != 0) {
         return rc;
     }
@@ -144,11 +147,21 @@ int hal_can_recv_fb(hal_can *h, hal_feedback *fb, int64_t timeout_us)
     }
     fb->counter = e2e_counter(m.data);
     switch (e2e_check(&h->rx, (uint16_t)h->fb->id, m.data, h->max_delta)) {
-    case E2E_OK: fb->verdict = HAL_FB_OK; break;
-    case E2E_BAD_CRC: fb->verdict = HAL_FB_BAD_CRC; break;
-    case E2E_REPEATED: fb->verdict = HAL_FB_REPEATED; break;
-    case E2E_WRONG_SEQUENCE: fb->verdict = HAL_FB_WRONG_SEQUENCE; break;
-    default: fb->verdict = HAL_FB_BAD_CRC; break;
+    case E2E_OK:
+        fb->verdict = HAL_FB_OK;
+        break;
+    case E2E_BAD_CRC:
+        fb->verdict = HAL_FB_BAD_CRC;
+        break;
+    case E2E_REPEATED:
+        fb->verdict = HAL_FB_REPEATED;
+        break;
+    case E2E_WRONG_SEQUENCE:
+        fb->verdict = HAL_FB_WRONG_SEQUENCE;
+        break;
+    default:
+        fb->verdict = HAL_FB_BAD_CRC;
+        break;
     }
     if (fb->verdict != HAL_FB_OK) {
         h->rx_rejected++;
@@ -175,11 +188,16 @@ void hal_can_close(hal_can *h)
 const char *hal_fb_verdict_name(hal_fb_verdict v)
 {
     switch (v) {
-    case HAL_FB_OK: return "OK";
-    case HAL_FB_BAD_LENGTH: return "BAD_LENGTH";
-    case HAL_FB_BAD_CRC: return "BAD_CRC";
-    case HAL_FB_REPEATED: return "REPEATED";
-    case HAL_FB_WRONG_SEQUENCE: return "WRONG_SEQUENCE";
+    case HAL_FB_OK:
+        return "OK";
+    case HAL_FB_BAD_LENGTH:
+        return "BAD_LENGTH";
+    case HAL_FB_BAD_CRC:
+        return "BAD_CRC";
+    case HAL_FB_REPEATED:
+        return "REPEATED";
+    case HAL_FB_WRONG_SEQUENCE:
+        return "WRONG_SEQUENCE";
     }
     return "?";
 }

@@ -43,19 +43,19 @@
 
 /* What hal_can_recv_fb found in one TD_FB frame. */
 typedef enum {
-    HAL_FB_OK,             /* E2E good, signals decoded */
-    HAL_FB_BAD_LENGTH,     /* not an 8-byte classic data frame */
-    HAL_FB_BAD_CRC,        /* e2e_check: CRC mismatch */
-    HAL_FB_REPEATED,       /* e2e_check: same counter again (frozen sender) */
-    HAL_FB_WRONG_SEQUENCE  /* e2e_check: counter jumped by more than max_delta */
+    HAL_FB_OK,            /* E2E good, signals decoded */
+    HAL_FB_BAD_LENGTH,    /* not an 8-byte classic data frame */
+    HAL_FB_BAD_CRC,       /* e2e_check: CRC mismatch */
+    HAL_FB_REPEATED,      /* e2e_check: same counter again (frozen sender) */
+    HAL_FB_WRONG_SEQUENCE /* e2e_check: counter jumped by more than max_delta */
 } hal_fb_verdict;
 
 typedef struct hal_feedback {
     hal_fb_verdict verdict;
-    double speed_rad_s;    /* TD_Speed (rpm on the bus); valid when verdict OK */
-    double torque_nm;      /* TD_Torque, the torque sub reading; valid when OK */
-    unsigned status;       /* TD_FbStatus raw (named by its VAL_ table) */
-    uint8_t counter;       /* TD_FbCounter as received */
+    double speed_rad_s; /* TD_Speed (rpm on the bus); valid when verdict OK */
+    double torque_nm;   /* TD_Torque, the torque sub reading; valid when OK */
+    unsigned status;    /* TD_FbStatus raw (named by its VAL_ table) */
+    uint8_t counter;    /* TD_FbCounter as received */
 } hal_feedback;
 
 typedef struct hal_can {
@@ -63,8 +63,8 @@ typedef struct hal_can {
     const dbc_message *cmd, *fb;
     const dbc_signal *cmd_mode, *cmd_torque, *cmd_speed;
     const dbc_signal *fb_status, *fb_speed, *fb_torque;
-    double mode_torque;    /* raw TD_CmdMode value named TORQUE in the DBC */
-    uint8_t tx_counter;    /* counter of the next TD_CMD */
+    double mode_torque; /* raw TD_CmdMode value named TORQUE in the DBC */
+    uint8_t tx_counter; /* counter of the next TD_CMD */
     uint8_t max_delta;
     e2e_rx_state rx;
     uint64_t tx_frames;    /* TD_CMD sent */
@@ -80,8 +80,7 @@ typedef struct hal_can {
  * *missing (if not NULL) names the missing or unsuitable item. Returns 0 or
  * an error code listed above; on error nothing stays open.
  */
-int hal_can_open(hal_can *h, const char *iface, const dbc_db *db, uint8_t max_delta,
-                 const char **missing);
+int hal_can_open(hal_can *h, const char *iface, const dbc_db *db, uint8_t max_delta, const char **missing);
 
 /*
  * Send one TD_CMD in TORQUE mode: TD_TorqueCmd = torque_nm, TD_SpeedCmd =

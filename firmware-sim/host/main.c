@@ -54,15 +54,15 @@ typedef struct dfw_run {
     FILE *csv;
     char csv_buf[1 << 16];
     double dt_s;
-    fw_measurements m;        /* last good feedback, reused while faulty */
-    bool have_fb;             /* a good TD_FB was seen */
-    bool sent_any;            /* a TD_CMD went out (TD_FbStatus counts from then on) */
-    uint64_t good_streak;     /* good periods in the safe state, for --auto-reset */
+    fw_measurements m;    /* last good feedback, reused while faulty */
+    bool have_fb;         /* a good TD_FB was seen */
+    bool sent_any;        /* a TD_CMD went out (TD_FbStatus counts from then on) */
+    uint64_t good_streak; /* good periods in the safe state, for --auto-reset */
     uint64_t periods, stale, safe_entries, resets;
     clk_overrun_policy overrun; /* realtime: skip (the default) or catch up */
     clk_state clock;            /* deadlines, receive waits, overruns */
-    double t_s;               /* time of the current period */
-    double last_cmd_nm;       /* last torque command sent */
+    double t_s;                 /* time of the current period */
+    double last_cmd_nm;         /* last torque command sent */
 } dfw_run;
 
 /* The feedback's verdict as a fault reason, or NULL when it is usable. */
@@ -111,8 +111,8 @@ static int dfw_period(dfw_run *r, const hal_feedback *fb, const char *fault)
         printf("drive-fw: SAFE STATE at t=%.3f s: %s; torque ramps to zero from %.1f N.m\n", r->t_s,
                fault ? fault : "non-finite input", r->last_cmd_nm);
         fflush(stdout);
-    } else if (was_safe && fault == NULL && r->opt.auto_reset > 0 &&
-               ++r->good_streak >= (uint64_t)r->opt.auto_reset && fw_reset_safe(&r->fw) == 0) {
+    } else if (was_safe && fault == NULL && r->opt.auto_reset > 0 && ++r->good_streak >= (uint64_t)r->opt.auto_reset &&
+               fw_reset_safe(&r->fw) == 0) {
         r->resets++;
         r->good_streak = 0;
         printf("drive-fw: safe state left at t=%.3f s after %ld good TD_FB (--auto-reset)\n", r->t_s,
@@ -195,7 +195,7 @@ static int run_lockstep(dfw_run *r)
 typedef struct {
     hal_feedback newest; /* the newest good one, when got */
     bool got;
-    const char *fault;   /* any bad frame in the period is a fault */
+    const char *fault; /* any bad frame in the period is a fault */
 } fb_batch;
 
 /* Takes at most DFW_DRAIN_MAX frames; 0, or 1 after a bus error. */
@@ -329,8 +329,8 @@ static void print_summary(const dfw_run *r)
            " safe_entries=%" PRIu64 " resets=%" PRIu64 " overruns=%" PRIu64 " tx_dropped=%" PRIu64
            " t=%.3f s final_speed=%.2f rpm final_torque=%.1f N.m%s\n",
            r->can.tx_frames, r->can.rx_frames, r->can.rx_rejected, r->stale, r->safe_entries, r->resets,
-           r->clock.overruns, r->can.sock.tx_dropped, r->t_s, r->m.speed_rad_s * UNITS_RPM_PER_RAD_S,
-           r->last_cmd_nm, fw_in_safe_state(&r->fw) ? " SAFE" : "");
+           r->clock.overruns, r->can.sock.tx_dropped, r->t_s, r->m.speed_rad_s * UNITS_RPM_PER_RAD_S, r->last_cmd_nm,
+           fw_in_safe_state(&r->fw) ? " SAFE" : "");
 }
 
 static int run(dfw_run *r, dbc_db *db)
@@ -403,9 +403,12 @@ int main(int argc, char **argv)
     static dfw_run r; /* large (CSV buffer): kept off the stack */
     r.overrun = CLK_OVERRUN_SKIP;
     switch (dfw_opts_parse(&r.opt, argc, argv, stdout, stderr)) {
-    case DFW_PARSE_HELP: return 0;
-    case DFW_PARSE_BAD: return 2;
-    case DFW_PARSE_OK: break;
+    case DFW_PARSE_HELP:
+        return 0;
+    case DFW_PARSE_BAD:
+        return 2;
+    case DFW_PARSE_OK:
+        break;
     }
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);

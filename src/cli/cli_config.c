@@ -8,9 +8,15 @@
 int cli_sources_option(cli_sources *src, const char *prog, int c, const char *arg)
 {
     switch (c) {
-    case CLI_OPT_PRESET: src->preset = arg; return 1;
-    case CLI_OPT_CONFIG: src->config_path = arg; return 1;
-    case CLI_OPT_DURATION: src->duration = arg; return 1;
+    case CLI_OPT_PRESET:
+        src->preset = arg;
+        return 1;
+    case CLI_OPT_CONFIG:
+        src->config_path = arg;
+        return 1;
+    case CLI_OPT_DURATION:
+        src->duration = arg;
+        return 1;
     case CLI_OPT_SET:
         if (src->n_sets >= CLI_MAX_SETS) {
             fprintf(stderr, "%s: more than %d --set options\n", prog, CLI_MAX_SETS);
@@ -53,8 +59,7 @@ int cli_load_config(const char *prog, const cli_sources *src, sim_config *sc, hi
             return -EINVAL;
         }
     }
-    if (src->duration != NULL &&
-        config_set(cfg, "sim.duration", src->duration, "--duration", msg, sizeof msg) < 0) {
+    if (src->duration != NULL && config_set(cfg, "sim.duration", src->duration, "--duration", msg, sizeof msg) < 0) {
         fprintf(stderr, "%s: %s\n", prog, msg);
         return -EINVAL;
     }

@@ -17,21 +17,22 @@
 /* Where a command's configuration comes from, collected while it parses its options. */
 #define CLI_MAX_SETS 128
 typedef struct cli_sources {
-    const char *preset;              /* --preset NAME */
-    const char *config_path;         /* --config FILE, NULL = none */
-    const char *duration;            /* --duration S, NULL = the preset's sim.duration */
-    const char *sets[CLI_MAX_SETS];  /* each --set section.key=value, in order */
+    const char *preset;             /* --preset NAME */
+    const char *config_path;        /* --config FILE, NULL = none */
+    const char *duration;           /* --duration S, NULL = the preset's sim.duration */
+    const char *sets[CLI_MAX_SETS]; /* each --set section.key=value, in order */
     size_t n_sets;
 } cli_sources;
 
 /* The getopt_long rows of the options a cli_sources collects (values from 256 up); a command
  * numbers its own options from CLI_OPT_OWN. */
 enum { CLI_OPT_PRESET = 256, CLI_OPT_CONFIG, CLI_OPT_DURATION, CLI_OPT_SET, CLI_OPT_OWN };
-#define CLI_SOURCE_OPTIONS                                                                      \
-    {"preset", required_argument, NULL, CLI_OPT_PRESET},                                        \
-        {"config", required_argument, NULL, CLI_OPT_CONFIG},                                    \
-        {"duration", required_argument, NULL, CLI_OPT_DURATION},                                \
-        {"set", required_argument, NULL, CLI_OPT_SET}
+#define CLI_SOURCE_OPTIONS \
+    {"preset", required_argument, NULL, CLI_OPT_PRESET}, {"config", required_argument, NULL, CLI_OPT_CONFIG}, \
+        {"duration", required_argument, NULL, CLI_OPT_DURATION}, \
+    { \
+        "set", required_argument, NULL, CLI_OPT_SET \
+    }
 
 /**
  * Takes getopt_long's option c with its argument into src when it is one of

@@ -49,9 +49,9 @@ static int on_row(void *ctx, const plant_outputs *y, uint64_t step, uint64_t ste
 {
     csv_ctx *c = ctx;
     if (c->csv &&
-        fprintf(c->csv, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", y->t_s,
-                y->phi_top_rad, y->phi_bit_rad, y->omega_top_rad_s, y->omega_bit_rad_s,
-                y->torque_motor_nm, y->torque_string_nm, y->torque_bit_nm, y->wob_n, y->stuck) < 0) {
+        fprintf(c->csv, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", y->t_s, y->phi_top_rad,
+                y->phi_bit_rad, y->omega_top_rad_s, y->omega_bit_rad_s, y->torque_motor_nm, y->torque_string_nm,
+                y->torque_bit_nm, y->wob_n, y->stuck) < 0) {
         return 1;
     }
     if (c->progress && step >= c->next_tick) {
@@ -65,16 +65,12 @@ static int on_row(void *ctx, const plant_outputs *y, uint64_t step, uint64_t ste
 enum { OPT_CSV = CLI_OPT_OWN, OPT_DBC };
 
 static const struct option batch_options[] = {
-    {"help", no_argument, NULL, 'h'},
-    CLI_SOURCE_OPTIONS,
-    {"csv", required_argument, NULL, OPT_CSV},
-    {"dbc", required_argument, NULL, OPT_DBC},
-    {NULL, 0, NULL, 0},
+    {"help", no_argument, NULL, 'h'},          CLI_SOURCE_OPTIONS, {"csv", required_argument, NULL, OPT_CSV},
+    {"dbc", required_argument, NULL, OPT_DBC}, {NULL, 0, NULL, 0},
 };
 
 /* 0 to run, 1 after --help, 2 on bad usage (message and usage on stderr). */
-static int batch_options_parse(int argc, char **argv, cli_sources *src, const char **csv_path,
-                               const char **dbc_path)
+static int batch_options_parse(int argc, char **argv, cli_sources *src, const char **csv_path, const char **dbc_path)
 {
     int c;
     optind = 0;
@@ -130,14 +126,14 @@ int cmd_batch(int argc, char **argv)
             fprintf(stderr, "drillhil batch: %s: %s\n", csv_path, strerror(errno));
             return 1;
         }
-        fprintf(ctx.csv, "t,phi_top,phi_bit,omega_top,omega_bit,torque_motor,torque_string,"
-                         "torque_bit,wob,stuck\n");
+        fprintf(ctx.csv,
+                "t,phi_top,phi_bit,omega_top,omega_bit,torque_motor,torque_string,"
+                "torque_bit,wob,stuck\n");
     }
     ctx.progress = isatty(STDERR_FILENO) && batch_steps(&sc) > 2000000u;
     batch_summary s;
-    const int rc = sc.drive.source == DRIVE_TRACE
-                       ? replay_run(&sc, &hc, dbc_path, on_row, &ctx, &s, msg, sizeof msg)
-                       : batch_run(&sc, on_row, &ctx, &s, msg, sizeof msg);
+    const int rc = sc.drive.source == DRIVE_TRACE ? replay_run(&sc, &hc, dbc_path, on_row, &ctx, &s, msg, sizeof msg)
+                                                  : batch_run(&sc, on_row, &ctx, &s, msg, sizeof msg);
     if (ctx.progress) {
         fprintf(stderr, "\r%60s\r", "");
     }
@@ -159,8 +155,7 @@ int cmd_batch(int argc, char **argv)
     fprintf(stderr,
             "%s: %s, %llu steps of %g s: top %.4f..%.4f rad/s, bit %.4f..%.4f rad/s, "
             "SSI %.3f (max %.3f), stuck %.1f%%\n",
-            src.preset, plant_model_name(sc.plant.model), (unsigned long long)s.steps, sc.dt_s,
-            s.omega_top_min, s.omega_top_max, s.omega_bit_min, s.omega_bit_max, s.ssi_end,
-            s.ssi_max, 100.0 * s.stuck_fraction);
+            src.preset, plant_model_name(sc.plant.model), (unsigned long long)s.steps, sc.dt_s, s.omega_top_min,
+            s.omega_top_max, s.omega_bit_min, s.omega_bit_max, s.ssi_end, s.ssi_max, 100.0 * s.stuck_fraction);
     return status;
 }

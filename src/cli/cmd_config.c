@@ -88,16 +88,14 @@ static void print_sim_keys(int markdown)
         char range[160], val[64];
         range_text(&keys[i], markdown ? " \\| " : "|", range, sizeof range);
         if (markdown) {
-            printf("| `%s` | %s | %s | %s |", keys[i].name, type_name(keys[i].type), keys[i].unit,
-                   range);
+            printf("| `%s` | %s | %s | %s |", keys[i].name, type_name(keys[i].type), keys[i].unit, range);
             for (size_t p = 0; p < np; p++) {
                 config_format_at(&keys[i], &values[p], val, sizeof val);
                 printf(" %s |", val[0] ? val : "\"\"");
             }
             printf(" %s |\n", keys[i].doc);
         } else {
-            printf("%-20s %-8s %-12s %s\n    ", keys[i].name, type_name(keys[i].type),
-                   keys[i].unit, range);
+            printf("%-20s %-8s %-12s %s\n    ", keys[i].name, type_name(keys[i].type), keys[i].unit, range);
             for (size_t p = 0; p < np; p++) {
                 config_format_at(&keys[i], &values[p], val, sizeof val);
                 printf("%s%s=%s", p ? "  " : "", preset_at(p)->name, val[0] ? val : "\"\"");

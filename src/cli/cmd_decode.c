@@ -99,12 +99,18 @@ static void print_error_frame(const can_msg *m)
         const char *name;
     } flags[] = {
         {e.restarted, "restarted"},
-        {e.tx_timeout, "tx-timeout"},     {e.no_ack, "no-ack"},
-        {e.bus_error, "bus-error"},       {e.rx_warning, "rx-warning"},
-        {e.tx_warning, "tx-warning"},     {e.rx_passive, "rx-passive"},
-        {e.tx_passive, "tx-passive"},     {e.back_to_active, "back-to-active"},
-        {e.rx_overflow, "rx-overflow"},   {e.tx_overflow, "tx-overflow"},
-        {e.lost_arbitration, "lost-arbitration"}, {e.protocol_violation, "protocol-violation"},
+        {e.tx_timeout, "tx-timeout"},
+        {e.no_ack, "no-ack"},
+        {e.bus_error, "bus-error"},
+        {e.rx_warning, "rx-warning"},
+        {e.tx_warning, "tx-warning"},
+        {e.rx_passive, "rx-passive"},
+        {e.tx_passive, "tx-passive"},
+        {e.back_to_active, "back-to-active"},
+        {e.rx_overflow, "rx-overflow"},
+        {e.tx_overflow, "tx-overflow"},
+        {e.lost_arbitration, "lost-arbitration"},
+        {e.protocol_violation, "protocol-violation"},
         {e.transceiver, "transceiver"},
     };
     for (size_t i = 0; i < sizeof flags / sizeof flags[0]; i++) {
@@ -292,14 +298,17 @@ static int decode_options_parse(int argc, char **argv, decode_args *a)
         case 'h':
             usage(stdout);
             return 1;
-        case OPT_DBC: a->dbc_path = optarg; break;
-        case OPT_CSV: a->csv = true; break;
+        case OPT_DBC:
+            a->dbc_path = optarg;
+            break;
+        case OPT_CSV:
+            a->csv = true;
+            break;
         case OPT_MAX_DELTA:
             errno = 0;
             a->max_delta = strtol(optarg, &end, 10);
             if (errno != 0 || *end != '\0' || a->max_delta < 1 || a->max_delta > (long)E2E_MAX_DELTA_LIMIT) {
-                fprintf(stderr, "drillhil decode: --e2e-max-delta '%s': expected 1..%u\n", optarg,
-                        E2E_MAX_DELTA_LIMIT);
+                fprintf(stderr, "drillhil decode: --e2e-max-delta '%s': expected 1..%u\n", optarg, E2E_MAX_DELTA_LIMIT);
                 return 2;
             }
             break;

@@ -65,8 +65,8 @@ typedef struct {
     const char *dbc_path;
     const char *trace_path;
     run_clock clock;
-    int rt_prio;  /* 0 = none */
-    int cpu;      /* -1 = any */
+    int rt_prio; /* 0 = none */
+    int cpu;     /* -1 = any */
     int quiet;
 } run_options;
 
@@ -179,24 +179,37 @@ static int parse_value_option(int c, const char *v, run_options *o)
 static int parse_options(int argc, char **argv, run_options *o)
 {
     static char catalog[600];
-    *o = (run_options){.src = {.preset = "field-wave"}, .dbc_path = dbc_default_catalog(catalog, sizeof catalog),
-                       .clock = RUN_LOCKSTEP, .cpu = -1};
+    *o = (run_options){.src = {.preset = "field-wave"},
+                       .dbc_path = dbc_default_catalog(catalog, sizeof catalog),
+                       .clock = RUN_LOCKSTEP,
+                       .cpu = -1};
     int c;
     optind = 0;
     while ((c = getopt_long(argc, argv, "+:h", run_long_options, NULL)) != -1) {
         int rc = cli_sources_option(&o->src, "drillhil run", c, optarg);
         switch (rc != 0 ? 0 : c) {
-        case 0: break;
+        case 0:
+            break;
         case 'h':
             run_usage(stdout);
             exit(0);
-        case OPT_IFACE: o->iface = optarg; break;
-        case OPT_DBC: o->dbc_path = optarg; break;
-        case OPT_TRACE: o->trace_path = optarg; break;
-        case OPT_QUIET: o->quiet = 1; break;
+        case OPT_IFACE:
+            o->iface = optarg;
+            break;
+        case OPT_DBC:
+            o->dbc_path = optarg;
+            break;
+        case OPT_TRACE:
+            o->trace_path = optarg;
+            break;
+        case OPT_QUIET:
+            o->quiet = 1;
+            break;
         case OPT_CLOCK:
         case OPT_RT:
-        case OPT_CPU: rc = parse_value_option(c, optarg, o); break;
+        case OPT_CPU:
+            rc = parse_value_option(c, optarg, o);
+            break;
         default:
             cli_option_error("drillhil run", c, argv, run_long_options);
             return -EINVAL;
@@ -229,8 +242,8 @@ static void set_realtime(const run_options *o)
     if (o->rt_prio > 0) {
         struct sched_param sp = {.sched_priority = o->rt_prio};
         if (sched_setscheduler(0, SCHED_FIFO, &sp) < 0) {
-            fprintf(stderr, "drillhil run: warning: --rt %d: SCHED_FIFO refused (%s); running without it\n",
-                    o->rt_prio, strerror(errno));
+            fprintf(stderr, "drillhil run: warning: --rt %d: SCHED_FIFO refused (%s); running without it\n", o->rt_prio,
+                    strerror(errno));
         } else if (mlockall(MCL_CURRENT | MCL_FUTURE) < 0) {
             fprintf(stderr, "drillhil run: warning: mlockall: %s\n", strerror(errno));
         }
@@ -247,8 +260,7 @@ static void trace_frame(run_state *st, const can_msg *f, int64_t wall_ns)
     if (clk_simulated(&st->clock)) {
         t_ns = (int64_t)llround(loop_last_report(&st->rig.lp)->t_s * 1e9);
     }
-    can_log_record rec = {.t = {(uint64_t)(t_ns / NS_PER_S), (uint32_t)((t_ns % NS_PER_S) / 1000), 6, 1},
-                          .msg = *f};
+    can_log_record rec = {.t = {(uint64_t)(t_ns / NS_PER_S), (uint32_t)((t_ns % NS_PER_S) / 1000), 6, 1}, .msg = *f};
     snprintf(rec.iface, sizeof rec.iface, "%s", st->opt.iface);
     char line[256];
     if (can_log_format(&rec, line, sizeof line) > 0) {
@@ -302,17 +314,17 @@ static void live_status(run_state *st, const loop_report *r)
         return;
     }
     st->last_status_ns = now;
-    fprintf(stderr, "\r t=%9.2f s  top %7.2f rpm  bit %7.2f rpm  SSI %5.3f  overruns %" PRIu64 "  rejected %" PRIu64
-                    "   ",
-            r->t_s, plant_rpm(r->meas_speed_rad_s), plant_rpm(r->bit_speed_rad_s), r->ssi, r->overruns,
-            r->rx_rejected);
+    fprintf(stderr,
+            "\r t=%9.2f s  top %7.2f rpm  bit %7.2f rpm  SSI %5.3f  overruns %" PRIu64 "  rejected %" PRIu64 "   ",
+            r->t_s, plant_rpm(r->meas_speed_rad_s), plant_rpm(r->bit_speed_rad_s), r->ssi, r->overruns, r->rx_rejected);
 }
 
 static void bus_error_frame(run_state *st, const can_msg *f)
 {
     can_socket_error_info e;
     if (can_socket_error_decode(f, &e) == 0 && !st->opt.quiet) {
-        fprintf(stderr, "%sdrillhil run: bus error frame: %s\n", st->tty ? "\n" : "", can_socket_bus_state_name(e.state));
+        fprintf(stderr, "%sdrillhil run: bus error frame: %s\n", st->tty ? "\n" : "",
+                can_socket_bus_state_name(e.state));
     }
     st->bus_errors++;
     loop_bus_fault(&st->rig.lp);
@@ -449,8 +461,8 @@ static void print_summary(const run_state *st, const loop_report *r)
     printf("drillhil run: sim_time=%.3f s periods=%" PRIu64 " frames_in=%" PRIu64 " frames_out=%" PRIu64
            " commands=%" PRIu64 " rejected=%" PRIu64 " overruns=%" PRIu64 " ssi=%.3f\n",
            r->t_s, r->period, st->frames_in, st->frames_out, r->rx_commands, r->rx_rejected, r->overruns, r->ssi);
-    printf("drillhil run: tx_dropped=%" PRIu64 " rx_dropped=%" PRIu32 " bus_errors=%" PRIu64
-           " saturated=%" PRIu64 " state=%s\n",
+    printf("drillhil run: tx_dropped=%" PRIu64 " rx_dropped=%" PRIu32 " bus_errors=%" PRIu64 " saturated=%" PRIu64
+           " state=%s\n",
            st->tx_failed, st->sock.rx_dropped, st->bus_errors, frontend_saturated(&st->rig.fe),
            r->faults & LOOP_FAULT_WATCHDOG ? "watchdog-fault" : "stopped");
     if (st->opt.clock == RUN_REALTIME && st->latency->count > 0) {
@@ -464,9 +476,12 @@ static void print_summary(const run_state *st, const loop_report *r)
 static clk_mode clock_mode(run_clock c)
 {
     switch (c) {
-    case RUN_LOCKSTEP: return CLK_LOCKSTEP;
-    case RUN_REALTIME: return CLK_REALTIME;
-    case RUN_FREE: return CLK_FREE;
+    case RUN_LOCKSTEP:
+        return CLK_LOCKSTEP;
+    case RUN_REALTIME:
+        return CLK_REALTIME;
+    case RUN_FREE:
+        return CLK_FREE;
     }
     return CLK_LOCKSTEP;
 }
@@ -513,9 +528,15 @@ static int serve(run_state *st, drive *internal)
     }
     int rc = 0;
     switch (st->opt.clock) {
-    case RUN_LOCKSTEP: rc = run_lockstep(st); break;
-    case RUN_REALTIME: rc = run_realtime(st); break;
-    case RUN_FREE: rc = run_free(st, internal); break;
+    case RUN_LOCKSTEP:
+        rc = run_lockstep(st);
+        break;
+    case RUN_REALTIME:
+        rc = run_realtime(st);
+        break;
+    case RUN_FREE:
+        rc = run_free(st, internal);
+        break;
     }
     const loop_report *last = loop_stop(&st->rig.lp);
     can_msg frames[FE_MAX_FRAMES];
@@ -533,13 +554,13 @@ int cmd_run(int argc, char **argv)
     static hil_config hc;
     static config cfg;
     char msg[512];
-    if (parse_options(argc, argv, &st.opt) < 0 ||
-        cli_load_config("drillhil run", &st.opt.src, &sc, &hc, &cfg) < 0) {
+    if (parse_options(argc, argv, &st.opt) < 0 || cli_load_config("drillhil run", &st.opt.src, &sc, &hc, &cfg) < 0) {
         return 2;
     }
     if (st.opt.clock == RUN_FREE && sc.drive.source == DRIVE_TRACE) {
-        fprintf(stderr, "drillhil run: --clock free needs an internal drive.source (sine, torque or speed); "
-                        "replay a trace offline with drillhil batch\n");
+        fprintf(stderr,
+                "drillhil run: --clock free needs an internal drive.source (sine, torque or speed); "
+                "replay a trace offline with drillhil batch\n");
         return 2;
     }
     st.sock.fd = -1; /* not open yet: nothing to close on an early exit */

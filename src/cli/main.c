@@ -23,8 +23,9 @@ static const struct subcommand subcommands[] = {
 
 static void usage(FILE *out)
 {
-    fprintf(out, "usage: drillhil COMMAND [OPTIONS]   (drillhil COMMAND --help for its options)\n\n"
-                 "A hardware-in-the-loop emulator of a drill string on SocketCAN.\n\ncommands:\n");
+    fprintf(out,
+            "usage: drillhil COMMAND [OPTIONS]   (drillhil COMMAND --help for its options)\n\n"
+            "A hardware-in-the-loop emulator of a drill string on SocketCAN.\n\ncommands:\n");
     for (size_t i = 0; i < sizeof subcommands / sizeof subcommands[0]; i++) {
         fprintf(out, "  %-10s %s\n", subcommands[i].name, subcommands[i].summary);
     }

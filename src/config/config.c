@@ -111,9 +111,8 @@ static int parse_double(const config_key *k, char *field, const char *value, cha
     }
     const int low = (k->flags & CONFIG_MIN_OPEN) ? !(v > k->min) : !(v >= k->min);
     if (!inf_ok && (low || v > k->max)) {
-        snprintf(why, len, "%s is out of range %s%g, %g]%s%s", value,
-                 (k->flags & CONFIG_MIN_OPEN) ? "(" : "[", k->min, k->max,
-                 (k->flags & CONFIG_INF_OK) ? " or inf " : " ", k->unit);
+        snprintf(why, len, "%s is out of range %s%g, %g]%s%s", value, (k->flags & CONFIG_MIN_OPEN) ? "(" : "[", k->min,
+                 k->max, (k->flags & CONFIG_INF_OK) ? " or inf " : " ", k->unit);
         return -ERANGE;
     }
     memcpy(field, &v, sizeof v);
@@ -130,8 +129,7 @@ static int parse_int(const config_key *k, char *field, const char *value, char *
         return -EINVAL;
     }
     const int as_long = k->size == sizeof(long);
-    if (errno == ERANGE || (double)v < k->min || (double)v > k->max ||
-        (!as_long && (v > INT_MAX || v < INT_MIN))) {
+    if (errno == ERANGE || (double)v < k->min || (double)v > k->max || (!as_long && (v > INT_MAX || v < INT_MIN))) {
         snprintf(why, len, "%s is out of range [%g, %g]", value, k->min, k->max);
         return -ERANGE;
     }
@@ -205,8 +203,7 @@ int config_parse(const config_key *k, void *target, const char *value, char *why
     }
 }
 
-int config_set(config *c, const char *name, const char *value, const char *origin, char *msg,
-               size_t msg_len)
+int config_set(config *c, const char *name, const char *value, const char *origin, char *msg, size_t msg_len)
 {
     char why[200];
     const char *pre = origin ? origin : "";
@@ -264,7 +261,7 @@ typedef struct ini_ctx {
     config *c;
     FILE *f;
     const char *path;
-    int line;           /* counted by the reader: Debian's libinih passes no line to handlers */
+    int line; /* counted by the reader: Debian's libinih passes no line to handlers */
     int rc;
     char *msg;
     size_t msg_len;
@@ -312,8 +309,7 @@ int config_load_file(config *c, const char *path, char *msg, size_t msg_len)
         return -EIO;
     }
     if (line > 0) {
-        snprintf(msg, msg_len, "%s:%d: syntax error (expected [section] or key = value)", path,
-                 line);
+        snprintf(msg, msg_len, "%s:%d: syntax error (expected [section] or key = value)", path, line);
         return -EINVAL;
     }
     return 0;

@@ -34,18 +34,18 @@ typedef enum config_type {
     CONFIG_STRREF
 } config_type;
 
-#define CONFIG_MIN_OPEN 1u  /* the value must be > min (not >=) */
-#define CONFIG_INF_OK 2u    /* DOUBLE: +inf is admitted besides [min, max] */
+#define CONFIG_MIN_OPEN 1u /* the value must be > min (not >=) */
+#define CONFIG_INF_OK 2u   /* DOUBLE: +inf is admitted besides [min, max] */
 
 typedef struct config_key {
-    const char *name;              /* "section.key" */
+    const char *name; /* "section.key" */
     config_type type;
-    const char *unit;              /* "" when dimensionless */
-    size_t offset;                 /* of the field in the table's target struct */
-    size_t size;                   /* CONFIG_STRING: buffer size */
-    double min, max;               /* DOUBLE / INT */
+    const char *unit; /* "" when dimensionless */
+    size_t offset;    /* of the field in the table's target struct */
+    size_t size;      /* CONFIG_STRING: buffer size */
+    double min, max;  /* DOUBLE / INT */
     unsigned flags;
-    const char *const *choices;    /* ENUM: NULL-terminated names, index = stored value */
+    const char *const *choices; /* ENUM: NULL-terminated names, index = stored value */
     const char *doc;
 } config_key;
 
@@ -62,7 +62,7 @@ typedef struct config_table {
 typedef struct config {
     config_table tables[CONFIG_MAX_TABLES];
     size_t n_tables, n_keys;
-    char origin[CONFIG_MAX_KEYS][CONFIG_ORIGIN_MAX];   /* "" = default/preset */
+    char origin[CONFIG_MAX_KEYS][CONFIG_ORIGIN_MAX]; /* "" = default/preset */
 } config;
 
 /** Empty configuration. */
@@ -79,8 +79,7 @@ const config_key *config_key_at(const config *c, size_t i);
 const config_key *config_find(const config *c, const char *name);
 
 /** Parses value into the key's field. origin (may be NULL) is remembered and prefixes msg. */
-int config_set(config *c, const char *name, const char *value, const char *origin, char *msg,
-               size_t msg_len);
+int config_set(config *c, const char *name, const char *value, const char *origin, char *msg, size_t msg_len);
 
 /**
  * The engine itself, for callers with their own bookkeeping (drive-fw's options): parses value

@@ -15,10 +15,21 @@ static const char *const yes_no[] = {"no", "yes", NULL};
 /* index = clk_overrun_policy (sim/clock.h) */
 static const char *const overrun_choices[] = {"catch-up", "skip", NULL};
 
+/* clang-format off: it would turn the braced row in each macro into a block */
 #define OFF(field) offsetof(hil_config, field)
-#define DBL(name, unit, field, lo, hi, doc) {name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, 0, NULL, doc}
-#define INT(name, unit, field, lo, hi, doc) {name, CONFIG_INT, unit, OFF(field), 0, lo, hi, 0, NULL, doc}
-#define ENUM(name, field, choices, doc) {name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, doc}
+#define DBL(name, unit, field, lo, hi, doc) \
+    { \
+        name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, 0, NULL, doc \
+    }
+#define INT(name, unit, field, lo, hi, doc) \
+    { \
+        name, CONFIG_INT, unit, OFF(field), 0, lo, hi, 0, NULL, doc \
+    }
+#define ENUM(name, field, choices, doc) \
+    { \
+        name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, doc \
+    }
+/* clang-format on */
 
 static const config_key loop_keys[] = {
     DBL("loop.cmd_period", "s", cmd_period_s, 0.0, 10.0,
@@ -90,12 +101,19 @@ int hil_config_register(config *cfg, hil_config *hc)
                  iomap_port_default((iomap_port)p));
         snprintf(hc->iomap_key_docs[s], sizeof hc->iomap_key_docs[s],
                  "DBC physical units per SI unit for %s; 0 = from the signal's unit.", port);
-        hc->iomap_keys[b] = (config_key){.name = hc->iomap_key_names[b], .type = CONFIG_STRING, .unit = "",
+        hc->iomap_keys[b] = (config_key){.name = hc->iomap_key_names[b],
+                                         .type = CONFIG_STRING,
+                                         .unit = "",
                                          .offset = OFF(iomap.binding) + (size_t)p * IOMAP_BINDING_MAX,
-                                         .size = IOMAP_BINDING_MAX, .doc = hc->iomap_key_docs[b]};
-        hc->iomap_keys[s] = (config_key){.name = hc->iomap_key_names[s], .type = CONFIG_DOUBLE, .unit = "",
+                                         .size = IOMAP_BINDING_MAX,
+                                         .doc = hc->iomap_key_docs[b]};
+        hc->iomap_keys[s] = (config_key){.name = hc->iomap_key_names[s],
+                                         .type = CONFIG_DOUBLE,
+                                         .unit = "",
                                          .offset = OFF(iomap.scale) + (size_t)p * sizeof(double),
-                                         .min = 0.0, .max = 1e12, .doc = hc->iomap_key_docs[s]};
+                                         .min = 0.0,
+                                         .max = 1e12,
+                                         .doc = hc->iomap_key_docs[s]};
     }
     int rc = config_add_table(cfg, loop_keys, sizeof loop_keys / sizeof loop_keys[0], hc);
     if (rc == 0) {
@@ -116,8 +134,8 @@ int hil_loop_config(const hil_config *hc, const sim_config *sc, double period_s,
 {
     const double steps = round(period_s / sc->dt_s);
     if (steps < 1.0 || fabs(steps * sc->dt_s - period_s) > 1e-9 * period_s) {
-        snprintf(msg, msg_len, "loop.cmd_period = %.9g s is not a whole number of sim.dt = %.9g s steps",
-                 period_s, sc->dt_s);
+        snprintf(msg, msg_len, "loop.cmd_period = %.9g s is not a whole number of sim.dt = %.9g s steps", period_s,
+                 sc->dt_s);
         return -EINVAL;
     }
     const double rpm = UNITS_PI / 30.0; /* a multiplier, as it always was: x * (pi / 30) */

@@ -23,22 +23,22 @@
 #define HIL_KEY_NAME_MAX 48u
 
 typedef struct {
-    double cmd_period_s;      /* 0 = the command message's GenMsgCycleTime */
+    double cmd_period_s; /* 0 = the command message's GenMsgCycleTime */
     int cmd_timeout_periods;
-    int failsafe;             /* loop_failsafe */
-    int resume;               /* 0 auto, 1 reset */
-    int wait_start;           /* 0 no, 1 yes */
-    int overrun;              /* clk_overrun_policy: 0 catch-up, 1 skip */
-    int actuator_delay;       /* periods */
-    int sensor_delay;         /* periods */
+    int failsafe;       /* loop_failsafe */
+    int resume;         /* 0 auto, 1 reset */
+    int wait_start;     /* 0 no, 1 yes */
+    int overrun;        /* clk_overrun_policy: 0 catch-up, 1 skip */
+    int actuator_delay; /* periods */
+    int sensor_delay;   /* periods */
     double speed_noise_rpm;
     double torque_noise_nm;
     double speed_quantum_rpm;
     double torque_quantum_nm;
     int noise_seed;
-    double depth_m;           /* 0 = pipe + BHA length */
+    double depth_m; /* 0 = pipe + BHA length */
     double string_weight_n;
-    int e2e_check;            /* 0 no, 1 yes */
+    int e2e_check; /* 0 no, 1 yes */
     int e2e_max_delta;
     iomap_config iomap;
     /* the [iomap] key table is built at registration, one binding and one scale key per port */

@@ -21,11 +21,21 @@ static const char *const model_choices[] = {"seed2dof", "twodof", "lumped", "wav
 static const char *const integrator_choices[] = {"rk4", "symplectic", NULL};
 static const char *const source_choices[] = {"sine", "torque", "speed", "trace", NULL};
 
+/* clang-format off: it would turn the braced row in each macro into a block */
 #define OFF(field) offsetof(sim_config, field)
 #define DBL(name, unit, field, lo, hi, flags, doc) \
-    {name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, flags, NULL, doc}
-#define INT(name, field, lo, hi, doc) {name, CONFIG_INT, "", OFF(field), 0, lo, hi, 0, NULL, doc}
-#define ENUM(name, field, choices, doc) {name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, doc}
+    { \
+        name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, flags, NULL, doc \
+    }
+#define INT(name, field, lo, hi, doc) \
+    { \
+        name, CONFIG_INT, "", OFF(field), 0, lo, hi, 0, NULL, doc \
+    }
+#define ENUM(name, field, choices, doc) \
+    { \
+        name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, doc \
+    }
+/* clang-format on */
 #define BIG 1e12
 #define OPEN CONFIG_MIN_OPEN
 
@@ -40,10 +50,8 @@ static const config_key keys[] = {
     ENUM("sim.integrator", plant.integrator, integrator_choices,
          "ODE integrator of seed2dof/twodof/lumped: rk4 (classic Runge-Kutta) or symplectic "
          "(semi-implicit Euler). The wave model has its own scheme and ignores it."),
-    DBL("sim.ssi_window", "s", ssi_window_s, 0.0, 1e4, OPEN,
-        "Sliding window of the stick-slip severity SSI."),
-    ENUM("plant.model", plant.model, model_choices,
-         "Plant model: seed2dof, twodof, lumped or wave (docs/model.md)."),
+    DBL("sim.ssi_window", "s", ssi_window_s, 0.0, 1e4, OPEN, "Sliding window of the stick-slip severity SSI."),
+    ENUM("plant.model", plant.model, model_choices, "Plant model: seed2dof, twodof, lumped or wave (docs/model.md)."),
     DBL("plant.j_top", "kg.m^2", plant.j_top, 0.0, BIG, OPEN,
         "Top inertia: rotary table (2-DOF models) or top drive (lumped, wave)."),
     DBL("plant.j_bit", "kg.m^2", plant.j_bit, 0.0, BIG, 0,
@@ -73,8 +81,7 @@ static const config_key keys[] = {
     DBL("plant.pipe_length", "m", plant.pipe_length, 0.0, 2e4, OPEN, "Drill pipe length."),
     DBL("plant.bha_od", "m", plant.bha_od, 0.0, 2.0, OPEN, "BHA / drill collar outer diameter."),
     DBL("plant.bha_id", "m", plant.bha_id, 0.0, 2.0, 0, "BHA inner diameter (< bha_od)."),
-    DBL("plant.bha_length", "m", plant.bha_length, 0.0, 5e3, 0,
-        "BHA length; 0 = no collar section (pipe only)."),
+    DBL("plant.bha_length", "m", plant.bha_length, 0.0, 5e3, 0, "BHA length; 0 = no collar section (pipe only)."),
     DBL("plant.damping", "N.m.s/rad/m", plant.damping, 0.0, 1e6, 0,
         "Distributed viscous damping per metre of string (lumped, wave)."),
     INT("plant.n_segments", plant.n_segments, 1, 100000,
@@ -89,8 +96,7 @@ static const config_key keys[] = {
          "What drives the top in batch runs: sine (open-loop torque), torque (constant), speed "
          "(PI speed loop of the top-drive VFD), trace (a candump -L log whose TD_CMD frames drive the "
          "plant, one command period each, exactly as drillhil run --clock lockstep; [loop] and [iomap] apply)."),
-    DBL("drive.amplitude", "N.m", drive.amplitude_nm, -BIG, BIG, 0,
-        "sine: torque amplitude (the seed's T_max)."),
+    DBL("drive.amplitude", "N.m", drive.amplitude_nm, -BIG, BIG, 0, "sine: torque amplitude (the seed's T_max)."),
     DBL("drive.period", "s", drive.period_s, 0.0, 1e6, OPEN, "sine: period T."),
     DBL("drive.sine_pi", "", drive.sine_pi, 3.0, 3.2, OPEN,
         "sine: the value of pi in sin(2 pi t / T); the seed's listing used 3.1416."),
@@ -100,8 +106,7 @@ static const config_key keys[] = {
         "speed: the reference ramps from 0 to drive.speed_rpm over this time (0 = step)."),
     DBL("drive.kp", "N.m.s/rad", drive.kp, 0.0, BIG, 0,
         "speed: proportional gain. Default: the stiff PI of Well B (38e3)."),
-    DBL("drive.ki", "N.m/rad", drive.ki, 0.0, BIG, 0,
-        "speed: integral gain. Default: the stiff PI of Well B (100e3)."),
+    DBL("drive.ki", "N.m/rad", drive.ki, 0.0, BIG, 0, "speed: integral gain. Default: the stiff PI of Well B (100e3)."),
     DBL("drive.torque_max", "N.m", drive.torque_max_nm, 0.0, BIG, OPEN,
         "speed: motor torque limit (anti-windup by conditional integration)."),
     {"drive.trace", CONFIG_STRING, "path", OFF(drive.trace), DRIVE_PATH_MAX, 0, 0, 0, NULL,
@@ -143,8 +148,7 @@ static void base(sim_config *sc)
 
 /* Field presets: the stiff speed loop of Well B, then the plant's end inertias and damping
  * (no Coulomb terms: the bit friction is the Karnopp law). */
-static plant_params *field(sim_config *sc, plant_model m, double j_top, double j_bit, double c_top,
-                           double c_bit)
+static plant_params *field(sim_config *sc, plant_model m, double j_top, double j_bit, double c_top, double c_bit)
 {
     base(sc);
     sc->drive.source = DRIVE_SPEED;
@@ -172,8 +176,7 @@ static void seed_lab(sim_config *sc)
 static void field_2dof(sim_config *sc)
 {
     const well_data *w = &well_field_2dof;
-    plant_params *p = field(sc, PLANT_TWODOF, w->j_top_kgm2, w->j_bha_kgm2, w->c_top_nms_per_rad,
-                            w->c_bit_nms_per_rad);
+    plant_params *p = field(sc, PLANT_TWODOF, w->j_top_kgm2, w->j_bha_kgm2, w->c_top_nms_per_rad, w->c_bit_nms_per_rad);
     p->k = w->k_nm_per_rad;
     p->c = w->c_nms_per_rad;
 }
@@ -182,8 +185,7 @@ static void field_2dof(sim_config *sc)
 static void well_b_string(sim_config *sc, plant_model m)
 {
     const well_data *w = &well_b;
-    plant_params *p = field(sc, m, w->j_top_kgm2, w->j_bit_kgm2, w->c_top_nms_per_rad,
-                            w->c_bit_nms_per_rad);
+    plant_params *p = field(sc, m, w->j_top_kgm2, w->j_bit_kgm2, w->c_top_nms_per_rad, w->c_bit_nms_per_rad);
     p->damping = w->damping_nms_per_rad_m;
     p->g = w->g_pa;
     p->rho = w->rho_kg_m3;
@@ -211,11 +213,9 @@ typedef struct preset_def {
 } preset_def;
 
 static const preset_def presets[] = {
-    {{"seed-lab", "the seed's lab model: seed2dof, RK4, h = 0.01 s, sine T_max 1.2 N.m, T 2 s, 24 s"},
-     seed_lab},
+    {{"seed-lab", "the seed's lab model: seed2dof, RK4, h = 0.01 s, sine T_max 1.2 N.m, T 2 s, 24 s"}, seed_lab},
     {{"field-2dof", "twodof with the Navarro-Lopez field set, stiff PI speed drive"}, field_2dof},
-    {{"field-lumped", "Well B (2500 m, 230 m BHA) as 100 lumped segments, stiff PI speed drive"},
-     field_lumped},
+    {{"field-lumped", "Well B (2500 m, 230 m BHA) as 100 lumped segments, stiff PI speed drive"}, field_lumped},
     {{"field-wave", "Well B (2500 m, 230 m BHA) as a wave model, stiff PI speed drive"}, field_wave},
 };
 

@@ -26,11 +26,11 @@
 typedef struct sim_config {
     plant_params plant;
     drive_params drive;
-    double dt_s;            /* sim.dt */
-    double duration_s;      /* sim.duration */
-    double ssi_window_s;    /* sim.ssi_window */
-    double wob_n;           /* bit.wob */
-    double friction_scale;  /* bit.friction_scale */
+    double dt_s;           /* sim.dt */
+    double duration_s;     /* sim.duration */
+    double ssi_window_s;   /* sim.ssi_window */
+    double wob_n;          /* bit.wob */
+    double friction_scale; /* bit.friction_scale */
 } sim_config;
 
 typedef struct preset_info {

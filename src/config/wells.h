@@ -22,18 +22,18 @@ typedef struct well_tube {
 } well_tube;
 
 typedef struct well_data {
-    double g_pa;             /* shear modulus of the string */
-    double rho_kg_m3;        /* density of the string */
-    well_tube pipe;          /* drill pipe; length 0 for a lumped row */
-    well_tube bha;           /* collars; length 0 = none (bha_inertia_kgm2 is then given) */
-    double bha_inertia_kgm2; /* given lumped BHA inertia (tubular rows without collars) */
-    double j_top_kgm2;       /* top drive (rotary table in the 2-DOF set) */
-    double j_bit_kgm2;       /* bit inertia lumped below the collars */
-    double k_nm_per_rad;     /* lumped: string stiffness */
-    double c_nms_per_rad;    /* lumped: string damping */
-    double j_bha_kgm2;       /* lumped: BHA inertia at the end of the spring */
-    double c_top_nms_per_rad, c_bit_nms_per_rad;   /* viscous damping at the ends */
-    double damping_nms_per_rad_m;                  /* distributed damping per metre */
+    double g_pa;                                 /* shear modulus of the string */
+    double rho_kg_m3;                            /* density of the string */
+    well_tube pipe;                              /* drill pipe; length 0 for a lumped row */
+    well_tube bha;                               /* collars; length 0 = none (bha_inertia_kgm2 is then given) */
+    double bha_inertia_kgm2;                     /* given lumped BHA inertia (tubular rows without collars) */
+    double j_top_kgm2;                           /* top drive (rotary table in the 2-DOF set) */
+    double j_bit_kgm2;                           /* bit inertia lumped below the collars */
+    double k_nm_per_rad;                         /* lumped: string stiffness */
+    double c_nms_per_rad;                        /* lumped: string damping */
+    double j_bha_kgm2;                           /* lumped: BHA inertia at the end of the spring */
+    double c_top_nms_per_rad, c_bit_nms_per_rad; /* viscous damping at the ends */
+    double damping_nms_per_rad_m;                /* distributed damping per metre */
 } well_data;
 
 /* The rows. */

@@ -16,8 +16,8 @@ static int seed_validate(const plant_params *q, plant_diag *diag)
     return plant_check_signs(q, &rule, 1, diag);
 }
 
-static void seed_eval(const plant_params *q, const plant_input *u, double w, double t_ext,
-                      friction_memo *memo, plant_bit_out *out)
+static void seed_eval(const plant_params *q, const plant_input *u, double w, double t_ext, friction_memo *memo,
+                      plant_bit_out *out)
 {
     (void)t_ext;
     (void)memo;
@@ -39,8 +39,7 @@ const plant_bit_law plant_bit_seed = {"seed-coulomb", seed_validate, seed_eval, 
 static int karnopp_validate(const plant_params *q, plant_diag *diag)
 {
     static const plant_sign_rule before[] = {{PLANT_PARAM_R_BIT, 1}, {PLANT_PARAM_MU_COULOMB, 0}};
-    static const plant_sign_rule after[] = {
-        {PLANT_PARAM_GAMMA, 0}, {PLANT_PARAM_V_F, 1}, {PLANT_PARAM_D_V, 1}};
+    static const plant_sign_rule after[] = {{PLANT_PARAM_GAMMA, 0}, {PLANT_PARAM_V_F, 1}, {PLANT_PARAM_D_V, 1}};
     const int rc = plant_check_signs(q, before, sizeof before / sizeof before[0], diag);
     if (rc < 0) {
         return rc;
@@ -52,12 +51,11 @@ static int karnopp_validate(const plant_params *q, plant_diag *diag)
     return plant_check_signs(q, after, sizeof after / sizeof after[0], diag);
 }
 
-static void karnopp_eval(const plant_params *q, const plant_input *u, double w, double t_ext,
-                         friction_memo *memo, plant_bit_out *out)
+static void karnopp_eval(const plant_params *q, const plant_input *u, double w, double t_ext, friction_memo *memo,
+                         plant_bit_out *out)
 {
     out->wob_n = u ? u->wob_n : 0.0;
-    out->torque_nm = friction_karnopp_nm(q, w, t_ext, out->wob_n, u ? u->friction_scale : 1.0,
-                                         &out->stuck, memo);
+    out->torque_nm = friction_karnopp_nm(q, w, t_ext, out->wob_n, u ? u->friction_scale : 1.0, &out->stuck, memo);
 }
 
 static double karnopp_hold(const plant_params *q, const plant_input *u)
@@ -65,5 +63,4 @@ static double karnopp_hold(const plant_params *q, const plant_input *u)
     return friction_static_nm(q, u ? u->wob_n : 0.0, u ? u->friction_scale : 1.0);
 }
 
-const plant_bit_law plant_bit_karnopp = {"karnopp-stribeck", karnopp_validate, karnopp_eval,
-                                         karnopp_hold, 1};
+const plant_bit_law plant_bit_karnopp = {"karnopp-stribeck", karnopp_validate, karnopp_eval, karnopp_hold, 1};

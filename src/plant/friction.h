@@ -59,7 +59,7 @@ FRICTION_HOT double friction_decay(const plant_params *prm, double w, friction_m
         return memo->decay;
     }
     const double y = -prm->gamma * fabs(w);
-    const int v_f_one = prm->v_f >= 1.0 && prm->v_f <= 1.0;   /* == 1 without -Wfloat-equal */
+    const int v_f_one = prm->v_f >= 1.0 && prm->v_f <= 1.0; /* == 1 without -Wfloat-equal */
     const double decay = exp(v_f_one ? y : y / prm->v_f);
     if (memo) {
         memo->w_bits = bits;
@@ -72,9 +72,8 @@ FRICTION_HOT double friction_decay(const plant_params *prm, double w, friction_m
 /** Karnopp friction torque [N.m] on a bit turning at w [rad/s]; *stuck = 1 in stick.
  * exp() is only evaluated in slip: the stick and breakaway branches do not need mu(w).
  * memo: the caller's friction_memo or NULL. */
-FRICTION_HOT double friction_karnopp_nm(const plant_params *prm, double w, double t_ext_nm,
-                                         double wob_n, double scale, int *stuck,
-                                         friction_memo *memo)
+FRICTION_HOT double friction_karnopp_nm(const plant_params *prm, double w, double t_ext_nm, double wob_n, double scale,
+                                        int *stuck, friction_memo *memo)
 {
     if (fabs(w) < prm->d_v) {
         const double ts = friction_static_nm(prm, wob_n, scale);
@@ -86,8 +85,7 @@ FRICTION_HOT double friction_karnopp_nm(const plant_params *prm, double w, doubl
         return ts * friction_sgn(t_ext_nm);
     }
     *stuck = 0;
-    const double mu =
-        prm->mu_coulomb + (prm->mu_static - prm->mu_coulomb) * friction_decay(prm, w, memo);
+    const double mu = prm->mu_coulomb + (prm->mu_static - prm->mu_coulomb) * friction_decay(prm, w, memo);
     return scale * wob_n * prm->r_bit * mu * friction_sgn(w);
 }
 

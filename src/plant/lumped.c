@@ -19,7 +19,7 @@
 typedef struct lumped_state {
     plant_ode ode;
     double *j_node, *c_node, *k_seg;
-    int n;   /* segments; nodes 0..n */
+    int n; /* segments; nodes 0..n */
 } lumped_state;
 
 static lumped_state *lumped_of(const plant *p)
@@ -63,8 +63,8 @@ static void segment(const plant_params *prm, int n_pipe, int n_bha, int s, doubl
 }
 
 /* Inertia, damping to ground and left/right stiffness of node i. */
-static void node(const plant_params *prm, int n_pipe, int n_bha, int i, double *j, double *c,
-                 double *k_sum, double *k_right)
+static void node(const plant_params *prm, int n_pipe, int n_bha, int i, double *j, double *c, double *k_sum,
+                 double *k_right)
 {
     const int n = n_pipe + n_bha;
     double l, ip;
@@ -122,7 +122,7 @@ static void lumped_rhs(plant *p, double t, const double *x, double *dx)
     double *dphi = dx, *dw = dx + n + 1;
     const double tm = p->desc->top->torque(p, t);
     double diss = 0.0;
-    double tau_left = tm;   /* torque acting on node i from above */
+    double tau_left = tm; /* torque acting on node i from above */
     for (int i = 0; i < n; i++) {
         const double tau = ls->k_seg[i] * (phi[i] - phi[i + 1]);
         dphi[i] = w[i];
@@ -184,8 +184,8 @@ static int lumped_validate(const plant_params *q, plant_diag *diag)
         return -EINVAL;
     }
     if (q->n_segments < min_segments) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_N_SEGMENTS, PLANT_REASON_TOO_FEW,
-                            (double)q->n_segments, (double)min_segments);
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_N_SEGMENTS, PLANT_REASON_TOO_FEW, (double)q->n_segments,
+                            (double)min_segments);
     }
     return plant_tube_validate(q, diag);
 }
@@ -201,8 +201,7 @@ static size_t lumped_memory(const plant_params *q, double dt_s)
 {
     (void)dt_s;
     const size_t nodes = (size_t)q->n_segments + 1;
-    return sizeof(lumped_state) +
-           (plant_ode_doubles(lumped_state_n(q)) + 3 * nodes) * sizeof(double);
+    return sizeof(lumped_state) + (plant_ode_doubles(lumped_state_n(q)) + 3 * nodes) * sizeof(double);
 }
 
 static int lumped_setup(plant *p, plant_diag *diag)
@@ -210,8 +209,8 @@ static int lumped_setup(plant *p, plant_diag *diag)
     lumped_state *ls = lumped_of(p);
     int np, nb;
     if (lumped_counts(&p->prm, &np, &nb) < 0) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_N_SEGMENTS, PLANT_REASON_TOO_FEW,
-                            (double)p->prm.n_segments, 2.0);
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_N_SEGMENTS, PLANT_REASON_TOO_FEW, (double)p->prm.n_segments,
+                            2.0);
     }
     const int n = np + nb;
     const plant_state_desc sd = {.n_pos = (size_t)n + 1,
@@ -236,6 +235,6 @@ static int lumped_setup(plant *p, plant_diag *diag)
 }
 
 const plant_model_desc plant_lumped_desc = {
-    "lumped", &plant_top_motor, &plant_bit_karnopp, lumped_validate, plant_check_dt_bound,
-    lumped_omega_max, lumped_memory, lumped_setup,
-    {plant_ode_run, plant_ode_reset, lumped_energy, lumped_observe}};
+    "lumped",        &plant_top_motor,     &plant_bit_karnopp,
+    lumped_validate, plant_check_dt_bound, lumped_omega_max,
+    lumped_memory,   lumped_setup,         {plant_ode_run, plant_ode_reset, lumped_energy, lumped_observe}};

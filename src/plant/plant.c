@@ -138,7 +138,7 @@ int plant_create(const plant_params *prm, double dt_s, plant **out, plant_diag *
     if (rc < 0) {
         return rc;
     }
-    const plant_model_desc *m = models[prm->model];   /* known after plant_validate */
+    const plant_model_desc *m = models[prm->model]; /* known after plant_validate */
     plant *p = calloc(1, model_offset() + m->memory(prm, dt_s));
     if (!p) {
         return plant_refuse(diag, -ENOMEM, PLANT_PARAM_NONE, PLANT_REASON_NO_MEMORY, 0.0, 0.0);

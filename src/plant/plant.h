@@ -51,59 +51,53 @@
 
 #include "units.h"
 
-typedef enum plant_model {
-    PLANT_SEED2DOF = 0,
-    PLANT_TWODOF,
-    PLANT_LUMPED,
-    PLANT_WAVE,
-    PLANT_MODEL_COUNT
-} plant_model;
+typedef enum plant_model { PLANT_SEED2DOF = 0, PLANT_TWODOF, PLANT_LUMPED, PLANT_WAVE, PLANT_MODEL_COUNT } plant_model;
 
 typedef enum plant_integrator {
-    PLANT_RK4 = 0,      /* classic explicit 4th-order Runge-Kutta */
-    PLANT_SYMPLECTIC,   /* semi-implicit (symplectic) Euler: speeds first, then angles */
+    PLANT_RK4 = 0,    /* classic explicit 4th-order Runge-Kutta */
+    PLANT_SYMPLECTIC, /* semi-implicit (symplectic) Euler: speeds first, then angles */
     PLANT_INTEGRATOR_COUNT
 } plant_integrator;
 
 /** Every model parameter; a model reads only the ones it needs (see docs/configuration.md). */
 typedef struct plant_params {
     plant_model model;
-    plant_integrator integrator;   /* ODE models; the wave model has its own scheme */
+    plant_integrator integrator; /* ODE models; the wave model has its own scheme */
     /* lumped inertias at the ends (2-DOF: the two bodies; lumped/wave: top drive, bit) */
-    double j_top;          /* kg.m^2 */
-    double j_bit;          /* kg.m^2 */
+    double j_top; /* kg.m^2 */
+    double j_bit; /* kg.m^2 */
     /* 2-DOF string */
-    double k;              /* N.m/rad */
-    double c;              /* N.m.s/rad */
+    double k; /* N.m/rad */
+    double c; /* N.m.s/rad */
     /* viscous damping at the ends */
-    double c_top;          /* N.m.s/rad */
-    double c_bit;          /* N.m.s/rad */
+    double c_top; /* N.m.s/rad */
+    double c_bit; /* N.m.s/rad */
     /* seed2dof Coulomb torques (plain sgn) */
-    double t_coulomb_top;  /* N.m */
-    double t_coulomb_bit;  /* N.m */
+    double t_coulomb_top; /* N.m */
+    double t_coulomb_bit; /* N.m */
     /* bit friction: Karnopp + Stribeck, T_s = mu_static * WOB * r_bit */
-    double r_bit;          /* m */
+    double r_bit; /* m */
     double mu_static;
     double mu_coulomb;
-    double gamma;          /* Stribeck decay, dimensionless */
-    double v_f;            /* rad/s */
-    double d_v;            /* rad/s, Karnopp zero-speed band */
+    double gamma; /* Stribeck decay, dimensionless */
+    double v_f;   /* rad/s */
+    double d_v;   /* rad/s, Karnopp zero-speed band */
     /* distributed string (lumped, wave) */
-    double g;              /* shear modulus, Pa */
-    double rho;            /* density, kg/m^3 */
-    double pipe_od, pipe_id, pipe_length;  /* m */
-    double bha_od, bha_id, bha_length;     /* m (bha_length 0: no collar section) */
-    double damping;        /* distributed viscous damping, N.m.s/rad per m of string */
-    int n_segments;        /* lumped */
-    int n_cells;           /* wave: target total number of cells */
+    double g;                             /* shear modulus, Pa */
+    double rho;                           /* density, kg/m^3 */
+    double pipe_od, pipe_id, pipe_length; /* m */
+    double bha_od, bha_id, bha_length;    /* m (bha_length 0: no collar section) */
+    double damping;                       /* distributed viscous damping, N.m.s/rad per m of string */
+    int n_segments;                       /* lumped */
+    int n_cells;                          /* wave: target total number of cells */
 } plant_params;
 
 /** The parameter a set-up refused; plant_param_key() gives its configuration key. */
 typedef enum plant_param {
-    PLANT_PARAM_NONE = 0,   /* no parameter at fault (NULL prm, out of memory) */
+    PLANT_PARAM_NONE = 0, /* no parameter at fault (NULL prm, out of memory) */
     PLANT_PARAM_MODEL,
     PLANT_PARAM_INTEGRATOR,
-    PLANT_PARAM_DT,         /* the step dt_s: configuration key sim.dt */
+    PLANT_PARAM_DT, /* the step dt_s: configuration key sim.dt */
     PLANT_PARAM_J_TOP,
     PLANT_PARAM_J_BIT,
     PLANT_PARAM_K,
@@ -135,29 +129,29 @@ typedef enum plant_param {
 /** Why it was refused; the fields of plant_diag each reason uses are listed. */
 typedef enum plant_reason {
     PLANT_REASON_NONE = 0,
-    PLANT_REASON_NO_PARAMS,         /* prm is NULL */
-    PLANT_REASON_UNKNOWN,           /* model/integrator not one of the enum (value) */
-    PLANT_REASON_NOT_POSITIVE,      /* must be > 0 (value) */
-    PLANT_REASON_NOT_POSITIVE_FOR,  /* must be > 0 for diag.model (value) */
-    PLANT_REASON_NEGATIVE,          /* must be >= 0 (value) */
-    PLANT_REASON_BELOW_OTHER,       /* must be >= diag.other (value, limit = other's value) */
-    PLANT_REASON_OUTSIDE,           /* must be in (0, limit) m (value) */
-    PLANT_REASON_NOT_BELOW_OTHER,   /* must be >= 0 and < diag.other (value) */
-    PLANT_REASON_TOO_FEW,           /* count must be >= limit (value) */
-    PLANT_REASON_DT_UNSTABLE,       /* -ERANGE: dt value > limit (omega_max, model, integrator) */
-    PLANT_REASON_TOO_MANY_CELLS,    /* -ERANGE: n_cells value at dt limit: too many cells/steps */
-    PLANT_REASON_CELLS_MISFIT,      /* -ERANGE: the cells do not fit dt (other = PLANT_PARAM_DT) */
-    PLANT_REASON_NO_MEMORY          /* -ENOMEM */
+    PLANT_REASON_NO_PARAMS,        /* prm is NULL */
+    PLANT_REASON_UNKNOWN,          /* model/integrator not one of the enum (value) */
+    PLANT_REASON_NOT_POSITIVE,     /* must be > 0 (value) */
+    PLANT_REASON_NOT_POSITIVE_FOR, /* must be > 0 for diag.model (value) */
+    PLANT_REASON_NEGATIVE,         /* must be >= 0 (value) */
+    PLANT_REASON_BELOW_OTHER,      /* must be >= diag.other (value, limit = other's value) */
+    PLANT_REASON_OUTSIDE,          /* must be in (0, limit) m (value) */
+    PLANT_REASON_NOT_BELOW_OTHER,  /* must be >= 0 and < diag.other (value) */
+    PLANT_REASON_TOO_FEW,          /* count must be >= limit (value) */
+    PLANT_REASON_DT_UNSTABLE,      /* -ERANGE: dt value > limit (omega_max, model, integrator) */
+    PLANT_REASON_TOO_MANY_CELLS,   /* -ERANGE: n_cells value at dt limit: too many cells/steps */
+    PLANT_REASON_CELLS_MISFIT,     /* -ERANGE: the cells do not fit dt (other = PLANT_PARAM_DT) */
+    PLANT_REASON_NO_MEMORY         /* -ENOMEM */
 } plant_reason;
 
 /** Structured result of plant_validate / plant_create (all zero when they return 0). */
 typedef struct plant_diag {
-    plant_param param;       /* the refused parameter */
-    plant_param other;       /* the parameter it was checked against, or PLANT_PARAM_NONE */
+    plant_param param; /* the refused parameter */
+    plant_param other; /* the parameter it was checked against, or PLANT_PARAM_NONE */
     plant_reason reason;
-    double value;            /* the refused value (counts as doubles) */
-    double limit;            /* the bound it broke (see plant_reason) */
-    double omega_max;        /* PLANT_REASON_DT_UNSTABLE: highest natural frequency, rad/s */
+    double value;     /* the refused value (counts as doubles) */
+    double limit;     /* the bound it broke (see plant_reason) */
+    double omega_max; /* PLANT_REASON_DT_UNSTABLE: highest natural frequency, rad/s */
     plant_model model;
     plant_integrator integrator;
 } plant_diag;
@@ -165,31 +159,34 @@ typedef struct plant_diag {
 typedef double (*plant_torque_fn)(void *ctx, double t_s);
 
 typedef struct plant_input {
-    double torque_motor_nm;     /* at the top; zero-order hold over the step */
-    double wob_n;               /* weight on bit, >= 0 */
-    double friction_scale;      /* multiplies both bit friction coefficients; 1 = nominal */
-    plant_torque_fn torque_fn;  /* optional: time-varying motor torque (see above) */
+    double torque_motor_nm;    /* at the top; zero-order hold over the step */
+    double wob_n;              /* weight on bit, >= 0 */
+    double friction_scale;     /* multiplies both bit friction coefficients; 1 = nominal */
+    plant_torque_fn torque_fn; /* optional: time-varying motor torque (see above) */
     void *torque_ctx;
 } plant_input;
 
-#define PLANT_INPUT_INIT {0.0, 0.0, 1.0, NULL, NULL}
+#define PLANT_INPUT_INIT \
+    { \
+        0.0, 0.0, 1.0, NULL, NULL \
+    }
 
 typedef struct plant_outputs {
     double t_s;
     double phi_top_rad, phi_bit_rad;
     double omega_top_rad_s, omega_bit_rad_s;
-    double torque_motor_nm;     /* applied over the last step (at its end for torque_fn) */
-    double torque_string_nm;    /* string torque just below the top: what a torque sub reads */
-    double torque_bit_nm;       /* friction torque of the rock on the bit */
+    double torque_motor_nm;  /* applied over the last step (at its end for torque_fn) */
+    double torque_string_nm; /* string torque just below the top: what a torque sub reads */
+    double torque_bit_nm;    /* friction torque of the rock on the bit */
     double wob_n;
-    int stuck;                  /* 1 while the bit is held by static friction */
+    int stuck; /* 1 while the bit is held by static friction */
 } plant_outputs;
 
 typedef struct plant_energy {
-    double stored_j;       /* kinetic + elastic now */
-    double work_in_j;      /* cumulative work of the motor torque */
-    double dissipated_j;   /* cumulative viscous + friction dissipation */
-    double numerical_j;    /* wave only: cumulative numerical dissipation of the scheme */
+    double stored_j;     /* kinetic + elastic now */
+    double work_in_j;    /* cumulative work of the motor torque */
+    double dissipated_j; /* cumulative viscous + friction dissipation */
+    double numerical_j;  /* wave only: cumulative numerical dissipation of the scheme */
 } plant_energy;
 
 typedef struct plant plant;
@@ -246,7 +243,13 @@ const char *plant_model_name(plant_model m);
 int plant_model_find(const char *name, plant_model *m);
 const char *plant_integrator_name(plant_integrator i);
 
-static inline double plant_rpm(double omega_rad_s) { return units_rpm(omega_rad_s); }
-static inline double plant_rad_s(double rpm) { return units_rad_s(rpm); }
+static inline double plant_rpm(double omega_rad_s)
+{
+    return units_rpm(omega_rad_s);
+}
+static inline double plant_rad_s(double rpm)
+{
+    return units_rad_s(rpm);
+}
 
 #endif

@@ -40,7 +40,7 @@ typedef struct plant_ops {
     int (*step)(plant *p, const plant_input *u, double dt_s);
     void (*reset)(plant *p);
     plant_energy (*energy)(const plant *p);
-    void (*observe)(plant *p);   /* outputs from the state at p->t_s */
+    void (*observe)(plant *p); /* outputs from the state at p->t_s */
 } plant_ops;
 
 /* Top boundary: the torque it applies at time t of the step in progress. */
@@ -64,8 +64,8 @@ typedef struct plant_bit_out {
 typedef struct plant_bit_law {
     const char *name;
     int (*validate)(const plant_params *prm, plant_diag *diag);
-    void (*eval)(const plant_params *prm, const plant_input *u, double w, double t_ext,
-                 friction_memo *memo, plant_bit_out *out);
+    void (*eval)(const plant_params *prm, const plant_input *u, double w, double t_ext, friction_memo *memo,
+                 plant_bit_out *out);
     double (*hold_nm)(const plant_params *prm, const plant_input *u);
     int sticks;
 } plant_bit_law;
@@ -105,15 +105,15 @@ const plant_model_desc *plant_model_desc_get(plant_model m);
 struct plant {
     const plant_model_desc *desc;
     plant_params prm;
-    double dt_s;              /* as created (the wave model requires it) */
+    double dt_s; /* as created (the wave model requires it) */
     double t_s;
     plant_outputs out;
-    const plant_input *u;     /* input of the step in progress (NULL between steps) */
-    double tm_hold;           /* zero-order-hold torque of the step in progress */
-    int substeps;             /* internal steps per dt_s */
+    const plant_input *u; /* input of the step in progress (NULL between steps) */
+    double tm_hold;       /* zero-order-hold torque of the step in progress */
+    int substeps;         /* internal steps per dt_s */
     int size;
     double courant_min;
-    void *model;              /* the model's private state (same block) */
+    void *model; /* the model's private state (same block) */
 };
 
 /* Motor torque at time t for the step in progress (the motor top boundary, inline for the
@@ -141,15 +141,13 @@ typedef struct plant_sign_rule {
 } plant_sign_rule;
 
 /* Applies the rules in order: 0, or -EINVAL with diag at the first parameter refused. */
-int plant_check_signs(const plant_params *q, const plant_sign_rule *rules, size_t n,
-                      plant_diag *diag);
+int plant_check_signs(const plant_params *q, const plant_sign_rule *rules, size_t n, plant_diag *diag);
 
 /* Fills diag (may be NULL) and returns rc. */
-int plant_refuse(plant_diag *diag, int rc, plant_param param, plant_reason reason, double value,
-                 double limit);
+int plant_refuse(plant_diag *diag, int rc, plant_param param, plant_reason reason, double value, double limit);
 /* The same for a check of param against other (diag->other). */
-int plant_refuse_against(plant_diag *diag, int rc, plant_param param, plant_param other,
-                         plant_reason reason, double value, double limit);
+int plant_refuse_against(plant_diag *diag, int rc, plant_param param, plant_param other, plant_reason reason,
+                         double value, double limit);
 
 /*
  * ODE strings. The state vector x is described, not known: n_pos positions, then n_pos speeds
@@ -171,12 +169,12 @@ typedef void (*plant_rhs_fn)(plant *p, double t, const double *x, double *dx);
 /* Private state of an ODE string; a string with more state embeds it as its first member. */
 typedef struct plant_ode {
     plant_state_desc sd;
-    double *x;                /* sd.n */
-    double *scratch;          /* 5 sd.n */
+    double *x;       /* sd.n */
+    double *scratch; /* 5 sd.n */
     plant_rhs_fn rhs;
-    void (*advance)(plant *p, double h);   /* one step: plant_ode_step or the model's own */
-    double j_catch;           /* bit inertia for the stick catch (bit law that sticks) */
-    friction_memo fmemo;      /* last Stribeck factor (friction.h) */
+    void (*advance)(plant *p, double h); /* one step: plant_ode_step or the model's own */
+    double j_catch;                      /* bit inertia for the stick catch (bit law that sticks) */
+    friction_memo fmemo;                 /* last Stribeck factor (friction.h) */
 } plant_ode;
 
 static inline plant_ode *plant_ode_of(const plant *p)
@@ -206,7 +204,7 @@ static inline void plant_rk4(plant *p, double *x, double h, size_t n, plant_rhs_
     const double t = p->t_s;
     const double h2 = h / 2.0;
     const double t_stage[4] = {t, t + h2, t + h2, t + h};
-    const double h_next[3] = {h2, h2, h};   /* stage s+1 starts at x + h_next[s] k_s */
+    const double h_next[3] = {h2, h2, h}; /* stage s+1 starts at x + h_next[s] k_s */
     const double *xs = x;
     /* One call site in a loop rather than four: the inliner then takes a model's rhs; with a
      * constant n the unrolled stages keep the state in registers. */
@@ -246,8 +244,7 @@ size_t plant_twobody_memory(const plant_params *prm, double dt_s);
 plant_energy plant_twobody_energy(const plant *p);
 void plant_twobody_observe(plant *p, double string_nm, double bit_nm, int stuck);
 /* Lays out the state, the rhs and the model's own RK4 (used when prm.integrator is rk4). */
-int plant_twobody_setup(plant *p, plant_diag *diag, plant_rhs_fn rhs,
-                        void (*rk4)(plant *p, double h));
+int plant_twobody_setup(plant *p, plant_diag *diag, plant_rhs_fn rhs, void (*rk4)(plant *p, double h));
 
 /* Common checks of the distributed strings (lumped, wave): g, rho, damping, the tubes. */
 int plant_tube_validate(const plant_params *q, plant_diag *diag);

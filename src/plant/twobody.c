@@ -13,8 +13,7 @@ static const plant_state_desc twobody_state = {
 
 int plant_twobody_validate(const plant_params *q, plant_diag *diag)
 {
-    static const plant_sign_rule rules[] = {
-        {PLANT_PARAM_J_BIT, 1}, {PLANT_PARAM_K, 1}, {PLANT_PARAM_C, 0}};
+    static const plant_sign_rule rules[] = {{PLANT_PARAM_J_BIT, 1}, {PLANT_PARAM_K, 1}, {PLANT_PARAM_C, 0}};
     return plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);
 }
 
@@ -37,8 +36,7 @@ plant_energy plant_twobody_energy(const plant *p)
     const plant_params *q = &p->prm;
     const double *x = plant_ode_of(p)->x;
     const double tw = x[0] - x[1];
-    return plant_ode_energy(
-        p, 0.5 * q->j_top * x[2] * x[2] + 0.5 * q->j_bit * x[3] * x[3] + 0.5 * q->k * tw * tw);
+    return plant_ode_energy(p, 0.5 * q->j_top * x[2] * x[2] + 0.5 * q->j_bit * x[3] * x[3] + 0.5 * q->k * tw * tw);
 }
 
 void plant_twobody_observe(plant *p, double string_nm, double bit_nm, int stuck)
@@ -57,10 +55,9 @@ void plant_twobody_observe(plant *p, double string_nm, double bit_nm, int stuck)
     o->stuck = stuck;
 }
 
-int plant_twobody_setup(plant *p, plant_diag *diag, plant_rhs_fn rhs,
-                        void (*rk4)(plant *p, double h))
+int plant_twobody_setup(plant *p, plant_diag *diag, plant_rhs_fn rhs, void (*rk4)(plant *p, double h))
 {
-    (void)diag;   /* nothing to refuse after validation: the state has a fixed size */
+    (void)diag; /* nothing to refuse after validation: the state has a fixed size */
     plant_ode *o = plant_ode_of(p);
     plant_ode_init(p, (double *)(o + 1), &twobody_state, rhs);
     if (p->prm.integrator == PLANT_RK4) {

@@ -20,8 +20,8 @@ FRICTION_HOT twodof_torques twodof_eval(plant *p, const double *x)
     const plant_params *q = &p->prm;
     twodof_torques r;
     r.string_nm = q->k * (x[0] - x[1]) + q->c * (x[2] - x[3]);
-    r.bit_nm = friction_karnopp_nm(q, x[3], r.string_nm - q->c_bit * x[3], plant_wob(p),
-                                   plant_friction_scale(p), &r.stuck, &plant_ode_of(p)->fmemo);
+    r.bit_nm = friction_karnopp_nm(q, x[3], r.string_nm - q->c_bit * x[3], plant_wob(p), plant_friction_scale(p),
+                                   &r.stuck, &plant_ode_of(p)->fmemo);
     return r;
 }
 
@@ -58,7 +58,12 @@ static int twodof_setup(plant *p, plant_diag *diag)
     return plant_twobody_setup(p, diag, twodof_rhs, twodof_rk4);
 }
 
-const plant_model_desc plant_twodof_desc = {
-    "twodof", &plant_top_motor, &plant_bit_karnopp, plant_twobody_validate, plant_check_dt_bound,
-    plant_twobody_omega_max, plant_twobody_memory, twodof_setup,
-    {plant_ode_run, plant_ode_reset, plant_twobody_energy, twodof_observe}};
+const plant_model_desc plant_twodof_desc = {"twodof",
+                                            &plant_top_motor,
+                                            &plant_bit_karnopp,
+                                            plant_twobody_validate,
+                                            plant_check_dt_bound,
+                                            plant_twobody_omega_max,
+                                            plant_twobody_memory,
+                                            twodof_setup,
+                                            {plant_ode_run, plant_ode_reset, plant_twobody_energy, twodof_observe}};

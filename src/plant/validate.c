@@ -14,7 +14,7 @@
 /* Configuration key (src/config/preset.c) and, for the double fields, where in plant_params. */
 typedef struct param_info {
     const char *key;
-    size_t offset;   /* NO_FIELD: not a double of plant_params */
+    size_t offset; /* NO_FIELD: not a double of plant_params */
 } param_info;
 
 #define NO_FIELD SIZE_MAX
@@ -57,23 +57,20 @@ const char *plant_param_key(plant_param param)
     return (unsigned)param < PLANT_PARAM_COUNT ? params[param].key : "";
 }
 
-int plant_check_signs(const plant_params *q, const plant_sign_rule *rules, size_t n,
-                      plant_diag *diag)
+int plant_check_signs(const plant_params *q, const plant_sign_rule *rules, size_t n, plant_diag *diag)
 {
     for (size_t i = 0; i < n; i++) {
         double v;
         memcpy(&v, (const char *)q + params[rules[i].param].offset, sizeof v);
         if (rules[i].strict ? !(v > 0.0) : !(v >= 0.0)) {
             return plant_refuse(diag, -EINVAL, rules[i].param,
-                                rules[i].strict ? PLANT_REASON_NOT_POSITIVE : PLANT_REASON_NEGATIVE,
-                                v, 0.0);
+                                rules[i].strict ? PLANT_REASON_NOT_POSITIVE : PLANT_REASON_NEGATIVE, v, 0.0);
         }
     }
     return 0;
 }
 
-int plant_refuse(plant_diag *diag, int rc, plant_param param, plant_reason reason, double value,
-                 double limit)
+int plant_refuse(plant_diag *diag, int rc, plant_param param, plant_reason reason, double value, double limit)
 {
     if (diag) {
         memset(diag, 0, sizeof *diag);
@@ -85,8 +82,8 @@ int plant_refuse(plant_diag *diag, int rc, plant_param param, plant_reason reaso
     return rc;
 }
 
-int plant_refuse_against(plant_diag *diag, int rc, plant_param param, plant_param other,
-                         plant_reason reason, double value, double limit)
+int plant_refuse_against(plant_diag *diag, int rc, plant_param param, plant_param other, plant_reason reason,
+                         double value, double limit)
 {
     (void)plant_refuse(diag, rc, param, reason, value, limit);
     if (diag) {
@@ -116,8 +113,7 @@ void plant_diag_format(const plant_diag *d, char *buf, size_t len)
         snprintf(buf, len, "%s must be > 0 (got %g)", key, d->value);
         break;
     case PLANT_REASON_NOT_POSITIVE_FOR:
-        snprintf(buf, len, "%s must be > 0 for the %s model (got %g)", key,
-                 plant_model_name(d->model), d->value);
+        snprintf(buf, len, "%s must be > 0 for the %s model (got %g)", key, plant_model_name(d->model), d->value);
         break;
     case PLANT_REASON_NEGATIVE:
         snprintf(buf, len, "%s must be >= 0 (got %g)", key, d->value);
@@ -138,12 +134,11 @@ void plant_diag_format(const plant_diag *d, char *buf, size_t len)
         snprintf(buf, len,
                  "%s=%g s is too large for %s on %s: highest natural frequency about %.4g rad/s,"
                  " stable up to %.4g s",
-                 key, d->value, plant_integrator_name(d->integrator), plant_model_name(d->model),
-                 d->omega_max, d->limit);
+                 key, d->value, plant_integrator_name(d->integrator), plant_model_name(d->model), d->omega_max,
+                 d->limit);
         break;
     case PLANT_REASON_TOO_MANY_CELLS:
-        snprintf(buf, len, "%s=%d and %s=%g need too many cells or steps", key, (int)d->value,
-                 other, d->limit);
+        snprintf(buf, len, "%s=%d and %s=%g need too many cells or steps", key, (int)d->value, other, d->limit);
         break;
     case PLANT_REASON_CELLS_MISFIT:
         snprintf(buf, len, "%s: cannot fit the cells to %s", key, other);
@@ -162,12 +157,10 @@ static int validate_common(const plant_params *prm, double dt_s, plant_diag *dia
         return plant_refuse(diag, -EINVAL, PLANT_PARAM_NONE, PLANT_REASON_NO_PARAMS, 0.0, 0.0);
     }
     if (plant_model_desc_get(prm->model) == NULL) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_MODEL, PLANT_REASON_UNKNOWN,
-                            (double)prm->model, 0.0);
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_MODEL, PLANT_REASON_UNKNOWN, (double)prm->model, 0.0);
     }
     if ((unsigned)prm->integrator >= PLANT_INTEGRATOR_COUNT) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_INTEGRATOR, PLANT_REASON_UNKNOWN,
-                            (double)prm->integrator, 0.0);
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_INTEGRATOR, PLANT_REASON_UNKNOWN, (double)prm->integrator, 0.0);
     }
     if (!(isfinite(dt_s) && dt_s > 0.0)) {
         return plant_refuse(diag, -EINVAL, PLANT_PARAM_DT, PLANT_REASON_NOT_POSITIVE, dt_s, 0.0);
@@ -184,8 +177,8 @@ int plant_validate(const plant_params *prm, double dt_s, plant_diag *diag)
     /* the viscous damper at the bit belongs to no component: every string has one */
     static const plant_sign_rule c_bit = {PLANT_PARAM_C_BIT, 0};
     const plant_model_desc *m = plant_model_desc_get(prm->model);
-    if ((rc = m->top->validate(prm, diag)) < 0 ||
-        (rc = plant_check_signs(prm, &c_bit, 1, diag)) < 0 || (rc = m->validate(prm, diag)) < 0 || (rc = m->bit->validate(prm, diag)) < 0 ||
+    if ((rc = m->top->validate(prm, diag)) < 0 || (rc = plant_check_signs(prm, &c_bit, 1, diag)) < 0 ||
+        (rc = m->validate(prm, diag)) < 0 || (rc = m->bit->validate(prm, diag)) < 0 ||
         (rc = m->check_dt(prm, dt_s, diag)) < 0) {
         return rc;
     }
@@ -207,10 +200,8 @@ int plant_check_dt_bound(const plant_params *prm, double dt_s, plant_diag *diag)
     return 0;
 }
 
-_Static_assert(PLANT_PARAM_PIPE_ID == PLANT_PARAM_PIPE_OD + 1 &&
-                   PLANT_PARAM_PIPE_LENGTH == PLANT_PARAM_PIPE_OD + 2 &&
-                   PLANT_PARAM_BHA_ID == PLANT_PARAM_BHA_OD + 1 &&
-                   PLANT_PARAM_BHA_LENGTH == PLANT_PARAM_BHA_OD + 2,
+_Static_assert(PLANT_PARAM_PIPE_ID == PLANT_PARAM_PIPE_OD + 1 && PLANT_PARAM_PIPE_LENGTH == PLANT_PARAM_PIPE_OD + 2 &&
+                   PLANT_PARAM_BHA_ID == PLANT_PARAM_BHA_OD + 1 && PLANT_PARAM_BHA_LENGTH == PLANT_PARAM_BHA_OD + 2,
                "a tube's od, id and length are consecutive");
 
 /* od in (0, 2) m, id in [0, od), length > 0 (od, id, length are consecutive plant_params). */
@@ -220,8 +211,7 @@ static int validate_tube(plant_param p_od, double od, double id, double len, pla
         return plant_refuse(diag, -EINVAL, p_od, PLANT_REASON_OUTSIDE, od, 2.0);
     }
     if (!(id >= 0.0 && id < od)) {
-        return plant_refuse_against(diag, -EINVAL, p_od + 1, p_od, PLANT_REASON_NOT_BELOW_OTHER,
-                                    id, od);
+        return plant_refuse_against(diag, -EINVAL, p_od + 1, p_od, PLANT_REASON_NOT_BELOW_OTHER, id, od);
     }
     if (!(len > 0.0)) {
         return plant_refuse(diag, -EINVAL, p_od + 2, PLANT_REASON_NOT_POSITIVE, len, 0.0);
@@ -231,10 +221,8 @@ static int validate_tube(plant_param p_od, double od, double id, double len, pla
 
 int plant_tube_validate(const plant_params *q, plant_diag *diag)
 {
-    static const plant_sign_rule rules[] = {{PLANT_PARAM_G, 1},
-                                            {PLANT_PARAM_RHO, 1},
-                                            {PLANT_PARAM_DAMPING, 0},
-                                            {PLANT_PARAM_BHA_LENGTH, 0}};
+    static const plant_sign_rule rules[] = {
+        {PLANT_PARAM_G, 1}, {PLANT_PARAM_RHO, 1}, {PLANT_PARAM_DAMPING, 0}, {PLANT_PARAM_BHA_LENGTH, 0}};
     int rc = plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);
     if (rc < 0) {
         return rc;

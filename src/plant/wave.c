@@ -27,13 +27,13 @@
 
 /* One wave section: a uniform pipe of cells. */
 typedef struct wave_section {
-    int n;            /* cells */
-    double dx;        /* m */
-    double zeta;      /* characteristic impedance, N.m.s/rad */
-    double lambda;    /* Courant number c*h/dx, <= 1 */
-    double decay;     /* damping per internal step: h * damping / (rho Ip) */
-    double e_cell;    /* energy per cell per unit invariant^2: zeta dx / (4 c) */
-    double *d, *u;    /* down- and up-going invariants, w = (d+u)/2, tau = zeta (d-u)/2 */
+    int n;         /* cells */
+    double dx;     /* m */
+    double zeta;   /* characteristic impedance, N.m.s/rad */
+    double lambda; /* Courant number c*h/dx, <= 1 */
+    double decay;  /* damping per internal step: h * damping / (rho Ip) */
+    double e_cell; /* energy per cell per unit invariant^2: zeta dx / (4 c) */
+    double *d, *u; /* down- and up-going invariants, w = (d+u)/2, tau = zeta (d-u)/2 */
 } wave_section;
 
 #define WAVE_MAX_SECTIONS 2
@@ -127,9 +127,8 @@ static void wave_substep(plant *p, double t, double h)
     double b1 = 0.0;
     if (!stuck) {
         b1 = (b0 * (q->j_bit / h - a_b) + bot->zeta * d_arr - tf) / (q->j_bit / h + a_b);
-        if (((b0 > 0.0 && b1 < 0.0) || (b0 < 0.0 && b1 > 0.0)) &&
-            fabs(t_hold) <= p->desc->bit->hold_nm(q, p->u)) {
-            b1 = 0.0;   /* friction stops the bit within the step */
+        if (((b0 > 0.0 && b1 < 0.0) || (b0 < 0.0 && b1 > 0.0)) && fabs(t_hold) <= p->desc->bit->hold_nm(q, p->u)) {
+            b1 = 0.0; /* friction stops the bit within the step */
             tf = t_hold;
             stuck = 1;
         }
@@ -153,7 +152,7 @@ static void wave_substep(plant *p, double t, double h)
     for (int s = 0; s <= last; s++) {
         wave_section *sec = &ws->sec[s];
         const double jumps = transport_down(sec->d, sec->n, sec->lambda, d_in[s]) +
-                             transport_up(sec->u, sec->n, sec->lambda, u_in[s]);
+            transport_up(sec->u, sec->n, sec->lambda, u_in[s]);
         ws->numerical_j += sec->e_cell * sec->lambda * (1.0 - sec->lambda) * jumps;
         if (sec->decay > 0.0) {
             ws->dissipated_j += damp(sec);
@@ -207,8 +206,7 @@ static void wave_reset(plant *p)
 static plant_energy wave_energy(const plant *p)
 {
     const wave_state *ws = wave_of(p);
-    double e =
-        0.5 * p->prm.j_top * ws->w_top * ws->w_top + 0.5 * p->prm.j_bit * ws->w_bit * ws->w_bit;
+    double e = 0.5 * p->prm.j_top * ws->w_top * ws->w_top + 0.5 * p->prm.j_bit * ws->w_bit * ws->w_bit;
     for (int s = 0; s < ws->n_sections; s++) {
         double sum = 0.0;
         for (int i = 0; i < ws->sec[s].n; i++) {
@@ -267,16 +265,14 @@ static int wave_layout(const plant_params *prm, double dt_s, int *substeps, int 
 static int wave_validate(const plant_params *q, plant_diag *diag)
 {
     if (!(q->j_bit > 0.0)) {
-        const int rc = plant_refuse(diag, -EINVAL, PLANT_PARAM_J_BIT, PLANT_REASON_NOT_POSITIVE_FOR,
-                                    q->j_bit, 0.0);
+        const int rc = plant_refuse(diag, -EINVAL, PLANT_PARAM_J_BIT, PLANT_REASON_NOT_POSITIVE_FOR, q->j_bit, 0.0);
         if (diag) {
             diag->model = PLANT_WAVE;
         }
         return rc;
     }
     if (q->n_cells < 2) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_N_CELLS, PLANT_REASON_TOO_FEW,
-                            (double)q->n_cells, 2.0);
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_N_CELLS, PLANT_REASON_TOO_FEW, (double)q->n_cells, 2.0);
     }
     return plant_tube_validate(q, diag);
 }
@@ -285,8 +281,8 @@ static int wave_check_dt(const plant_params *q, double dt_s, plant_diag *diag)
 {
     int m, cells[WAVE_MAX_SECTIONS];
     if (wave_layout(q, dt_s, &m, cells) < 0) {
-        return plant_refuse_against(diag, -ERANGE, PLANT_PARAM_N_CELLS, PLANT_PARAM_DT,
-                                    PLANT_REASON_TOO_MANY_CELLS, (double)q->n_cells, dt_s);
+        return plant_refuse_against(diag, -ERANGE, PLANT_PARAM_N_CELLS, PLANT_PARAM_DT, PLANT_REASON_TOO_MANY_CELLS,
+                                    (double)q->n_cells, dt_s);
     }
     return 0;
 }
@@ -311,14 +307,14 @@ static int wave_setup(plant *p, plant_diag *diag)
     int cells[WAVE_MAX_SECTIONS];
     const int ns = wave_sections(q, len, ip);
     if (wave_layout(q, p->dt_s, &p->substeps, cells) != ns) {
-        return plant_refuse_against(diag, -ERANGE, PLANT_PARAM_N_CELLS, PLANT_PARAM_DT,
-                                    PLANT_REASON_CELLS_MISFIT, (double)q->n_cells, p->dt_s);
+        return plant_refuse_against(diag, -ERANGE, PLANT_PARAM_N_CELLS, PLANT_PARAM_DT, PLANT_REASON_CELLS_MISFIT,
+                                    (double)q->n_cells, p->dt_s);
     }
     const double c = sqrt(q->g / q->rho);
     const double h = p->dt_s / (double)p->substeps;
     ws->n_sections = ns;
     p->size = 0;
-    double *cell_mem = (double *)(ws + 1);   /* 2 * total cells (wave_memory) */
+    double *cell_mem = (double *)(ws + 1); /* 2 * total cells (wave_memory) */
     p->courant_min = 1.0;
     for (int s = 0; s < ns; s++) {
         wave_section *sec = &ws->sec[s];
@@ -338,6 +334,6 @@ static int wave_setup(plant *p, plant_diag *diag)
 }
 
 const plant_model_desc plant_wave_desc = {
-    "wave", &plant_top_motor, &plant_bit_karnopp, wave_validate, wave_check_dt, NULL, wave_memory,
-    wave_setup,
-    {wave_step, wave_reset, wave_energy, wave_observe}};
+    "wave",        &plant_top_motor, &plant_bit_karnopp,
+    wave_validate, wave_check_dt,    NULL,
+    wave_memory,   wave_setup,       {wave_step, wave_reset, wave_energy, wave_observe}};

@@ -6,7 +6,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-
 uint64_t batch_steps(const sim_config *sc)
 {
     return (uint64_t)llround(sc->duration_s / sc->dt_s) + 1u;
@@ -15,7 +14,9 @@ uint64_t batch_steps(const sim_config *sc)
 int batch_tally_init(batch_tally *t, batch_summary *sum, const sim_config *sc, char *msg, size_t msg_len)
 {
     const size_t cap = ssi_capacity(sc->ssi_window_s, sc->dt_s);
-    *t = (batch_tally){.sum = sum, .ring = calloc(cap, sizeof(double)), .qmax = calloc(cap, sizeof(size_t)),
+    *t = (batch_tally){.sum = sum,
+                       .ring = calloc(cap, sizeof(double)),
+                       .qmax = calloc(cap, sizeof(size_t)),
                        .qmin = calloc(cap, sizeof(size_t))};
     sum->omega_top_max = sum->omega_bit_max = -INFINITY;
     sum->omega_top_min = sum->omega_bit_min = INFINITY;
@@ -62,8 +63,7 @@ void batch_tally_finish(batch_tally *t, const plant *p)
     t->qmax = t->qmin = NULL;
 }
 
-int batch_run(const sim_config *sc, batch_row_fn row, void *ctx, batch_summary *sum, char *msg,
-              size_t msg_len)
+int batch_run(const sim_config *sc, batch_row_fn row, void *ctx, batch_summary *sum, char *msg, size_t msg_len)
 {
     int rc = sim_config_check(NULL, sc, msg, msg_len);
     if (rc < 0) {
@@ -82,7 +82,7 @@ int batch_run(const sim_config *sc, batch_row_fn row, void *ctx, batch_summary *
         return rc;
     }
     drive d;
-    (void)drive_init(&d, &sc->drive);   /* checked by sim_config_check */
+    (void)drive_init(&d, &sc->drive); /* checked by sim_config_check */
 
     const uint64_t steps = batch_steps(sc);
     plant_input u = PLANT_INPUT_INIT;

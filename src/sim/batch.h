@@ -19,14 +19,14 @@
 
 typedef struct batch_summary {
     uint64_t steps;
-    double omega_top_max, omega_top_min;   /* rad/s */
-    double omega_bit_max, omega_bit_min;   /* rad/s */
-    double ssi_end;                        /* SSI of the last window */
-    double ssi_max;                        /* largest SSI over the run */
-    double stuck_fraction;                 /* share of steps with the bit stuck */
-    plant_energy energy;                   /* at the end */
-    int cells;                             /* plant_size */
-    int substeps;                          /* plant_substeps */
+    double omega_top_max, omega_top_min; /* rad/s */
+    double omega_bit_max, omega_bit_min; /* rad/s */
+    double ssi_end;                      /* SSI of the last window */
+    double ssi_max;                      /* largest SSI over the run */
+    double stuck_fraction;               /* share of steps with the bit stuck */
+    plant_energy energy;                 /* at the end */
+    int cells;                           /* plant_size */
+    int substeps;                        /* plant_substeps */
 } batch_summary;
 
 /*
@@ -54,7 +54,6 @@ typedef int (*batch_row_fn)(void *ctx, const plant_outputs *y, uint64_t step, ui
 uint64_t batch_steps(const sim_config *sc);
 
 /** Runs sc; row may be NULL. 0, a negative error (msg filled), or row()'s non-zero value. */
-int batch_run(const sim_config *sc, batch_row_fn row, void *ctx, batch_summary *sum, char *msg,
-              size_t msg_len);
+int batch_run(const sim_config *sc, batch_row_fn row, void *ctx, batch_summary *sum, char *msg, size_t msg_len);
 
 #endif

@@ -20,11 +20,11 @@ typedef struct {
     unsigned delay_periods;
     unsigned head;
     bool primed;
-    double noise_std;  /* standard deviation, in the value's unit */
-    double quantum;    /* quantisation step, in the value's unit; 0 = none */
+    double noise_std; /* standard deviation, in the value's unit */
+    double quantum;   /* quantisation step, in the value's unit; 0 = none */
     uint64_t seed;
     uint64_t rng;
-    bool has_spare;    /* Box-Muller makes two normals at a time */
+    bool has_spare; /* Box-Muller makes two normals at a time */
     double spare;
 } chan_channel;
 

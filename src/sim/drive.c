@@ -29,9 +29,9 @@ int drive_init(drive *d, const drive_params *prm)
         }
         break;
     case DRIVE_SPEED:
-        if (!isfinite(prm->speed_rpm) || !(prm->kp >= 0.0) || !(prm->ki >= 0.0) ||
-            !isfinite(prm->kp) || !isfinite(prm->ki) || !(prm->torque_max_nm > 0.0) ||
-            !isfinite(prm->torque_max_nm) || !(prm->ramp_s >= 0.0) || !isfinite(prm->ramp_s)) {
+        if (!isfinite(prm->speed_rpm) || !(prm->kp >= 0.0) || !(prm->ki >= 0.0) || !isfinite(prm->kp) ||
+            !isfinite(prm->ki) || !(prm->torque_max_nm > 0.0) || !isfinite(prm->torque_max_nm) ||
+            !(prm->ramp_s >= 0.0) || !isfinite(prm->ramp_s)) {
             return -EINVAL;
         }
         break;

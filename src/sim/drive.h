@@ -23,33 +23,27 @@
 
 #include "plant/plant.h"
 
-typedef enum drive_source {
-    DRIVE_SINE = 0,
-    DRIVE_TORQUE,
-    DRIVE_SPEED,
-    DRIVE_TRACE,
-    DRIVE_SOURCE_COUNT
-} drive_source;
+typedef enum drive_source { DRIVE_SINE = 0, DRIVE_TORQUE, DRIVE_SPEED, DRIVE_TRACE, DRIVE_SOURCE_COUNT } drive_source;
 
 #define DRIVE_PATH_MAX 256
 
 typedef struct drive_params {
     drive_source source;
-    double amplitude_nm;   /* sine */
-    double period_s;       /* sine */
-    double sine_pi;        /* the value of pi in the sine (3.141592653589793 unless seed-faithful) */
-    double torque_nm;      /* torque */
-    double speed_rpm;      /* speed: target */
-    double ramp_s;         /* speed: reference ramp time, 0 = step */
-    double kp;             /* speed: N.m.s/rad */
-    double ki;             /* speed: N.m/rad */
-    double torque_max_nm;  /* speed: output limit, > 0 */
+    double amplitude_nm;  /* sine */
+    double period_s;      /* sine */
+    double sine_pi;       /* the value of pi in the sine (3.141592653589793 unless seed-faithful) */
+    double torque_nm;     /* torque */
+    double speed_rpm;     /* speed: target */
+    double ramp_s;        /* speed: reference ramp time, 0 = step */
+    double kp;            /* speed: N.m.s/rad */
+    double ki;            /* speed: N.m/rad */
+    double torque_max_nm; /* speed: output limit, > 0 */
     char trace[DRIVE_PATH_MAX];
 } drive_params;
 
 typedef struct drive {
     drive_params prm;
-    double integral;       /* rad (integral of the speed error) */
+    double integral; /* rad (integral of the speed error) */
 } drive;
 
 /** Checks prm and clears the PI state. 0 or -EINVAL. */

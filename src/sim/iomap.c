@@ -169,8 +169,8 @@ static int bind_port(iomap *m, const dbc_db *db, const iomap_config *cfg, iomap_
     if (cfg->scale[p] > 0.0) {
         b->to_dbc = cfg->scale[p];
     } else if (unit_factor(ports[p].q, b->sig->unit, &b->to_dbc) < 0) {
-        snprintf(msg, msg_len, "iomap.%s = '%s': unit '%s' has no known conversion; set iomap.%s_scale",
-                 ports[p].name, binding, b->sig->unit, ports[p].name);
+        snprintf(msg, msg_len, "iomap.%s = '%s': unit '%s' has no known conversion; set iomap.%s_scale", ports[p].name,
+                 binding, b->sig->unit, ports[p].name);
         return -EINVAL;
     }
     return 0;
@@ -187,8 +187,8 @@ static int input_message(const iomap *m, iomap_port first, iomap_port last, cons
             continue;
         }
         if (*out != NULL && *out != pm) {
-            snprintf(msg, msg_len, "iomap.%s: bound to %s, but the other ports of its kind are in %s",
-                     ports[p].name, pm->name, (*out)->name);
+            snprintf(msg, msg_len, "iomap.%s: bound to %s, but the other ports of its kind are in %s", ports[p].name,
+                     pm->name, (*out)->name);
             return -EINVAL;
         }
         *out = pm;
@@ -362,24 +362,42 @@ bool iomap_decode_control(iomap *m, const can_msg *frame, loop_control *ctrl)
 static double port_value(iomap_port p, const loop_report *r)
 {
     switch (p) {
-    case IOMAP_FB_STATUS: return (double)r->fb_status;
-    case IOMAP_FB_SPEED: return r->meas_speed_rad_s;
-    case IOMAP_FB_TORQUE: return r->meas_torque_nm;
-    case IOMAP_POS_ANGLE: return r->top_angle_rad;
-    case IOMAP_POS_REVOLUTIONS: return (double)r->top_revolutions;
-    case IOMAP_BIT_SPEED: return r->bit_speed_rad_s;
-    case IOMAP_BIT_TORQUE: return r->bit_torque_nm;
-    case IOMAP_BIT_STUCK: return r->bit_stuck ? 1.0 : 0.0;
-    case IOMAP_BIT_SSI: return r->ssi;
-    case IOMAP_AXIAL_WOB: return r->wob_n;
-    case IOMAP_AXIAL_ROP: return r->rop_m_s;
-    case IOMAP_AXIAL_DEPTH: return r->depth_m;
-    case IOMAP_AXIAL_HOOK_LOAD: return r->hook_load_n;
-    case IOMAP_STATUS_STATE: return (double)r->state;
-    case IOMAP_STATUS_FAULTS: return (double)r->faults;
-    case IOMAP_STATUS_SIM_TIME: return r->t_s;
-    case IOMAP_STATUS_OVERRUNS: return (double)r->overruns;
-    case IOMAP_STATUS_RX_REJECTED: return (double)r->rx_rejected;
+    case IOMAP_FB_STATUS:
+        return (double)r->fb_status;
+    case IOMAP_FB_SPEED:
+        return r->meas_speed_rad_s;
+    case IOMAP_FB_TORQUE:
+        return r->meas_torque_nm;
+    case IOMAP_POS_ANGLE:
+        return r->top_angle_rad;
+    case IOMAP_POS_REVOLUTIONS:
+        return (double)r->top_revolutions;
+    case IOMAP_BIT_SPEED:
+        return r->bit_speed_rad_s;
+    case IOMAP_BIT_TORQUE:
+        return r->bit_torque_nm;
+    case IOMAP_BIT_STUCK:
+        return r->bit_stuck ? 1.0 : 0.0;
+    case IOMAP_BIT_SSI:
+        return r->ssi;
+    case IOMAP_AXIAL_WOB:
+        return r->wob_n;
+    case IOMAP_AXIAL_ROP:
+        return r->rop_m_s;
+    case IOMAP_AXIAL_DEPTH:
+        return r->depth_m;
+    case IOMAP_AXIAL_HOOK_LOAD:
+        return r->hook_load_n;
+    case IOMAP_STATUS_STATE:
+        return (double)r->state;
+    case IOMAP_STATUS_FAULTS:
+        return (double)r->faults;
+    case IOMAP_STATUS_SIM_TIME:
+        return r->t_s;
+    case IOMAP_STATUS_OVERRUNS:
+        return (double)r->overruns;
+    case IOMAP_STATUS_RX_REJECTED:
+        return (double)r->rx_rejected;
     case IOMAP_CMD_MODE:
     case IOMAP_CMD_TORQUE:
     case IOMAP_CMD_SPEED:
@@ -396,7 +414,8 @@ static double port_value(iomap_port p, const loop_report *r)
 
 static void encode_message(iomap *m, iomap_tx *tx, const loop_report *r, can_msg *frame)
 {
-    *frame = (can_msg){.id = tx->msg->id, .len = (uint8_t)tx->msg->dlc,
+    *frame = (can_msg){.id = tx->msg->id,
+                       .len = (uint8_t)tx->msg->dlc,
                        .flags = tx->msg->extended ? (uint8_t)CAN_MSG_EXT : (uint8_t)0};
     for (int p = IOMAP_FB_STATUS; p < (int)IOMAP_PORT_COUNT; p++) {
         const iomap_binding *b = &m->port[p];

@@ -95,7 +95,7 @@ typedef struct {
     iomap_tx tx[IOMAP_MAX_TX_MESSAGES];
     size_t n_tx;
     e2e_rx_state cmd_e2e;
-    int last_ctrl_seq;  /* sequence number of the last accepted control frame; -1 = none yet */
+    int last_ctrl_seq;     /* sequence number of the last accepted control frame; -1 = none yet */
     uint64_t ctrl_repeats; /* control frames ignored as repetitions */
     bool e2e_check;
     uint8_t e2e_max_delta;

@@ -16,8 +16,8 @@
 
 #include <stdint.h>
 
-#define LAT_FINE_BINS 1000u   /* 1 us each: [0, 1 ms) */
-#define LAT_COARSE_BINS 990u  /* 100 us each: [1 ms, 100 ms) */
+#define LAT_FINE_BINS 1000u                             /* 1 us each: [0, 1 ms) */
+#define LAT_COARSE_BINS 990u                            /* 100 us each: [1 ms, 100 ms) */
 #define LAT_BINS (LAT_FINE_BINS + LAT_COARSE_BINS + 1u) /* + overflow */
 
 typedef struct {

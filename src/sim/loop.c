@@ -75,8 +75,8 @@ static const loop_report *make_report(loop *l, double torque_motor_nm)
 
 int loop_init(loop *l, const loop_config *cfg, plant *p, ssi *meter)
 {
-    if (cfg->steps_per_period == 0 || !(cfg->dt_s > 0.0) || cfg->cmd_timeout_periods == 0 ||
-        !(cfg->wob_n >= 0.0) || !isfinite(cfg->wob_n) || p == NULL || meter == NULL) {
+    if (cfg->steps_per_period == 0 || !(cfg->dt_s > 0.0) || cfg->cmd_timeout_periods == 0 || !(cfg->wob_n >= 0.0) ||
+        !isfinite(cfg->wob_n) || p == NULL || meter == NULL) {
         return -EINVAL;
     }
     *l = (loop){.cfg = *cfg, .plant = p, .ssi = meter, .wob_n = cfg->wob_n, .friction_scale = 1.0};

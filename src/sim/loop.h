@@ -34,7 +34,7 @@
 typedef enum { LOOP_MODE_COAST = 0, LOOP_MODE_TORQUE = 1, LOOP_MODE_SPEED = 2 } loop_mode;
 typedef enum {
     LOOP_STATE_INIT = 0,
-    LOOP_STATE_READY = 1,   /* waiting for START, or paused: plant frozen */
+    LOOP_STATE_READY = 1, /* waiting for START, or paused: plant frozen */
     LOOP_STATE_RUNNING = 2,
     LOOP_STATE_FAULT = 3,   /* watchdog: the fail-safe drives the plant */
     LOOP_STATE_STOPPED = 4, /* STOP request or shutdown: plant frozen */
@@ -72,22 +72,22 @@ typedef enum {
 } loop_failsafe;
 
 typedef struct {
-    unsigned steps_per_period;      /* plant steps per command period, >= 1 */
-    double dt_s;                    /* plant step; period = steps_per_period * dt_s */
-    unsigned cmd_timeout_periods;   /* watchdog, >= 1 */
+    unsigned steps_per_period;    /* plant steps per command period, >= 1 */
+    double dt_s;                  /* plant step; period = steps_per_period * dt_s */
+    unsigned cmd_timeout_periods; /* watchdog, >= 1 */
     loop_failsafe failsafe;
-    bool resume_needs_reset;        /* after a watchdog fault: true = only RESET clears it */
-    bool wait_for_start;            /* start READY (needs EMU_CTRL START) instead of RUNNING */
+    bool resume_needs_reset; /* after a watchdog fault: true = only RESET clears it */
+    bool wait_for_start;     /* start READY (needs EMU_CTRL START) instead of RUNNING */
     unsigned actuator_delay_periods;
     unsigned sensor_delay_periods;
-    double speed_noise_rad_s;       /* standard deviations of the sensor noise */
+    double speed_noise_rad_s; /* standard deviations of the sensor noise */
     double torque_noise_nm;
-    double speed_quantum_rad_s;     /* extra sensor quantisation; 0 = only the DBC's */
+    double speed_quantum_rad_s; /* extra sensor quantisation; 0 = only the DBC's */
     double torque_quantum_nm;
     uint64_t noise_seed;
-    double wob_n;                   /* initial weight on bit */
-    double depth_m;                 /* bit depth reported in AXIAL_STATE (torsional models: fixed) */
-    double string_weight_n;         /* buoyed string weight: hook load = weight - WOB */
+    double wob_n;           /* initial weight on bit */
+    double depth_m;         /* bit depth reported in AXIAL_STATE (torsional models: fixed) */
+    double string_weight_n; /* buoyed string weight: hook load = weight - WOB */
     /* The emulated VFD's inner speed loop for SPEED mode and the BRAKE fail-safe:
      * kp, ki, torque_max_nm are used; source, speed_rpm and ramp_s are set by the loop. */
     drive_params speed_loop;
@@ -101,35 +101,35 @@ typedef struct {
 
 typedef struct {
     loop_request request;
-    double wob_n;           /* applied from every EMU_CTRL frame; NaN = unchanged */
-    double friction_scale;  /* bit friction multiplier, from every frame; NaN = unchanged */
+    double wob_n;          /* applied from every EMU_CTRL frame; NaN = unchanged */
+    double friction_scale; /* bit friction multiplier, from every frame; NaN = unchanged */
     loop_fault_inject fault_inject;
 } loop_control;
 
 /* What the emulator says at the end of a period (or at time 0). */
 typedef struct {
-    uint64_t period;              /* periods simulated since start/reset */
-    uint64_t tick;                /* periods answered since start (paused ones too): the send schedule */
-    double t_s;                   /* simulated time */
+    uint64_t period; /* periods simulated since start/reset */
+    uint64_t tick;   /* periods answered since start (paused ones too): the send schedule */
+    double t_s;      /* simulated time */
     loop_state state;
     loop_fb_status fb_status;
-    uint32_t faults;              /* LOOP_FAULT_* */
+    uint32_t faults; /* LOOP_FAULT_* */
     loop_fault_inject fault_inject;
-    double meas_speed_rad_s;      /* as the drive sees it: delayed, noisy, quantised */
-    double meas_torque_nm;        /* torque sub */
-    double top_angle_rad;         /* within the revolution, [0, 2 pi) */
+    double meas_speed_rad_s; /* as the drive sees it: delayed, noisy, quantised */
+    double meas_torque_nm;   /* torque sub */
+    double top_angle_rad;    /* within the revolution, [0, 2 pi) */
     int64_t top_revolutions;
-    double bit_speed_rad_s;       /* true values, for the test tool */
+    double bit_speed_rad_s; /* true values, for the test tool */
     double bit_torque_nm;
     bool bit_stuck;
     double ssi;
     double wob_n;
-    double rop_m_s;               /* torsional models drill no hole: 0 */
+    double rop_m_s; /* torsional models drill no hole: 0 */
     double depth_m;
     double hook_load_n;
-    double torque_motor_nm;       /* applied to the plant this period */
-    uint64_t rx_commands;         /* TD_CMD frames seen */
-    uint64_t rx_rejected;         /* of those, rejected by E2E */
+    double torque_motor_nm; /* applied to the plant this period */
+    uint64_t rx_commands;   /* TD_CMD frames seen */
+    uint64_t rx_rejected;   /* of those, rejected by E2E */
     uint64_t overruns;
 } loop_report;
 
@@ -143,11 +143,11 @@ typedef struct {
     void *observer_ctx;
     loop_state state;
     uint32_t faults;
-    loop_command active;          /* command in force */
-    bool have_valid;              /* a valid command arrived since start/reset */
-    bool pending_valid;           /* a valid command arrived this period */
+    loop_command active; /* command in force */
+    bool have_valid;     /* a valid command arrived since start/reset */
+    bool pending_valid;  /* a valid command arrived this period */
     loop_command pending;
-    bool pending_rejected;        /* the newest command this period failed E2E */
+    bool pending_rejected; /* the newest command this period failed E2E */
     bool have_control;
     loop_control control;
     unsigned periods_without_valid;
@@ -164,7 +164,7 @@ typedef struct {
     chan_channel torque_sensor;
     drive speed_loop;
     double speed_loop_target_rad_s;
-    drive *internal_drive;        /* free mode: drives the plant instead of the commands */
+    drive *internal_drive; /* free mode: drives the plant instead of the commands */
     ssi *ssi;
     loop_report last;
 } loop;

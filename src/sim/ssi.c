@@ -13,8 +13,7 @@ size_t ssi_capacity(double window_s, double dt_s)
     return n < 1.0 ? 1 : (n > 1e9 ? 0 : (size_t)n);
 }
 
-int ssi_init(ssi *s, double window_s, double dt_s, double *ring, size_t *qmax, size_t *qmin,
-             size_t cap)
+int ssi_init(ssi *s, double window_s, double dt_s, double *ring, size_t *qmax, size_t *qmin, size_t cap)
 {
     const size_t n = ssi_capacity(window_s, dt_s);
     if (!s || !ring || !qmax || !qmin || n == 0 || cap < n) {
@@ -43,8 +42,7 @@ static void sum_add(ssi *s, double v)
 }
 
 /* Monotonic deque of ring slots (oldest first): drops the dominated back entries. */
-static void deque_push(const ssi *s, size_t *q, const size_t *head, size_t *len, size_t slot,
-                       int want_max)
+static void deque_push(const ssi *s, size_t *q, const size_t *head, size_t *len, size_t slot, int want_max)
 {
     const double v = s->ring[slot];
     while (*len > 0) {

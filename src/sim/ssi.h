@@ -21,20 +21,19 @@
 #include <stdint.h>
 
 typedef struct ssi {
-    size_t n;           /* window length in samples */
-    uint64_t pushed;    /* samples seen */
-    double *ring;       /* n values */
-    size_t *qmax, *qmin;/* ring of n sample indices (mod n) */
+    size_t n;            /* window length in samples */
+    uint64_t pushed;     /* samples seen */
+    double *ring;        /* n values */
+    size_t *qmax, *qmin; /* ring of n sample indices (mod n) */
     size_t max_head, max_len, min_head, min_len;
-    double sum, comp;   /* Neumaier sum of the window */
+    double sum, comp; /* Neumaier sum of the window */
 } ssi;
 
 /** Samples of a window_s window at dt_s (0 if the arguments are not > 0 and finite). */
 size_t ssi_capacity(double window_s, double dt_s);
 
 /** Sets up s on caller memory with room for cap samples (cap >= ssi_capacity). 0 or -EINVAL. */
-int ssi_init(ssi *s, double window_s, double dt_s, double *ring, size_t *qmax, size_t *qmin,
-             size_t cap);
+int ssi_init(ssi *s, double window_s, double dt_s, double *ring, size_t *qmax, size_t *qmin, size_t cap);
 
 /** Empties the window. */
 void ssi_reset(ssi *s);
