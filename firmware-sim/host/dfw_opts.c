@@ -27,38 +27,29 @@ typedef struct dfw_opt {
 
 static const char *const law_choices[] = {"pi", "softtorque", "ztorque", NULL};
 static const char *const zt_choices[] = {"estimate", "torque-sub", NULL};
+/* --overrun: in clk_overrun_policy order */
+static const char *const overrun_choices[] = {"catch-up", "skip", NULL};
 /* --string NAME: the rows of config/wells.h, in enum dfw_string order */
 static const char *const string_choices[] = {"5in-dp", "field-2dof", "well-b", NULL};
 static const well_data *const string_wells[] = {&well_5in_dp, &well_field_2dof, &well_b};
 _Static_assert(sizeof string_wells / sizeof string_wells[0] == DFW_STRING_WELL_B + 1, "one well per --string");
 _Static_assert(sizeof(enum fw_law) == sizeof(int) && sizeof(enum fw_zt_source) == sizeof(int) &&
-                   sizeof(enum dfw_string) == sizeof(int),
+                   sizeof(enum dfw_string) == sizeof(int) && sizeof(clk_overrun_policy) == sizeof(int),
                "choice options are stored as int");
-_Static_assert(FW_LAW_ZTORQUE == 2 && FW_ZT_TORQUE_SUB == 1, "choices in enum order");
+_Static_assert(FW_LAW_ZTORQUE == 2 && FW_ZT_TORQUE_SUB == 1 && CLK_OVERRUN_SKIP == 1, "choices in enum order");
 _Static_assert(E2E_MAX_DELTA_LIMIT == 14u, "--max-delta's help says 1..14");
 
-/* clang-format off: it would turn the braced row in each macro into a block */
+/* clang-format would turn the braced row of each macro into a block: */
+/* clang-format off */
 #define OFF(field) offsetof(dfw_opts, field)
-#define TEXT(name, field, arg, help) \
-    { \
-        {name, CONFIG_STRREF, "", OFF(field), 0, 0, 0, 0, NULL, help}, arg \
-    }
-#define FLAG(name, field, help) \
-    { \
-        {name, CONFIG_BOOL, "", OFF(field), 0, 0, 0, 0, NULL, help}, NULL \
-    }
+#define TEXT(name, field, arg, help) {{name, CONFIG_STRREF, "", OFF(field), 0, 0, 0, 0, NULL, help}, arg}
+#define FLAG(name, field, help) {{name, CONFIG_BOOL, "", OFF(field), 0, 0, 0, 0, NULL, help}, NULL}
 #define CHOICE(name, field, choices, arg, help) \
-    { \
-        {name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, help}, arg \
-    }
+    {{name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, help}, arg}
 #define NUM(name, field, arg, unit, lo, hi, flags, help) \
-    { \
-        {name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, flags, NULL, help}, arg \
-    }
+    {{name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, flags, NULL, help}, arg}
 #define WHOLE(name, field, lo, hi, help) \
-    { \
-        {name, CONFIG_INT, "", OFF(field), sizeof(long), lo, hi, 0, NULL, help}, "N" \
-    }
+    {{name, CONFIG_INT, "", OFF(field), sizeof(long), lo, hi, 0, NULL, help}, "N"}
 /* clang-format on */
 #define OPEN CONFIG_MIN_OPEN
 #define ANY HUGE_VAL
@@ -70,6 +61,9 @@ static const dfw_opt opts[] = {
     NUM("speed-rpm", speed_rpm, "N", "rpm", -327.67, 327.67, 0,
         "[rpm] top-drive speed setpoint (required), within TD_SpeedCmd's +-327.67"),
     FLAG("lockstep", lockstep, "wait for each TD_FB and answer it with exactly one TD_CMD (default: realtime)"),
+    CHOICE("overrun", overrun, overrun_choices, "POLICY",
+           "realtime, a late wake-up: skip (count the missed periods, resume on the grid; default) or "
+           "catch-up (count them and run them at once, at most 100)"),
     TEXT("dbc", dbc, "FILE",
          "message catalog (default dbc/drillstring.dbc, else <exe>/../share/drillhil/drillstring.dbc)"),
     CHOICE("string", string, string_choices, "NAME",
@@ -150,6 +144,7 @@ static void set_defaults(dfw_opts *o)
     o->law = FW_LAW_PI;
     o->zt_source = FW_ZT_ESTIMATE;
     o->string = DFW_STRING_5IN_DP;
+    o->overrun = CLK_OVERRUN_SKIP;
     o->kz = 0.25;
     o->torque_max_nm = 60000.0;
     o->torque_rate_nm_s = 100000.0;

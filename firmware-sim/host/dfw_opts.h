@@ -16,6 +16,7 @@
 
 #include "firmware-sim/core/fw.h"
 #include "firmware-sim/core/fw_tune.h"
+#include "sim/clock.h"
 
 /* The string presets of docs/firmware.md ("Tuning from pipe data"): the rows of
  * config/wells.h, the emulator's presets' own data. */
@@ -34,6 +35,7 @@ typedef struct dfw_opts {
     enum dfw_string string;
     double speed_rpm;
     bool lockstep, quiet;
+    clk_overrun_policy overrun; /* realtime: skip (default) or catch-up (sim/clock.h) */
     /* tuning inputs (SI units); meaningful when the matching given[] is set,
      * else taken from the preset */
     double pipe_od_m, pipe_id_m, pipe_length_m, g_pa, rho_kg_m3;

@@ -59,10 +59,9 @@ typedef struct dfw_run {
     bool sent_any;        /* a TD_CMD went out (TD_FbStatus counts from then on) */
     uint64_t good_streak; /* good periods in the safe state, for --auto-reset */
     uint64_t periods, stale, safe_entries, resets;
-    clk_overrun_policy overrun; /* realtime: skip (the default) or catch up */
-    clk_state clock;            /* deadlines, receive waits, overruns */
-    double t_s;                 /* time of the current period */
-    double last_cmd_nm;         /* last torque command sent */
+    clk_state clock;    /* deadlines, receive waits, overruns */
+    double t_s;         /* time of the current period */
+    double last_cmd_nm; /* last torque command sent */
 } dfw_run;
 
 /* The feedback's verdict as a fault reason, or NULL when it is usable. */
@@ -238,7 +237,7 @@ static int wait_for_first_fb(dfw_run *r, int64_t since_start_ns)
     return 0;
 }
 
-/* Realtime: absolute deadlines every dt (sim/clock.h, overruns per r->overrun); at each one,
+/* Realtime: absolute deadlines every dt (sim/clock.h, overruns per r->opt.overrun); at each one,
  * the frames that came in since the last are checked in order and the newest good one is used. */
 static int run_realtime(dfw_run *r)
 {
@@ -314,7 +313,7 @@ static int load_timing(dfw_run *r, dbc_db *db, const char *path, double *period_
     if (!dfw_opts_given(&r->opt, "fb-timeout-ms")) {
         r->opt.fb_timeout_ms = r->opt.lockstep ? 1000.0 : 5.0 * *period_ms;
     }
-    const clk_config cc = {r->opt.lockstep ? CLK_LOCKSTEP : CLK_REALTIME, r->overrun, llround(r->dt_s * 1e9),
+    const clk_config cc = {r->opt.lockstep ? CLK_LOCKSTEP : CLK_REALTIME, r->opt.overrun, llround(r->dt_s * 1e9),
                            DFW_MAX_CATCH_UP, true};
     if (clk_init(&r->clock, &cc, clk_monotonic(), NULL) != 0) {
         fprintf(stderr, "drive-fw: period %g ms: too short for the clock\n", *period_ms);
@@ -401,7 +400,6 @@ static int run(dfw_run *r, dbc_db *db)
 int main(int argc, char **argv)
 {
     static dfw_run r; /* large (CSV buffer): kept off the stack */
-    r.overrun = CLK_OVERRUN_SKIP;
     switch (dfw_opts_parse(&r.opt, argc, argv, stdout, stderr)) {
     case DFW_PARSE_HELP:
         return 0;

@@ -15,20 +15,12 @@ static const char *const yes_no[] = {"no", "yes", NULL};
 /* index = clk_overrun_policy (sim/clock.h) */
 static const char *const overrun_choices[] = {"catch-up", "skip", NULL};
 
-/* clang-format off: it would turn the braced row in each macro into a block */
+/* clang-format would turn the braced row of each macro into a block: */
+/* clang-format off */
 #define OFF(field) offsetof(hil_config, field)
-#define DBL(name, unit, field, lo, hi, doc) \
-    { \
-        name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, 0, NULL, doc \
-    }
-#define INT(name, unit, field, lo, hi, doc) \
-    { \
-        name, CONFIG_INT, unit, OFF(field), 0, lo, hi, 0, NULL, doc \
-    }
-#define ENUM(name, field, choices, doc) \
-    { \
-        name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, doc \
-    }
+#define DBL(name, unit, field, lo, hi, doc) {name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, 0, NULL, doc}
+#define INT(name, unit, field, lo, hi, doc) {name, CONFIG_INT, unit, OFF(field), 0, lo, hi, 0, NULL, doc}
+#define ENUM(name, field, choices, doc) {name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, doc}
 /* clang-format on */
 
 static const config_key loop_keys[] = {

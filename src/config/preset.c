@@ -21,20 +21,13 @@ static const char *const model_choices[] = {"seed2dof", "twodof", "lumped", "wav
 static const char *const integrator_choices[] = {"rk4", "symplectic", NULL};
 static const char *const source_choices[] = {"sine", "torque", "speed", "trace", NULL};
 
-/* clang-format off: it would turn the braced row in each macro into a block */
+/* clang-format would turn the braced row of each macro into a block: */
+/* clang-format off */
 #define OFF(field) offsetof(sim_config, field)
 #define DBL(name, unit, field, lo, hi, flags, doc) \
-    { \
-        name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, flags, NULL, doc \
-    }
-#define INT(name, field, lo, hi, doc) \
-    { \
-        name, CONFIG_INT, "", OFF(field), 0, lo, hi, 0, NULL, doc \
-    }
-#define ENUM(name, field, choices, doc) \
-    { \
-        name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, doc \
-    }
+    {name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, flags, NULL, doc}
+#define INT(name, field, lo, hi, doc) {name, CONFIG_INT, "", OFF(field), 0, lo, hi, 0, NULL, doc}
+#define ENUM(name, field, choices, doc) {name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, doc}
 /* clang-format on */
 #define BIG 1e12
 #define OPEN CONFIG_MIN_OPEN

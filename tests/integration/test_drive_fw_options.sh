@@ -50,6 +50,7 @@ expect_bad --rho "${ok[@]}" --string field-2dof --rho 7000
 expect_bad --string "${ok[@]}" --string granite
 expect_bad --zt-source "${ok[@]}" --zt-source guess
 expect_bad --torque-max "${ok[@]}" --torque-max inf
+expect_bad --overrun "${ok[@]}" --overrun never
 expect_bad --torque-rate "${ok[@]}" --torque-rate 0
 expect_bad --period-ms "${ok[@]}" --period-ms -10
 expect_bad --max-delta "${ok[@]}" --max-delta 15
