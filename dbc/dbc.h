@@ -9,22 +9,40 @@
  *
  * What is parsed: VERSION, BU_, BO_ (bit 31 of the ID = extended 29-bit ID),
  * SG_ (both byte orders, signed/unsigned, 1..64 bits, factor/offset, [min|max],
- * unit, receivers, simple multiplexing "M" / "mN"), CM_ (global, BU_, BO_, SG_),
+ * unit, receivers, multiplexing "M" / "mN" / nested "mNM"), SG_MUL_VAL_ (the switch
+ * and the value ranges of a multiplexed signal), CM_ (global, BU_, BO_, SG_),
  * VAL_, BA_DEF_ / BA_DEF_DEF_ / BA_ (the message attributes GenMsgCycleTime and
  * DrillhilE2E are interpreted; all other attributes are checked for syntax and
  * skipped), SIG_VALTYPE_ (1 = IEEE float 32, 2 = IEEE double 64).
  * Skipped after a syntax check up to their ';': NS_ (its indented list), BS_,
  * VAL_TABLE_, BO_TX_BU_, EV_, ENVVAR_DATA_, SGTYPE_, SIG_GROUP_, SIG_TYPE_REF_,
- * SG_MUL_VAL_, CAT_DEF_, CAT_, FILTER, BA_DEF_REL_, BA_REL_, BA_DEF_DEF_REL_,
+ * CAT_DEF_, CAT_, FILTER, BA_DEF_REL_, BA_REL_, BA_DEF_DEF_REL_,
  * BA_DEF_SGTYPE_, BA_SGTYPE_, SGTYPE_VAL_, BU_SG_REL_, BU_EV_REL_, BU_BO_REL_.
  *
- * Rejected with a diagnostic (file:line:col: message) and no partial result:
- * syntax errors, a line that ends early, numbers that do not parse or do not
- * fit, a signal that does not fit the message's DLC (or 64 bytes), float
- * signals whose length is not 32/64, duplicate message names or IDs, duplicate
- * signal names within a message, references (CM_, VAL_, BA_, SIG_VALTYPE_) to
- * unknown messages or signals, a multiplexed signal without a switch, more than
- * one switch in a message, unterminated strings.
+ * Every problem of a file is reported in one pass, each as a diagnostic
+ * (file:line:col: warning|error: message); a statement with an error is skipped
+ * up to the next statement and parsing goes on.
+ *
+ * Warnings (the file loads; the repair is in the message and in docs/traces.md):
+ * a UTF-8 byte-order mark (skipped), a missing ';' at the end of a line (the line
+ * ends the statement), a name that starts with a digit (accepted), a duplicate
+ * node name (the second ignored), a 29-bit ID without the bit-31 flag (taken as
+ * extended), [min|max] with min > max (no range), a signal that runs past its
+ * message's DLC (kept; it decodes only from a frame long enough), CM_ SG_
+ * without a signal name and CM_ / VAL_ / BA_ / SIG_VALTYPE_ / SG_MUL_VAL_
+ * naming a message, signal or node that does not exist (the statement ignored),
+ * SG_MUL_VAL_ for a signal that is not multiplexed (ignored), unknown keywords
+ * (the statement skipped).
+ *
+ * Errors (the load fails, no partial result): syntax errors, a line that ends
+ * early, numbers that do not parse or do not fit, a zero factor, a signal of 0 or
+ * more than 64 bits, float signals whose length is not 32/64, an ID beyond 29
+ * bits, duplicate message names or IDs, duplicate signal names within a message,
+ * a multiplexed signal without a switch (or with several and no SG_MUL_VAL_
+ * saying which), an SG_MUL_VAL_ switch that is not a switch, a multiplexer cycle,
+ * a non-integer switch, unterminated strings, NUL bytes.
+ * With dbc_load_opts.strict every warning is an error (the historical behaviour;
+ * dbc_load_file and dbc_load_string load strictly).
  *
  * Byte orders: @1 = Intel (little endian), the start bit is the LSB, bits are
  * numbered 8*byte + bit. @0 = Motorola (big endian), the start bit is the MSB in
@@ -45,13 +63,24 @@
 /** Largest frame the engine packs: CAN FD, 64 bytes. */
 #define DBC_MAX_DLC 64u
 
-/** Where and why a load failed. line and col are 1-based; 0 when unknown. */
+/** At most this many diagnostics are kept per load (dbc_db.diags); the rest are counted. */
+#define DBC_MAX_DIAGS 1000u
+
+typedef enum { DBC_SEV_ERROR, DBC_SEV_WARNING } dbc_severity;
+
+/** Where and why a load failed (or warned). line and col are 1-based; 0 when unknown. */
 typedef struct {
     char file[256];
     unsigned line;
     unsigned col;
     char message[200];
+    dbc_severity severity;
 } dbc_diag;
+
+/** How dbc_load_*_opts loads. Zero-initialised: lenient. */
+typedef struct {
+    bool strict; /* every warning is an error: the load fails */
+} dbc_load_opts;
 
 typedef enum { DBC_INTEL, DBC_MOTOROLA } dbc_byte_order;
 typedef enum { DBC_VT_INT, DBC_VT_FLOAT32, DBC_VT_FLOAT64 } dbc_value_type;
@@ -61,13 +90,18 @@ typedef enum {
     DBC_MUX_MULTIPLEXED, /* "mN": present when the switch's raw value is N */
 } dbc_mux_kind;
 
+/** Switch raw values lo..hi (inclusive) for which a multiplexed signal is present. */
+typedef struct {
+    uint64_t lo, hi;
+} dbc_mux_range;
+
 /** One VAL_ entry: raw value -> name. */
 typedef struct {
     int64_t value;
     char *name;
 } dbc_value;
 
-typedef struct {
+typedef struct dbc_signal {
     char *name;
     unsigned start_bit; /* as written in the DBC (Intel: LSB, Motorola: MSB) */
     unsigned length;    /* bits, 1..64 */
@@ -83,8 +117,13 @@ typedef struct {
     char **receivers; /* n_receivers names (Vector__XXX included as written) */
     size_t n_receivers;
     char *comment; /* NULL when none */
-    dbc_mux_kind mux;
-    uint32_t mux_value; /* DBC_MUX_MULTIPLEXED only */
+    dbc_mux_kind mux;   /* "mNM" (nested) is DBC_MUX_MULTIPLEXED with is_switch set */
+    uint32_t mux_value; /* DBC_MUX_MULTIPLEXED only: the N of mN as written */
+    bool is_switch;     /* "M" or "mNM": other signals select on its raw value */
+    const struct dbc_signal *mux_parent; /* multiplexed: the switch it selects on (SG_MUL_VAL_,
+                                          * else the message's only "M") */
+    dbc_mux_range *mux_ranges; /* SG_MUL_VAL_ ranges (n_mux_ranges); none: present at mux_value */
+    size_t n_mux_ranges;
     dbc_value *values;  /* VAL_ table, n_values entries, in file order */
     size_t n_values;
     unsigned layout_pos; /* derived: Intel = start_bit; Motorola = MSB as 8*byte + (7 - bit) */
@@ -101,7 +140,7 @@ typedef struct {
     bool e2e;            /* DrillhilE2E = 1: byte 0 CRC, low nibble of byte 1 counter (dbc/e2e.h) */
     dbc_signal *signals; /* n_signals, in file order */
     size_t n_signals;
-    const dbc_signal *mux_switch; /* NULL when not multiplexed */
+    const dbc_signal *mux_switch; /* the (first) top-level switch "M"; NULL when not multiplexed */
 } dbc_message;
 
 typedef struct {
@@ -112,6 +151,13 @@ typedef struct {
     dbc_message *messages; /* in file order */
     size_t n_messages;
     char *comment; /* global CM_, NULL when none */
+    uint32_t *id_slots; /* hash of (ID, extended) -> message index + 1; id_mask + 1 slots */
+    size_t id_mask;
+    dbc_diag *diags;          /* dbc_load_*_opts: every diagnostic in file order (at most
+                               * DBC_MAX_DIAGS), freed by dbc_free */
+    size_t n_diags;
+    size_t n_errors;          /* counted, also beyond DBC_MAX_DIAGS */
+    size_t n_warnings;
 } dbc_db;
 
 /**
@@ -128,13 +174,25 @@ int dbc_load_file(dbc_db *db, const char *path, dbc_diag *diag);
  * in diagnostics. */
 int dbc_load_string(dbc_db *db, const char *text, const char *name, dbc_diag *diag);
 
+/**
+ * As dbc_load_file / dbc_load_string, lenient unless opts->strict (opts NULL: lenient), and
+ * keeping every diagnostic in db->diags: on success the warnings, on failure (-EBADMSG) the
+ * errors and warnings; *db then holds no messages but the diagnostics, so a caller must
+ * dbc_free it after either outcome. first (may be NULL) gets the first error, or when there is
+ * none the first warning (message empty when the file is clean).
+ */
+int dbc_load_file_opts(dbc_db *db, const char *path, const dbc_load_opts *opts, dbc_diag *first);
+int dbc_load_string_opts(dbc_db *db, const char *text, const char *name, const dbc_load_opts *opts,
+                         dbc_diag *first);
+
 /** Release everything dbc_load_* allocated; *db becomes empty. NULL-safe. */
 void dbc_free(dbc_db *db);
 
-/** "file:line:col: message" into buf (always NUL-terminated when size > 0). Returns buf. */
+/** "file:line:col: error: message" ("warning: " for a warning; "file: message" when the line
+ * is unknown) into buf (always NUL-terminated when size > 0). Returns buf. */
 char *dbc_diag_format(const dbc_diag *diag, char *buf, size_t size);
 
-/** Lookups: NULL when not found. */
+/** Lookups: NULL when not found. dbc_message_by_id takes constant time (a hash table). */
 const dbc_message *dbc_message_by_name(const dbc_db *db, const char *name);
 const dbc_message *dbc_message_by_id(const dbc_db *db, uint32_t id, bool extended);
 const dbc_signal *dbc_signal_by_name(const dbc_message *msg, const char *name);
@@ -189,8 +247,10 @@ int dbc_signal_encode(const dbc_signal *sig, double physical, uint8_t *data, siz
 
 /**
  * Whether sig is carried by this frame: true for non-multiplexed signals and the
- * switch, for an mN signal true when the switch's raw value in data is N.
- * False when the switch lies beyond len.
+ * top-level switch; for a multiplexed signal true when its switch is carried and
+ * the switch's raw value in data is in its SG_MUL_VAL_ ranges (or is its mN
+ * value when it has none), following nested switches up to the top one.
+ * False when a switch lies beyond len. Bounded: at most n_signals levels.
  */
 bool dbc_signal_active(const dbc_message *msg, const dbc_signal *sig, const uint8_t *data, size_t len);
 

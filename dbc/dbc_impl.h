@@ -4,11 +4,15 @@
  *   dbc_lex.c    the tokenizer and the token readers (dbc_take_*), diagnostics
  *   dbc_parse.c  one function per statement (BO_, SG_, CM_, VAL_, BA_DEF_, BA_, ...)
  *   dbc.c        dbc_load_*, dbc_free, dbc_diag_format
+ *   dbc_mux.c    SG_MUL_VAL_, resolving (nested) multiplexers, the ID hash table
  *   dbc_pack.c   lookups, value tables, pack/unpack
  *
- * The parser builds the database in place and records only the first error (p->err, a
- * negative errno: -EBADMSG with p->diag filled, or -ENOMEM); every reader returns false or
- * NULL once it has failed, so a statement stops at its first problem.
+ * The parser builds the database in place. Each problem becomes a diagnostic in db->diags
+ * (dbc_set_diag: an error, dbc_warn: a warning, an error under --strict). p->err is the
+ * current statement's first error: every reader returns false or NULL once it is set, so a
+ * statement stops at its first problem; dbc.c then drops what the statement half built and
+ * skips to the next statement (a keyword first on its line), so that one pass reports every
+ * problem. -ENOMEM is fatal (p->oom).
  */
 #ifndef DRILLHIL_DBC_IMPL_H
 #define DRILLHIL_DBC_IMPL_H
@@ -18,7 +22,8 @@
 
 #include "dbc/dbc.h"
 
-typedef enum { DBC_TOK_EOF, DBC_TOK_IDENT, DBC_TOK_NUM, DBC_TOK_STR, DBC_TOK_PUNCT } dbc_tok_kind;
+/* DBC_TOK_BAD: a character no token starts with (already reported by the lexer). */
+typedef enum { DBC_TOK_EOF, DBC_TOK_IDENT, DBC_TOK_NUM, DBC_TOK_STR, DBC_TOK_PUNCT, DBC_TOK_BAD } dbc_tok_kind;
 
 typedef struct {
     dbc_tok_kind kind;
@@ -26,7 +31,16 @@ typedef struct {
     size_t len;        /* DBC_TOK_STR: raw length between the quotes */
     unsigned line, col;
     unsigned end_line, end_col; /* position just after the token */
+    bool bol;                   /* the first token of its line */
+    bool digit_start;           /* DBC_TOK_IDENT that starts with a digit ("2WD_State") */
 } dbc_token;
+
+/* An SG_MUL_VAL_ read: signal sig of message msg selects on signal sw (indices, resolved to
+ * pointers by dbc_parse_finish once no array moves any more). */
+typedef struct {
+    size_t msg, sig, sw;
+    unsigned line, col;
+} dbc_mulval;
 
 /* Parse-time attributes of one message, resolved against the defaults by dbc_parse_finish(). */
 typedef struct {
@@ -41,20 +55,35 @@ typedef struct {
     unsigned line, col;
     dbc_token tok;                /* current, not yet consumed */
     unsigned prev_line, prev_col; /* just after the last consumed token */
-    dbc_diag *diag;
     const char *name;
     dbc_db *db;
     dbc_msg_attr *attr; /* one per db->messages, same index */
+    dbc_mulval *mulval;
+    size_t n_mulval;
     long cycle_default;
     int e2e_default;
-    int err; /* first error, 0 while fine */
+    int err;     /* the current statement's first error, 0 while fine */
+    bool oom;    /* out of memory: parsing stops */
+    bool strict; /* warnings are errors */
+    bool quiet;  /* skipping a failed statement: its later problems are consequences */
+    const char *stmt; /* keyword of the statement being parsed, for diagnostics */
+    bool orphan_sg;   /* the last BO_ failed: its SG_ lines are skipped without a word */
+    bool sg_added;    /* the current SG_ has added its signal (to drop when it fails) */
 } dbc_parser;
 
 /* --- dbc_lex.c ----------------------------------------------------------- */
 
-/** Record a syntax error (-EBADMSG) at line:col; a later error does not replace the first. */
+/** Record an error (-EBADMSG) at line:col that stops the statement; only the statement's
+ * first one is reported. */
 void dbc_set_diag(dbc_parser *p, unsigned line, unsigned col, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
+
+/** Record a tolerated deviation at line:col (an error under strict); the statement goes on. */
+void dbc_warn(dbc_parser *p, unsigned line, unsigned col, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+
+/** True when the current token is a statement keyword that starts its line (where a failed
+ * or unterminated statement ends). */
+bool dbc_at_statement(const dbc_parser *p);
 
 /** Record -ENOMEM. */
 void dbc_set_oom(dbc_parser *p);
@@ -76,7 +105,10 @@ void dbc_expected(dbc_parser *p, const char *what);
 /** Consume punctuation c, or record an error and return false. */
 bool dbc_expect_punct(dbc_parser *p, char c);
 
-/** Consume tokens up to and including the next ';'. */
+/** The ';' that ends a statement; a missing one at the end of a line is a warning. */
+void dbc_expect_semicolon(dbc_parser *p);
+
+/** Consume tokens up to and including the next ';' (or up to the next statement). */
 void dbc_skip_to_semicolon(dbc_parser *p);
 
 /* Token readers: consume the token and return it converted, or record an error (what names
@@ -94,13 +126,45 @@ bool dbc_grow(dbc_parser *p, void **arr, size_t n, size_t elem);
 
 /* --- dbc_parse.c --------------------------------------------------------- */
 
+/** `id` of a reference (CM_, VAL_, BA_, SIG_VALTYPE_, SG_MUL_VAL_): its message; NULL after a
+ * syntax error or, for an unknown ID, after a warning and skipping the statement. */
+dbc_message *dbc_ref_message(dbc_parser *p);
+
+/** A signal name of m, as dbc_ref_message. */
+dbc_signal *dbc_ref_signal(dbc_parser *p, dbc_message *m);
+
+/** Whether s[0..n-1] is a statement keyword (BO_, SG_, CM_, VERSION, ...). */
+bool dbc_is_keyword(const char *s, size_t n);
+
 /** Parse one statement, starting at its keyword (p->tok). */
 void dbc_parse_statement(dbc_parser *p);
+
+/** Drop what a failed statement half built (a message or signal without all its fields). */
+void dbc_parse_drop_partial(dbc_parser *p, const dbc_token *kw);
 
 /** Multiplexing and attribute defaults, once every statement is in. */
 void dbc_parse_finish(dbc_parser *p);
 
+/* --- dbc_mux.c ----------------------------------------------------------- */
+
+/** SG_MUL_VAL_ msg-id signal switch lo-hi, ... ; */
+void dbc_parse_mul_val(dbc_parser *p);
+
+/** Each multiplexed signal's switch, checked (a switch, acyclic, integer). */
+void dbc_mux_resolve(dbc_parser *p, size_t msg_index);
+
+/** Fill db->id_slots for dbc_message_by_id. */
+void dbc_build_id_index(dbc_parser *p);
+
+/* --- dbc.c --------------------------------------------------------------- */
+
+void dbc_free_signal(dbc_signal *s);
+void dbc_free_message(dbc_message *m);
+
 /* --- dbc_pack.c ---------------------------------------------------------- */
+
+/** Slot of (id, extended) in db->id_slots: its message, or the empty slot it would take. */
+size_t dbc_id_slot(const dbc_db *db, uint32_t id, bool extended);
 
 /** Signal of m named by name[0..len-1] (not NUL-terminated), or NULL. */
 dbc_signal *dbc_find_sig(const dbc_message *m, const char *name, size_t len);

@@ -14,21 +14,56 @@
 
 #define NUM_TEXT_MAX 64u
 
+/* One diagnostic into db->diags (bounded by DBC_MAX_DIAGS; the counts go on). */
+static void add_diag(dbc_parser *p, dbc_severity sev, unsigned line, unsigned col, const char *fmt, va_list ap)
+{
+    dbc_db *db = p->db;
+    if (sev == DBC_SEV_ERROR) {
+        db->n_errors++;
+    } else {
+        db->n_warnings++;
+    }
+    if (db->n_diags >= DBC_MAX_DIAGS) {
+        return;
+    }
+    dbc_diag *a = realloc(db->diags, (db->n_diags + 1u) * sizeof *a);
+    if (a == NULL) {
+        p->oom = true;
+        return;
+    }
+    db->diags = a;
+    dbc_diag *d = &a[db->n_diags++];
+    memset(d, 0, sizeof *d);
+    snprintf(d->file, sizeof d->file, "%s", p->name);
+    d->line = line;
+    d->col = col;
+    d->severity = sev;
+    vsnprintf(d->message, sizeof d->message, fmt, ap);
+}
+
 void dbc_set_diag(dbc_parser *p, unsigned line, unsigned col, const char *fmt, ...)
 {
     if (p->err != 0) {
-        return; /* keep the first error: later ones are consequences */
+        return; /* keep the statement's first error: later ones are consequences */
     }
     p->err = -EBADMSG;
-    if (p->diag == NULL) {
+    if (p->quiet) {
         return;
     }
-    snprintf(p->diag->file, sizeof p->diag->file, "%s", p->name);
-    p->diag->line = line;
-    p->diag->col = col;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(p->diag->message, sizeof p->diag->message, fmt, ap);
+    add_diag(p, DBC_SEV_ERROR, line, col, fmt, ap);
+    va_end(ap);
+}
+
+void dbc_warn(dbc_parser *p, unsigned line, unsigned col, const char *fmt, ...)
+{
+    if (p->quiet || p->err != 0) {
+        return;
+    }
+    va_list ap;
+    va_start(ap, fmt);
+    add_diag(p, p->strict ? DBC_SEV_ERROR : DBC_SEV_WARNING, line, col, fmt, ap);
     va_end(ap);
 }
 
@@ -36,6 +71,7 @@ void dbc_set_oom(dbc_parser *p)
 {
     dbc_set_diag(p, p->tok.line, p->tok.col, "out of memory");
     p->err = -ENOMEM;
+    p->oom = true;
 }
 
 static char cur(const dbc_parser *p)
@@ -67,19 +103,21 @@ static bool is_ident_char(char c)
     return is_ident_start(c) || dbc_is_digit(c);
 }
 
-/* Blanks and // comments (tolerated: some generators write them). */
-static void skip_blank(dbc_parser *p)
+/* Blanks and // comments (tolerated: some generators write them). True when a line ended. */
+static bool skip_blank(dbc_parser *p)
 {
+    bool nl = false;
     for (;;) {
         char c = cur(p);
         if (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v') {
+            nl = nl || c == '\n';
             advance(p);
         } else if (c == '/' && p->text[p->pos + 1] == '/') {
             while (cur(p) != '\0' && cur(p) != '\n') {
                 advance(p);
             }
         } else {
-            return;
+            return nl;
         }
     }
 }
@@ -99,7 +137,8 @@ static void skip_digits(dbc_parser *p)
     }
 }
 
-/* [sign] digits [. digits] [e [sign] digits]; false (error set) when letters follow. */
+/* [sign] digits [. digits] [e [sign] digits]; false (error set) when letters follow, except
+ * after plain digits: then it is a name that starts with a digit (t becomes an identifier). */
 static bool lex_number(dbc_parser *p, dbc_token *t)
 {
     if (cur(p) == '-' || cur(p) == '+') {
@@ -118,10 +157,20 @@ static bool lex_number(dbc_parser *p, dbc_token *t)
         }
         skip_digits(p);
     }
-    if (is_ident_char(cur(p))) {
-        dbc_set_diag(p, t->line, t->col, "malformed number");
-        return false;
+    if (!is_ident_char(cur(p))) {
+        return true;
     }
+    for (const char *c = t->start; c < p->text + p->pos; c++) {
+        if (!dbc_is_digit(*c)) {
+            dbc_set_diag(p, t->line, t->col, "malformed number");
+            return false;
+        }
+    }
+    while (is_ident_char(cur(p))) {
+        advance(p);
+    }
+    t->kind = DBC_TOK_IDENT;
+    t->digit_start = true;
     return true;
 }
 
@@ -150,8 +199,11 @@ static bool lex_string(dbc_parser *p, dbc_token *t)
 
 void dbc_lex(dbc_parser *p)
 {
-    skip_blank(p);
+    const bool first = p->tok.line == 0; /* nothing lexed yet */
+    const bool nl = skip_blank(p);
     dbc_token *t = &p->tok;
+    t->bol = first || nl;
+    t->digit_start = false;
     t->line = p->line;
     t->col = p->col;
     t->start = p->text + p->pos;
@@ -179,11 +231,12 @@ void dbc_lex(dbc_parser *p)
         advance(p);
     } else {
         dbc_set_diag(p, t->line, t->col, "unexpected character '%c'", (c >= 0x20 && c < 0x7f) ? c : '?');
-        ok = false;
+        t->kind = DBC_TOK_BAD;
+        t->len = 1;
+        advance(p);
     }
     if (!ok) {
-        t->kind = DBC_TOK_EOF;
-        return;
+        t->kind = p->text[p->pos] == '\0' ? DBC_TOK_EOF : DBC_TOK_BAD;
     }
     t->end_line = p->line;
     t->end_col = p->col;
@@ -233,12 +286,26 @@ bool dbc_expect_punct(dbc_parser *p, char c)
     return true;
 }
 
-void dbc_skip_to_semicolon(dbc_parser *p)
+bool dbc_at_statement(const dbc_parser *p)
 {
-    while (p->err == 0 && p->tok.kind != DBC_TOK_EOF && !dbc_tok_punct(p, ';')) {
-        dbc_consume(p);
+    return p->tok.kind == DBC_TOK_IDENT && p->tok.bol && dbc_is_keyword(p->tok.start, p->tok.len);
+}
+
+void dbc_expect_semicolon(dbc_parser *p)
+{
+    if (p->err == 0 && !dbc_tok_punct(p, ';') && (p->tok.kind == DBC_TOK_EOF || p->tok.bol)) {
+        dbc_warn(p, p->prev_line, p->prev_col, "missing ';' (the statement ends with its line)");
+        return;
     }
     dbc_expect_punct(p, ';');
+}
+
+void dbc_skip_to_semicolon(dbc_parser *p)
+{
+    while (p->err == 0 && p->tok.kind != DBC_TOK_EOF && !dbc_tok_punct(p, ';') && !dbc_at_statement(p)) {
+        dbc_consume(p);
+    }
+    dbc_expect_semicolon(p);
 }
 
 static char *dup_range(dbc_parser *p, const char *s, size_t n)
@@ -259,6 +326,10 @@ char *dbc_take_ident(dbc_parser *p, const char *what)
     if (p->tok.kind != DBC_TOK_IDENT) {
         dbc_expected(p, what);
         return NULL;
+    }
+    if (p->tok.digit_start) {
+        dbc_warn(p, p->tok.line, p->tok.col, "%s '%.*s' starts with a digit (accepted)", what,
+                 (int)(p->tok.len > 64 ? 64 : p->tok.len), p->tok.start);
     }
     char *s = dup_range(p, p->tok.start, p->tok.len);
     if (s != NULL) {
@@ -292,8 +363,21 @@ char *dbc_take_string(dbc_parser *p, const char *what)
     return s;
 }
 
+/* A digit followed by letters is lexed as a name; where a number is due it is a bad number. */
+static bool malformed_number(dbc_parser *p)
+{
+    if (p->tok.kind == DBC_TOK_IDENT && p->tok.digit_start) {
+        dbc_set_diag(p, p->tok.line, p->tok.col, "malformed number");
+        return true;
+    }
+    return false;
+}
+
 bool dbc_take_double(dbc_parser *p, const char *what, double *out)
 {
+    if (malformed_number(p)) {
+        return false;
+    }
     if (p->tok.kind != DBC_TOK_NUM) {
         dbc_expected(p, what);
         return false;
@@ -320,6 +404,9 @@ bool dbc_take_double(dbc_parser *p, const char *what, double *out)
 bool dbc_take_int(dbc_parser *p, const char *what, long long lo, unsigned long long hi, long long *out_s,
                   unsigned long long *out_u)
 {
+    if (malformed_number(p)) {
+        return false;
+    }
     if (p->tok.kind != DBC_TOK_NUM) {
         dbc_expected(p, what);
         return false;

@@ -39,16 +39,11 @@ const dbc_message *dbc_message_by_name(const dbc_db *db, const char *name)
 
 const dbc_message *dbc_message_by_id(const dbc_db *db, uint32_t id, bool extended)
 {
-    if (db == NULL) {
+    if (db == NULL || db->id_slots == NULL) {
         return NULL;
     }
-    for (size_t i = 0; i < db->n_messages; i++) {
-        const dbc_message *m = &db->messages[i];
-        if (m->id == id && m->extended == extended && !dbc_is_independent_msg(m->name)) {
-            return m;
-        }
-    }
-    return NULL;
+    uint32_t slot = db->id_slots[dbc_id_slot(db, id, extended)];
+    return slot != 0 ? &db->messages[slot - 1u] : NULL;
 }
 
 const dbc_signal *dbc_signal_by_name(const dbc_message *msg, const char *name)
@@ -308,17 +303,36 @@ int dbc_signal_encode(const dbc_signal *sig, double physical, uint8_t *data, siz
     return sat ? DBC_SATURATED : 0;
 }
 
+/* Whether the switch value sw selects s: its SG_MUL_VAL_ ranges, else its mN value. */
+static bool selected(const dbc_signal *s, uint64_t sw)
+{
+    if (s->n_mux_ranges == 0) {
+        return sw == s->mux_value;
+    }
+    for (size_t i = 0; i < s->n_mux_ranges; i++) {
+        if (sw >= s->mux_ranges[i].lo && sw <= s->mux_ranges[i].hi) {
+            return true;
+        }
+    }
+    return false;
+}
+
 bool dbc_signal_active(const dbc_message *msg, const dbc_signal *sig, const uint8_t *data, size_t len)
 {
     if (msg == NULL || sig == NULL) {
         return false;
     }
-    if (sig->mux != DBC_MUX_MULTIPLEXED) {
-        return true;
+    /* up the chain of nested switches; the loader refuses loops, the bound is a guard */
+    for (size_t depth = 0; depth <= msg->n_signals; depth++) {
+        if (sig->mux != DBC_MUX_MULTIPLEXED) {
+            return true;
+        }
+        const dbc_signal *sw = sig->mux_parent != NULL ? sig->mux_parent : msg->mux_switch;
+        uint64_t raw;
+        if (sw == NULL || dbc_signal_decode_raw(sw, data, len, &raw) != 0 || !selected(sig, raw)) {
+            return false;
+        }
+        sig = sw;
     }
-    uint64_t sw;
-    if (msg->mux_switch == NULL || dbc_signal_decode_raw(msg->mux_switch, data, len, &sw) != 0) {
-        return false;
-    }
-    return sw == sig->mux_value;
+    return false;
 }

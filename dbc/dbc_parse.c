@@ -10,10 +10,12 @@
 
 #include "dbc/dbc_impl.h"
 
+/* A raw ID as written: bit 31 = extended; an ID beyond 11 bits without it is extended too
+ * (the BO_ rule, so that references find what BO_ made of it). */
 static dbc_message *find_msg_raw(const dbc_parser *p, unsigned long long raw_id)
 {
-    bool ext = (raw_id & 0x80000000ull) != 0;
     uint32_t id = (uint32_t)(raw_id & 0x7FFFFFFFull);
+    bool ext = (raw_id & 0x80000000ull) != 0 || id > 0x7FFu;
     for (size_t i = 0; i < p->db->n_messages; i++) {
         if (p->db->messages[i].id == id && p->db->messages[i].extended == ext) {
             return &p->db->messages[i];
@@ -22,8 +24,13 @@ static dbc_message *find_msg_raw(const dbc_parser *p, unsigned long long raw_id)
     return NULL;
 }
 
-/* `BO_ id` followed by a signal name, as used by CM_, VAL_, BA_, SIG_VALTYPE_. */
-static dbc_message *ref_message(dbc_parser *p)
+/* The name of the statement a reference is in, for "...: statement ignored". */
+static const char *stmt_name(const dbc_parser *p)
+{
+    return p->stmt != NULL ? p->stmt : "statement";
+}
+
+dbc_message *dbc_ref_message(dbc_parser *p)
 {
     unsigned line = p->tok.line, col = p->tok.col;
     unsigned long long raw;
@@ -31,13 +38,14 @@ static dbc_message *ref_message(dbc_parser *p)
         return NULL;
     }
     dbc_message *m = find_msg_raw(p, raw);
-    if (m == NULL) {
-        dbc_set_diag(p, line, col, "no message with ID %llu", raw);
+    if (m == NULL) { /* cantools and canmatrix drop such a statement too */
+        dbc_warn(p, line, col, "no message with ID %llu: %s ignored", raw, stmt_name(p));
+        dbc_skip_to_semicolon(p);
     }
     return m;
 }
 
-static dbc_signal *ref_signal(dbc_parser *p, dbc_message *m)
+dbc_signal *dbc_ref_signal(dbc_parser *p, dbc_message *m)
 {
     if (p->tok.kind != DBC_TOK_IDENT) {
         dbc_expected(p, "signal name");
@@ -45,8 +53,9 @@ static dbc_signal *ref_signal(dbc_parser *p, dbc_message *m)
     }
     dbc_signal *s = dbc_find_sig(m, p->tok.start, p->tok.len);
     if (s == NULL) {
-        dbc_set_diag(p, p->tok.line, p->tok.col, "message %s has no signal '%.*s'", m->name,
-                     (int)(p->tok.len > 64 ? 64 : p->tok.len), p->tok.start);
+        dbc_warn(p, p->tok.line, p->tok.col, "message %s has no signal '%.*s': %s ignored", m->name,
+                 (int)(p->tok.len > 64 ? 64 : p->tok.len), p->tok.start, stmt_name(p));
+        dbc_skip_to_semicolon(p);
         return NULL;
     }
     dbc_consume(p);
@@ -80,11 +89,16 @@ static void parse_bu(dbc_parser *p)
     unsigned line = p->prev_line; /* the node list ends with the line */
     dbc_db *db = p->db;
     while (p->err == 0 && p->tok.kind == DBC_TOK_IDENT && p->tok.line == line) {
-        for (size_t i = 0; i < db->n_nodes; i++) {
-            if (strlen(db->nodes[i]) == p->tok.len && memcmp(db->nodes[i], p->tok.start, p->tok.len) == 0) {
-                dbc_set_diag(p, p->tok.line, p->tok.col, "duplicate node '%s'", db->nodes[i]);
-                return;
+        bool dup = false;
+        for (size_t i = 0; i < db->n_nodes && !dup; i++) {
+            dup = strlen(db->nodes[i]) == p->tok.len && memcmp(db->nodes[i], p->tok.start, p->tok.len) == 0;
+            if (dup) { /* a node is only a name: the second one adds nothing */
+                dbc_warn(p, p->tok.line, p->tok.col, "duplicate node '%s' ignored", db->nodes[i]);
             }
+        }
+        if (dup) {
+            dbc_consume(p);
+            continue;
         }
         if (!dbc_grow(p, (void **)&db->nodes, db->n_nodes + 1, sizeof *db->nodes) ||
             !dbc_grow(p, (void **)&db->node_comments, db->n_nodes + 1, sizeof *db->node_comments)) {
@@ -122,10 +136,17 @@ static void parse_bo(dbc_parser *p)
     if (m->name == NULL) {
         return;
     }
-    if (!dbc_is_independent_msg(m->name) && m->id > (m->extended ? 0x1FFFFFFFu : 0x7FFu)) {
-        dbc_set_diag(p, idline, idcol, "message ID %llu does not fit %s", raw,
-                     m->extended ? "29 bits" : "11 bits (set bit 31 for an extended ID)");
+    if (!dbc_is_independent_msg(m->name) && m->id > 0x1FFFFFFFu) {
+        dbc_set_diag(p, idline, idcol, "message ID %llu does not fit 29 bits", raw);
         return;
+    }
+    if (!dbc_is_independent_msg(m->name) && !m->extended && m->id > 0x7FFu) {
+        /* what canmatrix and cantools do with such an ID: an 11-bit one cannot be meant */
+        dbc_warn(p, idline, idcol,
+                 "message ID %llu does not fit 11 bits and has no extended flag (bit 31): taken as the "
+                 "29-bit ID 0x%08X",
+                 raw, (unsigned)m->id);
+        m->extended = true;
     }
     for (size_t i = 0; i + 1 < db->n_messages; i++) {
         if (strcmp(db->messages[i].name, m->name) == 0) {
@@ -146,6 +167,7 @@ static void parse_bo(dbc_parser *p)
     }
     m->dlc = (unsigned)dlc;
     m->sender = dbc_take_ident(p, "sender node");
+    p->orphan_sg = m->sender == NULL;
 }
 
 static bool parse_mux(dbc_parser *p, dbc_signal *s)
@@ -157,13 +179,13 @@ static bool parse_mux(dbc_parser *p, dbc_signal *s)
     size_t n = p->tok.len;
     if (n == 1 && t[0] == 'M') {
         s->mux = DBC_MUX_SWITCH;
+        s->is_switch = true;
     } else if (n >= 2 && t[0] == 'm') {
         unsigned long long v = 0;
-        for (size_t i = 1; i < n; i++) {
+        s->is_switch = n >= 3 && t[n - 1] == 'M'; /* mNM: multiplexed, and a switch itself */
+        for (size_t i = 1; i < n - (s->is_switch ? 1u : 0u); i++) {
             if (!dbc_is_digit(t[i])) {
-                dbc_set_diag(p, p->tok.line, p->tok.col, "%s",
-                             t[n - 1] == 'M' ? "extended multiplexing (mNM) is not supported"
-                                             : "bad multiplexer indicator (expected M or mN)");
+                dbc_set_diag(p, p->tok.line, p->tok.col, "bad multiplexer indicator (expected M, mN or mNM)");
                 return false;
             }
             v = v * 10u + (unsigned)(t[i] - '0');
@@ -218,9 +240,12 @@ static bool parse_sg_layout(dbc_parser *p, const dbc_message *m, dbc_signal *s)
     s->layout_pos = s->order == DBC_INTEL ? s->start_bit : motorola_pos(s->start_bit);
     unsigned last = s->layout_pos + s->length - 1u; /* both orders: highest linear position used */
     if (!dbc_is_independent_msg(m->name) && last >= 8u * m->dlc) {
-        dbc_set_diag(p, sline, scol, "signal %s (%s, start %u, %u bits) does not fit the %u-byte message %s", s->name,
-                     s->order == DBC_INTEL ? "Intel" : "Motorola", s->start_bit, s->length, m->dlc, m->name);
-        return false;
+        /* cantools (strict=False) and canmatrix load it; a frame of the DBC's length lacks it */
+        dbc_warn(p, sline, scol,
+                 "signal %s (%s, start %u, %u bits) does not fit the %u-byte message %s: kept, decoded only "
+                 "from frames of at least %u bytes",
+                 s->name, s->order == DBC_INTEL ? "Intel" : "Motorola", s->start_bit, s->length, m->dlc, m->name,
+                 last / 8u + 1u);
     }
     return true;
 }
@@ -242,9 +267,8 @@ static bool parse_sg_scale(dbc_parser *p, dbc_signal *s)
         !dbc_take_double(p, "maximum", &s->max) || !dbc_expect_punct(p, ']')) {
         return false;
     }
-    if (s->min > s->max) {
-        dbc_set_diag(p, rline, rcol, "minimum %g is above maximum %g", s->min, s->max);
-        return false;
+    if (s->min > s->max) { /* decoding ignores the range; encoding then clamps to the raw field only */
+        dbc_warn(p, rline, rcol, "minimum %g is above maximum %g: no range", s->min, s->max);
     }
     s->has_range = s->min < s->max;
     return true;
@@ -278,11 +302,17 @@ static void parse_sg(dbc_parser *p)
 {
     dbc_db *db = p->db;
     unsigned line = p->prev_line, kwcol = p->prev_col - 3u;
+    if (p->orphan_sg) { /* of a BO_ that failed: reported there */
+        p->quiet = true;
+        dbc_set_diag(p, line, kwcol, "signal of a failed message");
+        return;
+    }
     if (db->n_messages == 0) {
         dbc_set_diag(p, line, kwcol, "SG_ outside a BO_");
         return;
     }
     dbc_message *m = &db->messages[db->n_messages - 1];
+    p->sg_added = false;
     if (!dbc_grow(p, (void **)&m->signals, m->n_signals + 1, sizeof *m->signals)) {
         return;
     }
@@ -294,6 +324,7 @@ static void parse_sg(dbc_parser *p)
         return;
     }
     m->n_signals++;
+    p->sg_added = true;
     for (size_t i = 0; i + 1 < m->n_signals; i++) {
         if (strcmp(m->signals[i].name, s->name) == 0) {
             dbc_set_diag(p, nline, ncol, "duplicate signal '%s' in message %s", s->name, m->name);
@@ -324,22 +355,29 @@ static void parse_cm(dbc_parser *p)
             }
         }
         if (slot == NULL) {
-            dbc_set_diag(p, p->tok.line, p->tok.col, "no node '%.*s'", (int)(p->tok.len > 64 ? 64 : p->tok.len),
-                         p->tok.start);
+            dbc_warn(p, p->tok.line, p->tok.col, "no node '%.*s': CM_ ignored", (int)(p->tok.len > 64 ? 64 : p->tok.len),
+                     p->tok.start);
+            dbc_skip_to_semicolon(p);
             return;
         }
         dbc_consume(p);
     } else if (dbc_tok_is(p, DBC_TOK_IDENT, "BO_")) {
         dbc_consume(p);
-        dbc_message *m = ref_message(p);
+        dbc_message *m = dbc_ref_message(p);
         if (m == NULL) {
             return;
         }
         slot = &m->comment;
     } else if (dbc_tok_is(p, DBC_TOK_IDENT, "SG_")) {
         dbc_consume(p);
-        dbc_message *m = ref_message(p);
-        dbc_signal *s = m == NULL ? NULL : ref_signal(p, m);
+        dbc_message *m = dbc_ref_message(p);
+        if (m != NULL && p->tok.kind == DBC_TOK_STR) { /* written by some generators; no owner */
+            dbc_warn(p, p->tok.line, p->tok.col, "CM_ SG_ %s without a signal name: comment ignored", m->name);
+            dbc_consume(p);
+            dbc_expect_semicolon(p);
+            return;
+        }
+        dbc_signal *s = m == NULL ? NULL : dbc_ref_signal(p, m);
         if (s == NULL) {
             return;
         }
@@ -357,7 +395,7 @@ static void parse_cm(dbc_parser *p)
     }
     free(*slot); /* a later CM_ replaces an earlier one */
     *slot = text;
-    dbc_expect_punct(p, ';');
+    dbc_expect_semicolon(p);
 }
 
 /* BA_DEF_ [BU_|BO_|SG_|EV_] "name" INT|HEX|FLOAT|STRING|ENUM ... ; */
@@ -447,7 +485,7 @@ static void parse_ba_def_def(dbc_parser *p)
         dbc_expected(p, "attribute value");
         return;
     }
-    dbc_expect_punct(p, ';');
+    dbc_expect_semicolon(p);
 }
 
 static void parse_ba(dbc_parser *p)
@@ -458,21 +496,21 @@ static void parse_ba(dbc_parser *p)
     }
     if (dbc_tok_is(p, DBC_TOK_IDENT, "BO_")) {
         dbc_consume(p);
-        dbc_message *m = ref_message(p);
+        dbc_message *m = dbc_ref_message(p);
         if (m == NULL) {
             return;
         }
         if (a != ATTR_OTHER) {
             dbc_msg_attr *ma = &p->attr[m - p->db->messages];
             if (take_known_attr(p, a, &ma->e2e, &ma->cycle_ms)) {
-                dbc_expect_punct(p, ';');
+                dbc_expect_semicolon(p);
             }
             return;
         }
     } else if (dbc_tok_is(p, DBC_TOK_IDENT, "SG_")) {
         dbc_consume(p);
-        dbc_message *m = ref_message(p);
-        if (m == NULL || ref_signal(p, m) == NULL) {
+        dbc_message *m = dbc_ref_message(p);
+        if (m == NULL || dbc_ref_signal(p, m) == NULL) {
             return;
         }
     } else if (dbc_tok_is(p, DBC_TOK_IDENT, "BU_") || dbc_tok_is(p, DBC_TOK_IDENT, "EV_")) {
@@ -488,7 +526,7 @@ static void parse_ba(dbc_parser *p)
         return;
     }
     dbc_consume(p);
-    dbc_expect_punct(p, ';');
+    dbc_expect_semicolon(p);
 }
 
 static void parse_val(dbc_parser *p)
@@ -497,8 +535,8 @@ static void parse_val(dbc_parser *p)
         dbc_skip_to_semicolon(p);
         return;
     }
-    dbc_message *m = ref_message(p);
-    dbc_signal *s = m == NULL ? NULL : ref_signal(p, m);
+    dbc_message *m = dbc_ref_message(p);
+    dbc_signal *s = m == NULL ? NULL : dbc_ref_signal(p, m);
     if (s == NULL) {
         return;
     }
@@ -509,7 +547,7 @@ static void parse_val(dbc_parser *p)
     free(s->values);
     s->values = NULL;
     s->n_values = 0;
-    while (p->err == 0 && !dbc_tok_punct(p, ';')) {
+    while (p->err == 0 && !dbc_tok_punct(p, ';') && !(p->tok.kind == DBC_TOK_EOF || dbc_at_statement(p))) {
         long long v;
         if (p->tok.kind != DBC_TOK_NUM) {
             dbc_expected(p, "value or ';'");
@@ -528,13 +566,13 @@ static void parse_val(dbc_parser *p)
         }
         s->n_values++;
     }
-    dbc_expect_punct(p, ';');
+    dbc_expect_semicolon(p);
 }
 
 static void parse_sig_valtype(dbc_parser *p)
 {
-    dbc_message *m = ref_message(p);
-    dbc_signal *s = m == NULL ? NULL : ref_signal(p, m);
+    dbc_message *m = dbc_ref_message(p);
+    dbc_signal *s = m == NULL ? NULL : dbc_ref_signal(p, m);
     if (s == NULL) {
         return;
     }
@@ -553,14 +591,74 @@ static void parse_sig_valtype(dbc_parser *p)
         return;
     }
     s->value_type = t == 0 ? DBC_VT_INT : t == 1 ? DBC_VT_FLOAT32 : DBC_VT_FLOAT64;
-    dbc_expect_punct(p, ';');
+    dbc_expect_semicolon(p);
 }
 
 static const char *const skipped_statements[] = {
     "VAL_TABLE_",     "BO_TX_BU_",  "EV_",         "ENVVAR_DATA_", "SGTYPE_",     "SIG_GROUP_", "SIG_TYPE_REF_",
-    "SG_MUL_VAL_",    "CAT_DEF_",   "CAT_",        "FILTER",       "BA_DEF_REL_", "BA_REL_",    "BA_DEF_DEF_REL_",
+    "CAT_DEF_",       "CAT_",       "FILTER",      "BA_DEF_REL_",  "BA_REL_",     "BA_DEF_DEF_REL_",
     "BA_DEF_SGTYPE_", "BA_SGTYPE_", "SGTYPE_VAL_", "BU_SG_REL_",   "BU_EV_REL_",  "BU_BO_REL_",
 };
+
+typedef struct {
+    const char *name;
+    void (*fn)(dbc_parser *);
+} statement;
+
+static void parse_version(dbc_parser *p)
+{
+    char *v = dbc_take_string(p, "version string");
+    if (v != NULL) {
+        free(p->db->version);
+        p->db->version = v;
+    }
+}
+
+static const statement statements[] = {
+    {"VERSION", parse_version},
+    {"NS_", parse_ns},
+    {"BS_", parse_bs},
+    {"BU_", parse_bu},
+    {"BO_", parse_bo},
+    {"SG_", parse_sg},
+    {"CM_", parse_cm},
+    {"BA_DEF_", parse_ba_def},
+    {"BA_DEF_DEF_", parse_ba_def_def},
+    {"BA_", parse_ba},
+    {"VAL_", parse_val},
+    {"SIG_VALTYPE_", parse_sig_valtype},
+    {"SG_MUL_VAL_", dbc_parse_mul_val},
+};
+
+static bool word_is(const char *word, const char *s, size_t n)
+{
+    return strlen(word) == n && memcmp(word, s, n) == 0;
+}
+
+static const statement *find_statement(const char *s, size_t n)
+{
+    for (size_t i = 0; i < sizeof statements / sizeof statements[0]; i++) {
+        if (word_is(statements[i].name, s, n)) {
+            return &statements[i];
+        }
+    }
+    return NULL;
+}
+
+static bool is_skipped(const char *s, size_t n)
+{
+    for (size_t i = 0; i < sizeof skipped_statements / sizeof skipped_statements[0]; i++) {
+        if (word_is(skipped_statements[i], s, n)) {
+            return true;
+        }
+    }
+    return false;
+}
+
+bool dbc_is_keyword(const char *s, size_t n)
+{
+    return find_statement(s, n) != NULL || is_skipped(s, n);
+}
 
 void dbc_parse_statement(dbc_parser *p)
 {
@@ -570,78 +668,44 @@ void dbc_parse_statement(dbc_parser *p)
         return;
     }
     dbc_consume(p);
-    static const struct {
-        const char *name;
-        void (*fn)(dbc_parser *);
-    } table[] = {
-        {"NS_", parse_ns},
-        {"BS_", parse_bs},
-        {"BU_", parse_bu},
-        {"BO_", parse_bo},
-        {"SG_", parse_sg},
-        {"CM_", parse_cm},
-        {"BA_DEF_", parse_ba_def},
-        {"BA_DEF_DEF_", parse_ba_def_def},
-        {"BA_", parse_ba},
-        {"VAL_", parse_val},
-        {"SIG_VALTYPE_", parse_sig_valtype},
-    };
-    if (kw.len == 7 && memcmp(kw.start, "VERSION", 7) == 0) {
-        char *v = dbc_take_string(p, "version string");
-        if (v != NULL) {
-            free(p->db->version);
-            p->db->version = v;
-        }
-        return;
+    const statement *st = find_statement(kw.start, kw.len);
+    p->stmt = st != NULL ? st->name : NULL;
+    if (st != NULL) {
+        st->fn(p);
+    } else if (is_skipped(kw.start, kw.len)) {
+        dbc_skip_to_semicolon(p);
+    } else { /* canmatrix skips what it does not know; cantools refuses */
+        dbc_warn(p, kw.line, kw.col, "unknown keyword '%.*s': statement skipped", (int)(kw.len > 32 ? 32 : kw.len),
+                 kw.start);
+        dbc_skip_to_semicolon(p);
     }
-    for (size_t i = 0; i < sizeof table / sizeof table[0]; i++) {
-        if (strlen(table[i].name) == kw.len && memcmp(table[i].name, kw.start, kw.len) == 0) {
-            table[i].fn(p);
-            return;
+}
+
+void dbc_parse_drop_partial(dbc_parser *p, const dbc_token *kw)
+{
+    dbc_db *db = p->db;
+    if (word_is("BO_", kw->start, kw->len) && db->n_messages > 0) {
+        dbc_free_message(&db->messages[--db->n_messages]);
+        p->orphan_sg = true;
+    } else if (word_is("SG_", kw->start, kw->len) && db->n_messages > 0 && !p->orphan_sg) {
+        dbc_message *m = &db->messages[db->n_messages - 1];
+        if (m->n_signals > 0 && p->sg_added) {
+            dbc_free_signal(&m->signals[--m->n_signals]);
         }
     }
-    for (size_t i = 0; i < sizeof skipped_statements / sizeof skipped_statements[0]; i++) {
-        if (strlen(skipped_statements[i]) == kw.len && memcmp(skipped_statements[i], kw.start, kw.len) == 0) {
-            dbc_skip_to_semicolon(p);
-            return;
-        }
-    }
-    dbc_set_diag(p, kw.line, kw.col, "unknown keyword '%.*s'", (int)(kw.len > 32 ? 32 : kw.len), kw.start);
 }
 
 /* Multiplexing and attribute defaults, once every statement is in. */
 void dbc_parse_finish(dbc_parser *p)
 {
     dbc_db *db = p->db;
-    if (p->attr == NULL) {
-        return; /* no BO_ at all: attr grows with db->messages */
-    }
-    for (size_t i = 0; i < db->n_messages && p->err == 0; i++) {
+    for (size_t i = 0; i < db->n_messages && !p->oom; i++) {
         dbc_message *m = &db->messages[i];
         const dbc_msg_attr *a = &p->attr[i];
         long c = a->cycle_ms >= 0 ? a->cycle_ms : p->cycle_default;
         m->cycle_time_ms = c > INT_MAX ? INT_MAX : (int)c;
         m->e2e = (a->e2e >= 0 ? a->e2e : p->e2e_default) == 1;
-        for (size_t k = 0; k < m->n_signals; k++) {
-            if (m->signals[k].mux == DBC_MUX_SWITCH) {
-                if (m->mux_switch != NULL) {
-                    dbc_set_diag(p, a->line, 1, "message %s has two multiplexer switches (%s, %s)", m->name,
-                                 m->mux_switch->name, m->signals[k].name);
-                    return;
-                }
-                m->mux_switch = &m->signals[k];
-            }
-        }
-        for (size_t k = 0; k < m->n_signals; k++) {
-            if (m->signals[k].mux == DBC_MUX_MULTIPLEXED && m->mux_switch == NULL) {
-                dbc_set_diag(p, a->line, 1, "message %s: signal %s is multiplexed but there is no switch (M)", m->name,
-                             m->signals[k].name);
-                return;
-            }
-        }
-        if (m->mux_switch != NULL && m->mux_switch->value_type != DBC_VT_INT) {
-            dbc_set_diag(p, a->line, 1, "message %s: the multiplexer switch must be an integer", m->name);
-            return;
-        }
+        dbc_mux_resolve(p, i);
     }
+    dbc_build_id_index(p);
 }

@@ -435,9 +435,9 @@ static void test_malformed(void **state)
     snprintf(b, sizeof b, "%s SG_ S : 0|8@1+ (1,0) [0|0] \"\" B\nVAL_ 256 S 0 \"a\" 1 ;\n", bo);
     expect_error(b, 8, 20, "value description string");
     snprintf(b, sizeof b, "%sCM_ BO_ 256 \"x\"\n", bo);
-    expect_error(b, 7, 16, "expected ';', found end of file");
+    expect_error(b, 7, 16, "missing ';'"); /* strict: the tolerated deviation is an error */
     snprintf(b, sizeof b, "%sCM_ BO_ 256 \"x\"\nCM_ \"y\";\n", bo);
-    expect_error(b, 7, 16, "line ends early: expected ';'");
+    expect_error(b, 7, 16, "missing ';'");
     snprintf(b, sizeof b, "%s SG_ S : 0|8@1+ (1,0)\n SG_ T : 8|8@1+ (1,0) [0|1] \"\" B\n", bo);
     expect_error(b, 7, 22, "line ends early: expected '['");
     snprintf(b, sizeof b, "%s SG_ S : 0|8@1+ (1,0) [0|0] \"\" B\nSIG_VALTYPE_ 256 S : 1;\n", bo);
@@ -446,7 +446,9 @@ static void test_malformed(void **state)
     snprintf(b, sizeof b, "%s SG_ S m1 : 0|8@1+ (1,0) [0|0] \"\" B\n", bo);
     expect_error(b, 6, 1, "no switch");
     snprintf(b, sizeof b, "%s SG_ S m1M : 0|8@1+ (1,0) [0|0] \"\" B\n", bo);
-    expect_error(b, 7, 8, "extended multiplexing");
+    expect_error(b, 6, 1, "no switch");
+    snprintf(b, sizeof b, "%s SG_ S m1X : 0|8@1+ (1,0) [0|0] \"\" B\n", bo);
+    expect_error(b, 7, 8, "bad multiplexer indicator");
     /* statements */
     expect_error("FOO_ 1 2;\n", 6, 1, "unknown keyword 'FOO_'");
     expect_error(" SG_ S : 0|8@1+ (1,0) [0|0] \"\" B\n", 6, 2, "SG_ outside a BO_");
@@ -580,7 +582,7 @@ static void test_load_file_errors(void **state)
     assert_int_equal(dbc_load_string(&db, NULL, "x", &d), -EINVAL);
     assert_int_equal(dbc_load_string(&db, "BO_ 1 X: 8 A\nBO_ 2 X: 8 A\n", NULL, &d), -EBADMSG);
     assert_int_equal(db.n_messages, 0); /* no partial result */
-    assert_string_equal(dbc_diag_format(&d, buf, sizeof buf), "<string>:2:5: duplicate message name 'X'");
+    assert_string_equal(dbc_diag_format(&d, buf, sizeof buf), "<string>:2:5: error: duplicate message name 'X'");
 }
 
 int main(void)
