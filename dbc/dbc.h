@@ -206,6 +206,27 @@ long dbc_signal_index(const dbc_db *db, const dbc_signal *sig);
  * step), -EINVAL on NULL. */
 int dbc_signal_decimals(const dbc_signal *sig);
 
+/** How dbc_value_format prints one signal (dbc_value_format_init fills it; caller-owned). */
+typedef struct {
+    int decimals;        /* dbc_signal_decimals, or -1 for floats */
+    bool fixed;          /* the value is (raw * scale + bias) / 10^decimals exactly */
+    long long scale;     /* factor * 10^decimals */
+    long long bias;      /* offset * 10^decimals */
+    bool plain;          /* factor 1, offset 0: the raw integer itself */
+} dbc_value_fmt;
+
+/** The format of sig's values (-EINVAL on NULL). */
+int dbc_value_format_init(dbc_value_fmt *f, const dbc_signal *sig);
+
+/**
+ * The physical value of raw as text: integers exactly; scaled integers with the decimals of
+ * one raw step, as the exact decimal of raw * factor + offset (what "%.*f" of the double
+ * prints, without its noise); floats with 9 (float) / 17 (double) significant digits.
+ * NUL-terminated; returns the length (truncated to size - 1), or 0 when size is 0.
+ * No allocation: for a decoder's inner loop.
+ */
+size_t dbc_value_format(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t raw, char *buf, size_t size);
+
 /** Name of a raw value in the signal's VAL_ table, or NULL. */
 const char *dbc_value_name(const dbc_signal *sig, int64_t raw);
 

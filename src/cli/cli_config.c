@@ -70,17 +70,50 @@ int cli_load_config(const char *prog, const cli_sources *src, sim_config *sc, hi
     return 0;
 }
 
-int cli_load_dbc(const char *prog, const char *path, dbc_db *db)
+/* Each diagnostic as file:line:col: warning|error: message, then what became of the file. */
+static void print_dbc_diags(const char *prog, const char *path, const dbc_db *db, bool loaded)
+{
+    char msg[512];
+    for (size_t i = 0; i < db->n_diags; i++) {
+        fprintf(stderr, "%s\n", dbc_diag_format(&db->diags[i], msg, sizeof msg));
+    }
+    const size_t total = db->n_errors + db->n_warnings;
+    if (total > db->n_diags) {
+        fprintf(stderr, "%s: %s: %zu more problems not shown\n", prog, path, total - db->n_diags);
+    }
+    if (!loaded) {
+        fprintf(stderr, "%s: %s: %zu error%s, %zu warning%s: not loaded\n", prog, path, db->n_errors,
+                db->n_errors == 1 ? "" : "s", db->n_warnings, db->n_warnings == 1 ? "" : "s");
+    } else if (db->n_warnings > 0) {
+        fprintf(stderr, "%s: %s: loaded with %zu warning%s (--strict refuses them)\n", prog, path, db->n_warnings,
+                db->n_warnings == 1 ? "" : "s");
+    }
+}
+
+int cli_load_dbc_mode(const char *prog, const char *path, bool strict, dbc_db *db)
 {
     if (path == NULL) {
         fprintf(stderr, "%s: --dbc FILE is required (see --help)\n", prog);
         return -EINVAL;
     }
-    dbc_diag diag;
-    if (dbc_load_file(db, path, &diag) != 0) {
+    const dbc_load_opts opts = {.strict = strict};
+    dbc_diag first;
+    const int rc = dbc_load_file_opts(db, path, &opts, &first);
+    if (rc != 0 && rc != -EBADMSG) {
         char msg[512];
-        fprintf(stderr, "%s\n", dbc_diag_format(&diag, msg, sizeof msg));
+        fprintf(stderr, "%s: %s\n", prog, dbc_diag_format(&first, msg, sizeof msg));
+        dbc_free(db);
+        return -EINVAL;
+    }
+    print_dbc_diags(prog, path, db, rc == 0);
+    if (rc != 0) {
+        dbc_free(db);
         return -EINVAL;
     }
     return 0;
+}
+
+int cli_load_dbc(const char *prog, const char *path, dbc_db *db)
+{
+    return cli_load_dbc_mode(prog, path, false, db);
 }

@@ -51,9 +51,13 @@ int cli_load_config(const char *prog, const cli_sources *src, sim_config *sc, hi
 void cli_option_error(const char *prog, int c, char *const *argv, const struct option *longopts);
 
 /**
- * Loads the catalog at path (NULL: prints "PROG: --dbc FILE is required"); a malformed file
- * prints "file:line:col: reason". 0, or -EINVAL after printing.
+ * Loads the catalog at path (NULL: prints "PROG: --dbc FILE is required"), leniently: every
+ * problem is printed as "file:line:col: warning|error: reason", then a summary line; a file
+ * with warnings only loads. 0, or -EINVAL after printing (*db then needs no dbc_free).
  */
 int cli_load_dbc(const char *prog, const char *path, dbc_db *db);
+
+/** As cli_load_dbc; strict: every warning is an error (the --strict option of a command). */
+int cli_load_dbc_mode(const char *prog, const char *path, bool strict, dbc_db *db);
 
 #endif

@@ -1,22 +1,28 @@
 /*
  * cmd_decode.c - `drillhil decode`: candump -L log (file or stdin) to readable
- * lines or CSV through a DBC.
+ * lines, a wide CSV (one row per frame) or a long CSV (one row per value) through a DBC.
  *
  * Bad input lines do not stop the decoding: each one is reported on stderr as
  * file:line:col: message, shown raw on stdout when it held a frame, and counted;
  * the exit status is 2 when any line was bad.
+ *
+ * Speed (docs/performance.md): the message of a frame is found in constant time
+ * (dbc_message_by_id), values are formatted without snprintf (dbc_value_format), a row only
+ * touches the columns of its own message, and output goes through a block buffer of its own
+ * (line by line only on a terminal or with --line-buffered, for live pipes).
  */
 #include <errno.h>
 #include <getopt.h>
 #include <inttypes.h>
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "canbus/can_log.h"
 #include "canbus/can_socket.h"
 #include "cli/cli_config.h"
+#include "cli/cli_out.h"
 #include "cli/commands.h"
 #include "dbc/dbc.h"
 #include "dbc/e2e.h"
@@ -24,76 +30,90 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: drillhil decode --dbc FILE [--csv] [--e2e-max-delta N] [TRACE|-]\n"
+            "usage: drillhil decode --dbc FILE [--format text|csv|long] [--signals LIST]\n"
+            "                       [--line-buffered] [--strict] [--e2e-max-delta N] [TRACE|-]\n"
             "\n"
             "Decode a candump -L log (TRACE, or stdin when TRACE is '-' or absent) through a DBC.\n"
             "Works live: candump -L vcan0 | drillhil decode --dbc dbc/drillstring.dbc\n"
             "\n"
-            "  --dbc FILE          the catalog (required)\n"
-            "  --csv               one CSV row per frame: t,message,<every signal of the DBC in\n"
-            "                      catalog order>; cells of signals not in the frame are empty;\n"
-            "                      enums as numbers; unknown frames: message = raw frame text\n"
+            "  --dbc FILE          the catalog (required); loaded leniently: every problem is\n"
+            "                      reported as FILE:LINE:COL: warning|error: ..., a file with\n"
+            "                      warnings only is decoded (rules: docs/traces.md)\n"
+            "  --strict            refuse a DBC with any warning (exit 2)\n"
+            "  --format text       (default) one line per frame, see below\n"
+            "  --format csv        one CSV row per frame: t,message,<one column per signal>;\n"
+            "                      cells of signals not in the frame are empty; enums as numbers;\n"
+            "                      unknown frames: message = raw frame text. A signal name that\n"
+            "                      occurs in several messages is headed MESSAGE.SIGNAL\n"
+            "  --csv               the same as --format csv\n"
+            "  --format long       one CSV row per signal value: t,message,signal,value,unit\n"
+            "                      (tidy data); frames of unknown IDs give no row\n"
+            "  --signals LIST      only these signals, in this order (comma-separated; SIGNAL\n"
+            "                      takes it from every message that has one, MESSAGE.SIGNAL one);\n"
+            "                      frames without any of them give no row\n"
+            "  --line-buffered     write each line at once (default: only on a terminal;\n"
+            "                      files and pipes get block-buffered output)\n"
             "  --e2e-max-delta N   largest accepted E2E counter step (default 1: any lost frame\n"
             "                      shows as WRONG_SEQUENCE)\n"
             "  -h, --help          this text\n"
             "\n"
             "Default output, one line per frame: time, interface, message name, then\n"
-            "signal=value [unit] for each signal carried (enums by name), and E2E=<verdict> for\n"
+            "signal=value [unit] for each signal carried (enums by name; multiplexed signals\n"
+            "when their switches select them, SG_MUL_VAL_ included), and E2E=<verdict> for\n"
             "E2E-protected messages (OK, BAD_CRC, REPEATED, WRONG_SEQUENCE). Unknown IDs are shown\n"
             "as '? <frame>', error frames as 'ERROR <state> ...'.\n"
             "Bad lines are reported on stderr as file:line:col: message and decoding goes on;\n"
             "exit status 0 all lines good, 1 I/O failure, 2 bad usage or any bad line.\n");
 }
 
+typedef enum { FMT_TEXT, FMT_CSV, FMT_LONG } out_format;
+
+/* One chosen signal of a message: its output column and its index in the message. */
+typedef struct {
+    size_t col;
+    size_t k;
+} col_entry;
+
 typedef struct {
     const dbc_db *db;
-    bool csv;
+    out_format format;
     uint8_t max_delta;
-    e2e_rx_state *e2e; /* one per message */
+    bool selected_only; /* --signals: frames without a chosen signal give no row */
+    e2e_rx_state *e2e;  /* one per message */
+    dbc_value_fmt *fmt; /* one per signal, in catalog order */
+    size_t *base;       /* per message: catalog index of its first signal */
+    col_entry *cols;    /* message i's chosen signals by column: cols[col_start[i] .. col_start[i+1]) */
+    size_t *col_start;
     size_t n_cols;
-    const char **cells; /* CSV row under construction: n_cols entries, NULL = empty */
-    char *cellbuf;      /* n_cols * CELL bytes */
+    const dbc_signal **col_sig; /* per column */
+    cli_out *out;
 } decoder;
 
-#define CELL 48
+#define CELL 64
 
-/* Value text of one signal: integers exactly, others with the digits of one raw step. */
-static void format_value(const dbc_signal *s, uint64_t raw, char *buf, size_t size)
+/* The value of signal k of message mi as text into the output. */
+static void out_value(decoder *d, size_t mi, const dbc_signal *s, size_t k, uint64_t raw)
 {
-    if (s->value_type == DBC_VT_INT && !islessgreater(s->factor, 1.0) && !islessgreater(s->offset, 0.0)) {
-        if (s->is_signed) {
-            snprintf(buf, size, "%" PRId64, dbc_raw_to_signed(s, raw));
-        } else {
-            snprintf(buf, size, "%" PRIu64, raw);
-        }
-        return;
-    }
-    double v = dbc_raw_to_physical(s, raw);
-    int d = dbc_signal_decimals(s);
-    if (d < 0) {
-        snprintf(buf, size, "%.*g", s->value_type == DBC_VT_FLOAT32 ? 9 : 17, v);
-    } else {
-        snprintf(buf, size, "%.*f", d, v);
-    }
+    char *at = cli_out_reserve(d->out, CELL);
+    d->out->len += dbc_value_format(&d->fmt[d->base[mi] + k], s, raw, at, CELL);
 }
 
-static void print_frame_text(const can_msg *m, FILE *out)
+static void out_frame_text(cli_out *o, const can_msg *m)
 {
-    char f[160];
-    if (can_log_format_frame(m, f, sizeof f) > 0) {
-        fputs(f, out);
-    }
+    char *at = cli_out_reserve(o, 160);
+    int n = can_log_format_frame(m, at, 160);
+    o->len += n > 0 ? (size_t)n : 0u;
 }
 
-static void print_error_frame(const can_msg *m)
+static void out_error_frame(cli_out *o, const can_msg *m)
 {
     can_socket_error_info e;
     if (can_socket_error_decode(m, &e) != 0) {
-        fputs("ERROR (short error frame) ", stdout);
-        print_frame_text(m, stdout);
+        cli_out_str(o, "ERROR (short error frame) ");
+        out_frame_text(o, m);
         return;
     }
-    printf("ERROR %s", can_socket_bus_state_name(e.state));
+    cli_out_printf(o, "ERROR %s", can_socket_bus_state_name(e.state));
     const struct {
         bool on;
         const char *name;
@@ -115,78 +135,130 @@ static void print_error_frame(const can_msg *m)
     };
     for (size_t i = 0; i < sizeof flags / sizeof flags[0]; i++) {
         if (flags[i].on) {
-            printf(" %s", flags[i].name);
+            cli_out_printf(o, " %s", flags[i].name);
         }
     }
     if (e.have_counters) {
-        printf(" tx_errors=%u rx_errors=%u", e.tx_errors, e.rx_errors);
+        cli_out_printf(o, " tx_errors=%u rx_errors=%u", e.tx_errors, e.rx_errors);
     }
 }
 
-/* One CSV row: time, message (or the raw frame when dm is NULL), then every signal's cell. */
-static void csv_row(decoder *d, const can_msg *m, const dbc_message *dm, const char *tstr)
+/* The raw value of a chosen signal when the frame carries it. */
+static bool carried(const dbc_message *dm, const dbc_signal *s, const can_msg *m, uint64_t *raw)
 {
-    printf("%s,", tstr);
+    return dbc_signal_active(dm, s, m->data, m->len) && dbc_signal_decode_raw(s, m->data, m->len, raw) == 0;
+}
+
+/* One wide CSV row: time, message (or the raw frame when dm is NULL), then a cell per column;
+ * only the message's own columns are visited, the others are runs of commas. */
+static void csv_row(decoder *d, const can_msg *m, const dbc_message *dm, const char *t, size_t tlen)
+{
+    cli_out *o = d->out;
     if (dm == NULL) {
-        print_frame_text(m, stdout);
-        for (size_t i = 0; i < d->n_cols; i++) {
-            putchar(',');
+        if (!d->selected_only) {
+            cli_out_write(o, t, tlen);
+            cli_out_char(o, ',');
+            out_frame_text(o, m);
+            cli_out_commas(o, d->n_cols);
+            cli_out_eol(o);
         }
-        putchar('\n');
         return;
     }
-    fputs(dm->name, stdout);
-    long base = dbc_signal_index(d->db, &dm->signals[0]);
-    for (size_t i = 0; i < d->n_cols; i++) {
-        d->cells[i] = NULL;
+    const size_t mi = (size_t)(dm - d->db->messages);
+    const col_entry *c = &d->cols[d->col_start[mi]], *end = &d->cols[d->col_start[mi + 1u]];
+    if (d->selected_only && c == end) {
+        return;
     }
-    for (size_t k = 0; k < dm->n_signals; k++) {
-        const dbc_signal *s = &dm->signals[k];
+    cli_out_write(o, t, tlen);
+    cli_out_char(o, ',');
+    cli_out_str(o, dm->name);
+    size_t next = 0; /* the column the next comma opens */
+    for (; c < end; c++) {
         uint64_t raw;
-        if (!dbc_signal_active(dm, s, m->data, m->len) || dbc_signal_decode_raw(s, m->data, m->len, &raw) != 0) {
-            continue;
-        }
-        size_t col = (size_t)base + k;
-        format_value(s, raw, d->cellbuf + col * CELL, CELL);
-        d->cells[col] = d->cellbuf + col * CELL;
-    }
-    for (size_t i = 0; i < d->n_cols; i++) {
-        putchar(',');
-        if (d->cells[i] != NULL) {
-            fputs(d->cells[i], stdout);
+        if (carried(dm, &dm->signals[c->k], m, &raw)) {
+            cli_out_commas(o, c->col - next + 1u);
+            out_value(d, mi, &dm->signals[c->k], c->k, raw);
+            next = c->col + 1u;
         }
     }
-    putchar('\n');
+    cli_out_commas(o, d->n_cols - next);
+    cli_out_eol(o);
 }
 
-/* The message name, signal=value [unit] for each signal carried, and the E2E verdict. */
-static void text_signals(decoder *d, const can_msg *m, const dbc_message *dm)
+/* One long CSV row per carried chosen signal: t,message,signal,value,unit. */
+static void long_rows(decoder *d, const can_msg *m, const dbc_message *dm, const char *t, size_t tlen)
 {
-    fputs(dm->name, stdout);
-    for (size_t k = 0; k < dm->n_signals; k++) {
-        const dbc_signal *s = &dm->signals[k];
+    cli_out *o = d->out;
+    const size_t mi = (size_t)(dm - d->db->messages);
+    for (size_t i = d->col_start[mi]; i < d->col_start[mi + 1u]; i++) {
+        const dbc_signal *s = &dm->signals[d->cols[i].k];
         uint64_t raw;
-        if (!dbc_signal_active(dm, s, m->data, m->len) || dbc_signal_decode_raw(s, m->data, m->len, &raw) != 0) {
+        if (!carried(dm, s, m, &raw)) {
             continue;
         }
-        const char *name = s->value_type == DBC_VT_INT ? dbc_value_name(s, dbc_raw_to_signed(s, raw)) : NULL;
-        char v[CELL];
-        if (name != NULL) {
-            snprintf(v, sizeof v, "%s", name);
-        } else {
-            format_value(s, raw, v, sizeof v);
+        cli_out_write(o, t, tlen);
+        cli_out_char(o, ',');
+        cli_out_str(o, dm->name);
+        cli_out_char(o, ',');
+        cli_out_str(o, s->name);
+        cli_out_char(o, ',');
+        out_value(d, mi, s, d->cols[i].k, raw);
+        cli_out_char(o, ',');
+        cli_out_csv_cell(o, s->unit);
+        cli_out_eol(o);
+    }
+}
+
+/* The message name, signal=value [unit] for each chosen signal carried, and the E2E verdict. */
+static void text_signals(decoder *d, const can_msg *m, const dbc_message *dm)
+{
+    cli_out *o = d->out;
+    const size_t mi = (size_t)(dm - d->db->messages);
+    cli_out_str(o, dm->name);
+    for (size_t i = d->col_start[mi]; i < d->col_start[mi + 1u]; i++) {
+        const dbc_signal *s = &dm->signals[d->cols[i].k];
+        uint64_t raw;
+        if (!carried(dm, s, m, &raw)) {
+            continue;
         }
-        printf(" %s=%s%s%s", s->name, v, s->unit[0] != '\0' ? " " : "", s->unit);
+        cli_out_char(o, ' ');
+        cli_out_str(o, s->name);
+        cli_out_char(o, '=');
+        const char *name = s->value_type == DBC_VT_INT ? dbc_value_name(s, dbc_raw_to_signed(s, raw)) : NULL;
+        if (name != NULL) {
+            cli_out_str(o, name);
+        } else {
+            out_value(d, mi, s, d->cols[i].k, raw);
+        }
+        if (s->unit[0] != '\0') {
+            cli_out_char(o, ' ');
+            cli_out_str(o, s->unit);
+        }
     }
     if (dm->e2e && m->len == 8) {
-        size_t idx = (size_t)(dm - d->db->messages);
-        e2e_verdict v = e2e_check(&d->e2e[idx], (uint16_t)m->id, m->data, d->max_delta);
-        printf(" E2E=%s", e2e_verdict_name(v));
+        e2e_verdict v = e2e_check(&d->e2e[mi], (uint16_t)m->id, m->data, d->max_delta);
+        cli_out_str(o, " E2E=");
+        cli_out_str(o, e2e_verdict_name(v));
+    }
+}
+
+/* A frame whose message is not known (or whose length differs from the DBC's), as text. */
+static void text_unknown(decoder *d, const can_msg *m)
+{
+    cli_out *o = d->out;
+    const dbc_message *known = dbc_message_by_id(d->db, m->id, (m->flags & CAN_MSG_EXT) != 0);
+    cli_out_str(o, known != NULL ? known->name : "?");
+    cli_out_char(o, ' ');
+    out_frame_text(o, m);
+    if (known != NULL && (m->flags & CAN_MSG_RTR)) {
+        cli_out_str(o, " RTR");
+    } else if (known != NULL) {
+        cli_out_printf(o, " (%u data bytes, the DBC says %u)", m->len, known->dlc);
     }
 }
 
 /* Returns false when the frame did not match its DBC message (reported by the caller). */
-static bool decode_frame(decoder *d, const can_log_record *r, const char *tstr, const char **why)
+static bool decode_frame(decoder *d, const can_log_record *r, const char *t, size_t tlen, const char **why)
 {
     const can_msg *m = &r->msg;
     const dbc_message *dm = NULL;
@@ -199,27 +271,93 @@ static bool decode_frame(decoder *d, const can_log_record *r, const char *tstr, 
         ok = false;
         dm = NULL;
     }
-    if (d->csv) {
-        csv_row(d, m, dm, tstr);
+    if (d->format == FMT_CSV) {
+        csv_row(d, m, dm, t, tlen);
         return ok;
     }
-    printf("%s %s ", tstr, r->iface);
-    if (m->flags & CAN_MSG_ERR) {
-        print_error_frame(m);
-    } else if (dm == NULL) {
-        const dbc_message *known = dbc_message_by_id(d->db, m->id, (m->flags & CAN_MSG_EXT) != 0);
-        printf("%s ", known != NULL ? known->name : "?");
-        print_frame_text(m, stdout);
-        if (known != NULL && (m->flags & CAN_MSG_RTR)) {
-            fputs(" RTR", stdout);
-        } else if (known != NULL) {
-            printf(" (%u data bytes, the DBC says %u)", m->len, known->dlc);
+    if (d->format == FMT_LONG) {
+        if (dm != NULL) {
+            long_rows(d, m, dm, t, tlen);
         }
+        return ok;
+    }
+    const size_t mi = dm != NULL ? (size_t)(dm - d->db->messages) : 0u;
+    if (d->selected_only && (dm == NULL || d->col_start[mi] == d->col_start[mi + 1u])) {
+        return ok;
+    }
+    cli_out *o = d->out;
+    cli_out_write(o, t, tlen);
+    cli_out_char(o, ' ');
+    cli_out_str(o, r->iface);
+    cli_out_char(o, ' ');
+    if (m->flags & CAN_MSG_ERR) {
+        out_error_frame(o, m);
+    } else if (dm == NULL) {
+        text_unknown(d, m);
     } else {
         text_signals(d, m, dm);
     }
-    putchar('\n');
+    cli_out_eol(o);
     return ok;
+}
+
+/* v zero-padded to width digits. */
+static size_t padded(uint64_t v, unsigned width, char *out)
+{
+    char tmp[24];
+    size_t n = 0;
+    do {
+        tmp[n++] = (char)('0' + v % 10u);
+        v /= 10u;
+    } while (v != 0 && n < sizeof tmp);
+    while (n < width && n < sizeof tmp) {
+        tmp[n++] = '0';
+    }
+    for (size_t i = 0; i < n; i++) {
+        out[i] = tmp[n - 1u - i];
+    }
+    return n;
+}
+
+/* The timestamp as written in the log: seconds and fraction with their digits. */
+static size_t time_text(const can_log_time *t, char *buf)
+{
+    size_t n = padded(t->sec, t->sec_digits, buf);
+    buf[n++] = '.';
+    n += padded(t->frac, t->frac_digits, buf + n);
+    buf[n] = '\0';
+    return n;
+}
+
+static void header(decoder *d)
+{
+    cli_out *o = d->out;
+    if (d->format == FMT_LONG) {
+        cli_out_str(o, "t,message,signal,value,unit");
+    } else if (d->format == FMT_CSV) {
+        cli_out_str(o, "t,message");
+        for (size_t c = 0; c < d->n_cols; c++) {
+            const dbc_signal *s = d->col_sig[c];
+            bool dup = false;
+            for (size_t j = 0; j < d->n_cols && !dup; j++) {
+                dup = j != c && strcmp(d->col_sig[j]->name, s->name) == 0;
+            }
+            cli_out_char(o, ',');
+            if (dup) { /* the message of a column: found by the column's signal address */
+                for (size_t i = 0; i < d->db->n_messages; i++) {
+                    const dbc_message *m = &d->db->messages[i];
+                    if (s >= m->signals && s < m->signals + m->n_signals) {
+                        cli_out_str(o, m->name);
+                        cli_out_char(o, '.');
+                    }
+                }
+            }
+            cli_out_str(o, s->name);
+        }
+    } else {
+        return;
+    }
+    cli_out_eol(o);
 }
 
 static int run(decoder *d, FILE *in, const char *name)
@@ -228,15 +366,7 @@ static int run(decoder *d, FILE *in, const char *name)
     can_log_reader rd;
     can_log_reader_init(&rd, in, line, sizeof line);
     unsigned long bad = 0;
-    if (d->csv) {
-        fputs("t,message", stdout);
-        for (size_t i = 0; i < d->db->n_messages; i++) {
-            for (size_t k = 0; k < d->db->messages[i].n_signals; k++) {
-                printf(",%s", d->db->messages[i].signals[k].name);
-            }
-        }
-        putchar('\n');
-    }
+    header(d);
     for (;;) {
         can_log_record r;
         can_log_diag diag;
@@ -246,6 +376,7 @@ static int run(decoder *d, FILE *in, const char *name)
         }
         if (rc < 0) {
             char why[512];
+            cli_out_flush(d->out); /* the good lines before it first, for a reader of both */
             fprintf(stderr, "%s\n", can_log_diag_format(&diag, name, why, sizeof why));
             if (rc == -EIO) {
                 return 1;
@@ -254,9 +385,9 @@ static int run(decoder *d, FILE *in, const char *name)
             continue;
         }
         char t[48];
-        snprintf(t, sizeof t, "%0*" PRIu64 ".%0*" PRIu32, (int)r.t.sec_digits, r.t.sec, (int)r.t.frac_digits, r.t.frac);
+        const size_t tlen = time_text(&r.t, t);
         const char *why = NULL;
-        if (!decode_frame(d, &r, t, &why)) {
+        if (!decode_frame(d, &r, t, tlen, &why)) {
             const dbc_message *dm = dbc_message_by_id(d->db, r.msg.id, (r.msg.flags & CAN_MSG_EXT) != 0);
             fprintf(stderr, "%s:%lu:1: %s (%s: %u bytes, DBC: %u)\n", name, rd.line, why, dm != NULL ? dm->name : "?",
                     r.msg.len, dm != NULL ? dm->dlc : 0u);
@@ -264,27 +395,71 @@ static int run(decoder *d, FILE *in, const char *name)
         }
     }
     if (bad > 0) {
+        cli_out_flush(d->out);
         fprintf(stderr, "drillhil decode: %lu bad line%s in %s\n", bad, bad == 1 ? "" : "s", name);
         return 2;
     }
     return 0;
 }
 
-enum { OPT_DBC = 256, OPT_CSV, OPT_MAX_DELTA };
+enum { OPT_DBC = 256, OPT_CSV, OPT_MAX_DELTA, OPT_FORMAT, OPT_SIGNALS, OPT_LINEBUF, OPT_STRICT };
 
 static const struct option decode_options[] = {
     {"help", no_argument, NULL, 'h'},
     {"dbc", required_argument, NULL, OPT_DBC},
     {"csv", no_argument, NULL, OPT_CSV},
+    {"format", required_argument, NULL, OPT_FORMAT},
+    {"signals", required_argument, NULL, OPT_SIGNALS},
+    {"line-buffered", no_argument, NULL, OPT_LINEBUF},
+    {"strict", no_argument, NULL, OPT_STRICT},
     {"e2e-max-delta", required_argument, NULL, OPT_MAX_DELTA},
     {NULL, 0, NULL, 0},
 };
 
 typedef struct decode_args {
-    const char *dbc_path, *trace;
-    bool csv;
+    const char *dbc_path, *trace, *signals;
+    out_format format;
+    bool line_buffered, strict;
     long max_delta;
 } decode_args;
+
+/* One option of decode's own: 0 taken, 2 bad usage (message on stderr). */
+static int decode_option(int c, const char *arg, decode_args *a)
+{
+    char *end;
+    switch (c) {
+    case OPT_DBC:
+        a->dbc_path = arg;
+        return 0;
+    case OPT_CSV:
+        a->format = FMT_CSV;
+        return 0;
+    case OPT_FORMAT:
+        if (strcmp(arg, "text") == 0 || strcmp(arg, "csv") == 0 || strcmp(arg, "long") == 0) {
+            a->format = arg[0] == 't' ? FMT_TEXT : arg[0] == 'c' ? FMT_CSV : FMT_LONG;
+            return 0;
+        }
+        fprintf(stderr, "drillhil decode: --format '%s': expected text, csv or long\n", arg);
+        return 2;
+    case OPT_SIGNALS:
+        a->signals = arg;
+        return 0;
+    case OPT_LINEBUF:
+        a->line_buffered = true;
+        return 0;
+    case OPT_STRICT:
+        a->strict = true;
+        return 0;
+    default: /* OPT_MAX_DELTA */
+        errno = 0;
+        a->max_delta = strtol(arg, &end, 10);
+        if (errno != 0 || *end != '\0' || a->max_delta < 1 || a->max_delta > (long)E2E_MAX_DELTA_LIMIT) {
+            fprintf(stderr, "drillhil decode: --e2e-max-delta '%s': expected 1..%u\n", arg, E2E_MAX_DELTA_LIMIT);
+            return 2;
+        }
+        return 0;
+    }
+}
 
 /* 0 to decode, 1 after --help, 2 on bad usage (message on stderr). Options and the one TRACE
  * may come in any order, as getopt_long permutes them. */
@@ -293,27 +468,15 @@ static int decode_options_parse(int argc, char **argv, decode_args *a)
     int c;
     optind = 0;
     while ((c = getopt_long(argc, argv, ":h", decode_options, NULL)) != -1) {
-        char *end;
-        switch (c) {
-        case 'h':
+        if (c == 'h') {
             usage(stdout);
             return 1;
-        case OPT_DBC:
-            a->dbc_path = optarg;
-            break;
-        case OPT_CSV:
-            a->csv = true;
-            break;
-        case OPT_MAX_DELTA:
-            errno = 0;
-            a->max_delta = strtol(optarg, &end, 10);
-            if (errno != 0 || *end != '\0' || a->max_delta < 1 || a->max_delta > (long)E2E_MAX_DELTA_LIMIT) {
-                fprintf(stderr, "drillhil decode: --e2e-max-delta '%s': expected 1..%u\n", optarg, E2E_MAX_DELTA_LIMIT);
-                return 2;
-            }
-            break;
-        default:
+        }
+        if (c < OPT_DBC || c > OPT_STRICT) {
             cli_option_error("drillhil decode", c, argv, decode_options);
+            return 2;
+        }
+        if (decode_option(c, optarg, a) != 0) {
             return 2;
         }
     }
@@ -327,54 +490,191 @@ static int decode_options_parse(int argc, char **argv, decode_args *a)
     return 0;
 }
 
+#define NO_COL SIZE_MAX
+
+/* Whether name (NUL-terminated) is s[0..n-1]. */
+static bool name_is(const char *name, const char *s, size_t n)
+{
+    return strlen(name) == n && memcmp(name, s, n) == 0;
+}
+
+/* Give the next column to every signal that item (SIGNAL or MESSAGE.SIGNAL, n bytes) names;
+ * 0, or 2 after a message. */
+static int select_item(decoder *d, const char *item, size_t n, size_t *col_of, const char *path)
+{
+    const char *dot = memchr(item, '.', n);
+    const char *sig = dot != NULL ? dot + 1 : item;
+    const size_t sig_len = n - (size_t)(sig - item);
+    size_t matched = 0;
+    for (size_t i = 0; i < d->db->n_messages; i++) {
+        const dbc_message *m = &d->db->messages[i];
+        if (dot != NULL && !name_is(m->name, item, (size_t)(dot - item))) {
+            continue;
+        }
+        for (size_t k = 0; k < m->n_signals; k++) {
+            if (!name_is(m->signals[k].name, sig, sig_len)) {
+                continue;
+            }
+            if (col_of[d->base[i] + k] != NO_COL) {
+                fprintf(stderr, "drillhil decode: --signals: %s.%s chosen twice\n", m->name, m->signals[k].name);
+                return 2;
+            }
+            col_of[d->base[i] + k] = d->n_cols;
+            d->col_sig[d->n_cols++] = &m->signals[k];
+            matched++;
+        }
+    }
+    if (matched == 0) {
+        fprintf(stderr, "drillhil decode: --signals: no signal '%.*s' in %s\n", (int)n, item, path);
+        return 2;
+    }
+    return 0;
+}
+
+/* The --signals list, items separated by commas. */
+static int select_signals(decoder *d, const char *list, size_t *col_of, const char *path)
+{
+    for (const char *item = list;;) {
+        const char *comma = strchr(item, ',');
+        const size_t n = comma != NULL ? (size_t)(comma - item) : strlen(item);
+        if (n == 0) {
+            fprintf(stderr, "drillhil decode: --signals '%s': empty name\n", list);
+            return 2;
+        }
+        if (select_item(d, item, n, col_of, path) != 0) {
+            return 2;
+        }
+        if (comma == NULL) {
+            return 0;
+        }
+        item = comma + 1;
+    }
+}
+
+/* Each message's chosen signals, sorted by column (insertion: a message has few). */
+static void index_columns(decoder *d, const size_t *col_of)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < d->db->n_messages; i++) {
+        d->col_start[i] = n;
+        for (size_t k = 0; k < d->db->messages[i].n_signals; k++) {
+            const size_t col = col_of[d->base[i] + k];
+            if (col == NO_COL) {
+                continue;
+            }
+            size_t at = n++;
+            while (at > d->col_start[i] && d->cols[at - 1u].col > col) {
+                d->cols[at] = d->cols[at - 1u];
+                at--;
+            }
+            d->cols[at] = (col_entry){col, k};
+        }
+    }
+    d->col_start[d->db->n_messages] = n;
+}
+
+/* The per-message and per-signal tables; 0, 1 out of memory, 2 a bad --signals (message
+ * printed). */
+static int decoder_init(decoder *d, const char *signals, const char *path)
+{
+    const dbc_db *db = d->db;
+    size_t total = 0;
+    d->base = calloc(db->n_messages + 1u, sizeof *d->base);
+    for (size_t i = 0; d->base != NULL && i < db->n_messages; i++) {
+        d->base[i] = total;
+        total += db->messages[i].n_signals;
+    }
+    d->e2e = calloc(db->n_messages + 1u, sizeof *d->e2e);
+    d->fmt = calloc(total + 1u, sizeof *d->fmt);
+    d->cols = calloc(total + 1u, sizeof *d->cols);
+    d->col_start = calloc(db->n_messages + 1u, sizeof *d->col_start);
+    d->col_sig = calloc(total + 1u, sizeof *d->col_sig);
+    size_t *col_of = calloc(total + 1u, sizeof *col_of);
+    if (d->base == NULL || d->e2e == NULL || d->fmt == NULL || d->cols == NULL || d->col_start == NULL ||
+        d->col_sig == NULL || col_of == NULL) {
+        free(col_of);
+        fprintf(stderr, "drillhil decode: out of memory\n");
+        return 1;
+    }
+    for (size_t i = 0; i < db->n_messages; i++) {
+        for (size_t k = 0; k < db->messages[i].n_signals; k++) {
+            dbc_value_format_init(&d->fmt[d->base[i] + k], &db->messages[i].signals[k]);
+            col_of[d->base[i] + k] = signals != NULL ? NO_COL : d->base[i] + k;
+            d->col_sig[d->base[i] + k] = &db->messages[i].signals[k];
+        }
+    }
+    d->n_cols = signals != NULL ? 0u : total;
+    d->selected_only = signals != NULL;
+    int rc = signals != NULL ? select_signals(d, signals, col_of, path) : 0;
+    if (rc == 0) {
+        index_columns(d, col_of);
+    }
+    free(col_of);
+    return rc;
+}
+
+static void decoder_free(decoder *d)
+{
+    free(d->base);
+    free(d->e2e);
+    free(d->fmt);
+    free(d->cols);
+    free(d->col_start);
+    free(d->col_sig);
+}
+
+/* Decode from in with the output set up: block-buffered unless on a terminal or asked. */
+static int decode_stream(decoder *d, const decode_args *a, FILE *in, const char *name)
+{
+    cli_out *o = malloc(sizeof *o);
+    if (o == NULL) {
+        fprintf(stderr, "drillhil decode: out of memory\n");
+        return 1;
+    }
+    cli_out_init(o, stdout, a->line_buffered || isatty(STDOUT_FILENO));
+    d->out = o;
+    setvbuf(stdout, NULL, _IONBF, 0); /* the buffer is ours */
+    int rc = run(d, in, name);
+    cli_out_flush(o);
+    if ((o->err != 0 || fflush(stdout) != 0) && rc == 0) {
+        fprintf(stderr, "drillhil decode: write error: %s\n", strerror(o->err != 0 ? o->err : errno));
+        rc = 1;
+    }
+    free(o);
+    return rc;
+}
+
 int cmd_decode(int argc, char **argv)
 {
-    decode_args a = {.max_delta = 1};
+    decode_args a = {.max_delta = 1, .format = FMT_TEXT};
     const int parsed = decode_options_parse(argc, argv, &a);
     if (parsed != 0) {
         return parsed == 1 ? 0 : 2;
     }
     dbc_db db;
-    if (cli_load_dbc("drillhil decode", a.dbc_path, &db) < 0) {
+    if (cli_load_dbc_mode("drillhil decode", a.dbc_path, a.strict, &db) < 0) {
         return 2;
     }
+    decoder d = {.db = &db, .format = a.format, .max_delta = (uint8_t)a.max_delta};
+    int rc = decoder_init(&d, a.signals, a.dbc_path);
     FILE *in = stdin;
     const char *name = "<stdin>";
-    if (a.trace != NULL && strcmp(a.trace, "-") != 0) {
+    if (rc == 0 && a.trace != NULL && strcmp(a.trace, "-") != 0) {
         in = fopen(a.trace, "r");
         if (in == NULL) {
             fprintf(stderr, "drillhil decode: %s: %s\n", a.trace, strerror(errno));
-            dbc_free(&db);
-            return 1;
+            in = stdin;
+            rc = 1;
         }
         name = a.trace;
     }
-    size_t n_cols = 0;
-    for (size_t i = 0; i < db.n_messages; i++) {
-        n_cols += db.messages[i].n_signals;
+    if (rc == 0) {
+        rc = decode_stream(&d, &a, in, name);
     }
-    int rc;
-    decoder d = {.db = &db, .csv = a.csv, .max_delta = (uint8_t)a.max_delta, .n_cols = n_cols};
-    d.e2e = calloc(db.n_messages + 1u, sizeof *d.e2e);
-    d.cells = calloc(n_cols + 1u, sizeof *d.cells);
-    d.cellbuf = calloc(n_cols + 1u, CELL);
-    if (d.e2e == NULL || d.cells == NULL || d.cellbuf == NULL) {
-        fprintf(stderr, "drillhil decode: out of memory\n");
-        rc = 1;
-    } else {
-        setvbuf(stdout, NULL, _IOLBF, 0); /* live use behind candump: one line as soon as it is decoded */
-        rc = run(&d, in, name);
-    }
-    if (fflush(stdout) != 0 && rc == 0) {
-        fprintf(stderr, "drillhil decode: write error: %s\n", strerror(errno));
-        rc = 1;
-    }
-    free(d.e2e);
-    free(d.cells);
-    free(d.cellbuf);
     if (in != stdin) {
         fclose(in);
     }
+    decoder_free(&d);
     dbc_free(&db);
     return rc;
 }
