@@ -129,6 +129,17 @@ static uint64_t mask_of(unsigned length)
     return length >= 64u ? UINT64_MAX : (UINT64_C(1) << length) - 1u;
 }
 
+/* The 8 bytes from data[at] (zeros beyond len), as a little- or big-endian word. */
+static uint64_t load_word(const uint8_t *data, size_t len, size_t at, bool big)
+{
+    uint64_t w = 0;
+    for (unsigned i = 0; i < 8u; i++) {
+        uint64_t b = at + i < len ? data[at + i] : 0u;
+        w |= b << (big ? 56u - 8u * i : 8u * i);
+    }
+    return w;
+}
+
 int dbc_signal_decode_raw(const dbc_signal *sig, const uint8_t *data, size_t len, uint64_t *raw)
 {
     if (sig == NULL || data == NULL || raw == NULL) {
@@ -136,6 +147,13 @@ int dbc_signal_decode_raw(const dbc_signal *sig, const uint8_t *data, size_t len
     }
     if (!fits(sig, len)) {
         return -ERANGE;
+    }
+    const unsigned shift = sig->layout_pos % 8u;
+    if (shift + sig->length <= 64u) { /* within one 8-byte word from the signal's first byte */
+        const bool big = sig->order == DBC_MOTOROLA;
+        const uint64_t w = load_word(data, len, sig->layout_pos / 8u, big);
+        *raw = (big ? w >> (64u - shift - sig->length) : w >> shift) & mask_of(sig->length);
+        return 0;
     }
     uint64_t r = 0;
     for (unsigned i = 0; i < sig->length; i++) {

@@ -73,15 +73,14 @@ void cli_out_eol(cli_out *o)
 
 void cli_out_commas(cli_out *o, size_t n)
 {
-    static const char commas[] = ",,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,";
     while (n > 0) {
-        size_t k = n < sizeof commas - 1u ? n : sizeof commas - 1u;
-        cli_out_write(o, commas, k);
+        size_t k = n < CLI_OUT_CAP ? n : CLI_OUT_CAP;
+        memset(cli_out_reserve(o, k), ',', k);
+        o->len += k;
         n -= k;
     }
 }
 
-/* A CSV cell: quoted when it holds a comma, a quote or a line break. */
 void cli_out_csv_cell(cli_out *o, const char *s)
 {
     if (strpbrk(s, ",\"\r\n") == NULL) {

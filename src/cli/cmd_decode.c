@@ -329,35 +329,49 @@ static size_t time_text(const can_log_time *t, char *buf)
     return n;
 }
 
-static void header(decoder *d)
+static int by_name(const void *a, const void *b)
+{
+    return strcmp((*(const dbc_signal *const *)a)->name, (*(const dbc_signal *const *)b)->name);
+}
+
+/* The wide CSV header: a signal name, MESSAGE.SIGNAL where several columns share the name. */
+static void csv_header(decoder *d)
 {
     cli_out *o = d->out;
-    if (d->format == FMT_LONG) {
-        cli_out_str(o, "t,message,signal,value,unit");
-    } else if (d->format == FMT_CSV) {
-        cli_out_str(o, "t,message");
-        for (size_t c = 0; c < d->n_cols; c++) {
-            const dbc_signal *s = d->col_sig[c];
-            bool dup = false;
-            for (size_t j = 0; j < d->n_cols && !dup; j++) {
-                dup = j != c && strcmp(d->col_sig[j]->name, s->name) == 0;
+    const dbc_signal **sorted = malloc((d->n_cols + 1u) * sizeof *sorted);
+    if (sorted != NULL) {
+        memcpy(sorted, d->col_sig, d->n_cols * sizeof *sorted);
+        qsort(sorted, d->n_cols, sizeof *sorted, by_name);
+    }
+    cli_out_str(o, "t,message");
+    for (size_t c = 0; c < d->n_cols; c++) {
+        const dbc_signal *s = d->col_sig[c];
+        const dbc_signal *key = s;
+        const dbc_signal **at = sorted != NULL ? bsearch(&key, sorted, d->n_cols, sizeof *sorted, by_name) : NULL;
+        const bool dup = at == NULL || (at > sorted && strcmp(at[-1]->name, s->name) == 0) ||
+            (at + 1 < sorted + d->n_cols && strcmp(at[1]->name, s->name) == 0);
+        cli_out_char(o, ',');
+        for (size_t i = 0; dup && i < d->db->n_messages; i++) {
+            const dbc_message *m = &d->db->messages[i];
+            if (s >= m->signals && s < m->signals + m->n_signals) {
+                cli_out_str(o, m->name);
+                cli_out_char(o, '.');
             }
-            cli_out_char(o, ',');
-            if (dup) { /* the message of a column: found by the column's signal address */
-                for (size_t i = 0; i < d->db->n_messages; i++) {
-                    const dbc_message *m = &d->db->messages[i];
-                    if (s >= m->signals && s < m->signals + m->n_signals) {
-                        cli_out_str(o, m->name);
-                        cli_out_char(o, '.');
-                    }
-                }
-            }
-            cli_out_str(o, s->name);
         }
-    } else {
-        return;
+        cli_out_str(o, s->name);
     }
     cli_out_eol(o);
+    free(sorted);
+}
+
+static void header(decoder *d)
+{
+    if (d->format == FMT_LONG) {
+        cli_out_str(d->out, "t,message,signal,value,unit");
+        cli_out_eol(d->out);
+    } else if (d->format == FMT_CSV) {
+        csv_header(d);
+    }
 }
 
 static int run(decoder *d, FILE *in, const char *name)
