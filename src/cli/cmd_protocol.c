@@ -1,7 +1,8 @@
 /*
  * cmd_protocol.c - `drillhil protocol`: the message catalog of a DBC as
  * Markdown. `make docs` writes docs/protocol.md with it, so the document is
- * regenerated from the DBC instead of being edited by hand.
+ * regenerated from the DBC instead of being edited by hand. Multiplexed signals name their
+ * switch and the values that select them (SG_MUL_VAL_ ranges, nested switches).
  */
 #include <getopt.h>
 #include <stdio.h>
@@ -14,12 +15,17 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: drillhil protocol --dbc FILE\n"
+            "usage: drillhil protocol --dbc FILE [--strict]\n"
             "\n"
             "Print the message catalog of a DBC as Markdown on stdout: nodes, a message\n"
             "table, and per message its signals (start bit, length, byte order, type,\n"
-            "factor, offset, range, unit, receivers, comment), value tables, cycle time and\n"
-            "E2E protection. `make docs` writes docs/protocol.md this way.\n"
+            "factor, offset, range, unit, receivers, comment; multiplexed signals with the\n"
+            "switch and the values that select them, SG_MUL_VAL_ ranges and nested switches\n"
+            "included), value tables, cycle time and E2E protection. `make docs` writes\n"
+            "docs/protocol.md this way.\n"
+            "The DBC is loaded leniently: problems are reported on stderr as\n"
+            "FILE:LINE:COL: warning|error: ... and a file with warnings only is printed\n"
+            "(rules: docs/traces.md); --strict refuses any warning.\n"
             "Exit status: 0 ok, 2 bad usage or a DBC that does not load.\n");
 }
 
@@ -67,6 +73,34 @@ static void receivers_of(const dbc_message *m)
     }
 }
 
+/* "(when SW = 3)", "(when SW in 1..3, 5)", "(mux switch)", "(mux switch; when ...)". */
+static void mux_text(const dbc_signal *s)
+{
+    if (s->mux == DBC_MUX_SWITCH) {
+        printf(" (mux switch)");
+        return;
+    }
+    if (s->mux != DBC_MUX_MULTIPLEXED) {
+        return;
+    }
+    const char *sw = s->mux_parent != NULL ? s->mux_parent->name : "switch";
+    printf(" (%swhen %s", s->is_switch ? "mux switch; " : "", sw);
+    if (s->n_mux_ranges == 0) {
+        printf(" = %u)", (unsigned)s->mux_value);
+        return;
+    }
+    bool one = s->n_mux_ranges == 1 && s->mux_ranges[0].lo == s->mux_ranges[0].hi;
+    printf(one ? " =" : " in");
+    for (size_t r = 0; r < s->n_mux_ranges; r++) {
+        const dbc_mux_range *g = &s->mux_ranges[r];
+        printf("%s %llu", r > 0 ? "," : "", (unsigned long long)g->lo);
+        if (g->hi != g->lo) {
+            printf("..%llu", (unsigned long long)g->hi);
+        }
+    }
+    printf(")");
+}
+
 static void print_message(const dbc_message *m)
 {
     char id[32];
@@ -97,11 +131,7 @@ static void print_message(const dbc_message *m)
             : s->is_signed                                 ? "signed"
                                                            : "unsigned";
         printf("| %s", s->name);
-        if (s->mux == DBC_MUX_SWITCH) {
-            printf(" (mux switch)");
-        } else if (s->mux == DBC_MUX_MULTIPLEXED) {
-            printf(" (when switch = %u)", (unsigned)s->mux_value);
-        }
+        mux_text(s);
         printf(" | %u | %u | %s | %s | %.10g | %.10g | ", s->start_bit, s->length,
                s->order == DBC_INTEL ? "Intel" : "Motorola", type, s->factor, s->offset);
         if (s->has_range) {
@@ -195,15 +225,21 @@ int cmd_protocol(int argc, char **argv)
     static const struct option options[] = {
         {"help", no_argument, NULL, 'h'},
         {"dbc", required_argument, NULL, 256},
+        {"strict", no_argument, NULL, 257},
         {NULL, 0, NULL, 0},
     };
     const char *path = NULL;
+    bool strict = false;
     int c;
     optind = 0;
     while ((c = getopt_long(argc, argv, "+:h", options, NULL)) != -1) {
         if (c == 'h') {
             usage(stdout);
             return 0;
+        }
+        if (c == 257) {
+            strict = true;
+            continue;
         }
         if (c != 256) {
             cli_option_error("drillhil protocol", c, argv, options);
@@ -216,7 +252,7 @@ int cmd_protocol(int argc, char **argv)
         return 2;
     }
     dbc_db db;
-    if (cli_load_dbc("drillhil protocol", path, &db) < 0) {
+    if (cli_load_dbc_mode("drillhil protocol", path, strict, &db) < 0) {
         return 2;
     }
     print_catalog(&db, path);
