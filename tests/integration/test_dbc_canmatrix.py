@@ -7,12 +7,20 @@
 3. drillhil -> canmatrix: the same values packed by the engine (build/itests/dbc_encode),
    decoded by canmatrix: within one LSB.
 Both on drillstring.dbc and on tests/data/mixed.dbc (Motorola signed, odd start bits,
-64-bit, float/double, multiplexing, extended IDs). No bus needed.
+64-bit, float/double, multiplexing, extended IDs).
+4. Random frames on every DBC under tests/data (and the catalog): random payloads, multiplexer
+   switches set to the values the file uses (SG_MUL_VAL_ ranges, their edges, nested switches),
+   decoded by `drillhil decode --format long` and by canmatrix: the same signals present, the
+   same values. Where canmatrix is known to differ the signal is left out and counted (see
+   KNOWN_GAPS); the refused files (bad_*.dbc) must make drillhil exit 2.
+No bus needed.
 """
 import contextlib
 import decimal
+import glob
 import io
 import os
+import re
 import random
 import struct
 import subprocess
@@ -218,6 +226,166 @@ def reverse(path, db, rng):
     print(f"{path}: drillhil encode -> canmatrix decode: {checked} signal values within one LSB")
 
 
+RANDOM_FRAMES = 60
+KNOWN_GAPS = {
+    "decode error": "canmatrix raises on a frame with a signal beyond its DLC (frames left out)",
+    "no frame": "canmatrix drops a 29-bit ID written without bit 31 (drillhil takes it as extended)",
+    "past DLC": "a signal beyond the message's DLC (drillhil leaves it out of a frame of that length)",
+    "mN without SG_MUL_VAL_": "in a message with SG_MUL_VAL_, canmatrix drops an mN signal that has none "
+                              "(drillhil: it selects on the message's only M switch)",
+    "SG_MUL_VAL_ of a plain signal": "canmatrix makes a signal that is not multiplexed depend on the "
+                                     "switch its SG_MUL_VAL_ names (drillhil ignores that SG_MUL_VAL_)",
+}
+SG_RE = re.compile(r"^\s*SG_\s+(\w+)\s*(M|m\d+M?)?\s*:\s*(\d+)\|(\d+)@([01])([+-])")
+MULVAL_RE = re.compile(r"^SG_MUL_VAL_\s+\d+\s+(\w+)\s+(\w+)\s+(.*);")
+
+
+def layouts(path):
+    """Per message name: {signal: (start, length, intel, mux indicator)} and the switch values used."""
+    msgs, cur, values = {}, None, {}
+    with open(path, encoding="utf-8", errors="replace") as f:
+        for line in f:
+            line = line.lstrip("\ufeff")
+            m = re.match(r"^BO_\s+\d+\s+(\w+)\s*:", line)
+            if m:
+                cur = m.group(1)
+                msgs[cur] = {}
+                values[cur] = set()
+                continue
+            m = SG_RE.match(line)
+            if m and cur is not None:
+                name, mux, start, length, order = m.group(1), m.group(2) or "", *m.groups()[2:5]
+                msgs[cur][name] = (int(start), int(length), order == "1", mux)
+                if mux.startswith("m"):
+                    values[cur].add(int(mux.rstrip("M")[1:]))
+                continue
+            m = MULVAL_RE.match(line)
+            if m:
+                for lo, hi in re.findall(r"(\d+)\s*-\s*(\d+)", m.group(3)):
+                    for v in (int(lo) - 1, int(lo), int(hi), int(hi) + 1):
+                        for vals in values.values():
+                            vals.add(max(v, 0))
+    return msgs, values
+
+
+def set_bits(data, start, length, intel, raw):
+    """Write raw into data at a DBC layout (Intel: start = LSB; Motorola: start = MSB, sawtooth)."""
+    if intel:
+        for i in range(length):
+            b = start + i
+            data[b // 8] = (data[b // 8] & ~(1 << (b % 8))) | (((raw >> i) & 1) << (b % 8))
+        return
+    pos = start
+    for i in range(length):
+        bit = (raw >> (length - 1 - i)) & 1
+        data[pos // 8] = (data[pos // 8] & ~(1 << (pos % 8))) | (bit << (pos % 8))
+        pos = pos + 15 if pos % 8 == 0 else pos - 1
+
+
+def fits(layout, size):
+    start, length, intel, _ = layout
+    if intel:
+        return start + length <= 8 * size
+    linear = 8 * (start // 8) + 7 - start % 8  # big-endian position of the MSB
+    return linear + length <= 8 * size
+
+
+def gap_of(frame, s, layout):
+    if layout is not None and not fits(layout, frame.size):
+        return "past DLC"
+    if frame.is_complex_multiplexed and s.mux_val is not None and s.muxer_for_signal is None:
+        return "mN without SG_MUL_VAL_"
+    if frame.is_complex_multiplexed and s.mux_val is None and not s.is_multiplexer and s.muxer_for_signal:
+        return "SG_MUL_VAL_ of a plain signal"
+    return None
+
+
+def random_payload(rng, frame, lay, values):
+    data = bytearray(rng.getrandbits(8) for _ in range(frame.size))
+    for name, (start, length, intel, mux) in lay.items():
+        if mux.endswith("M") and values and rng.random() < 0.85 and fits((start, length, intel, mux), frame.size):
+            set_bits(data, start, length, intel, rng.choice(sorted(values)) & ((1 << length) - 1))
+    return bytes(data)
+
+
+def drillhil_long(path, lines):
+    out = subprocess.run([DRILLHIL, "decode", "--dbc", path, "--format", "long", "-"], input="\n".join(lines) + "\n",
+                         capture_output=True, text=True)
+    rows = {}
+    for row in out.stdout.splitlines()[1:]:
+        t, _msg, sig, value = row.split(",")[:4]
+        rows.setdefault(t, {})[sig] = value
+    return out.returncode, rows, out.stderr
+
+
+def same_value(s, mine, theirs):
+    if s.is_float:  # drillhil prints 9 (float) / 17 (double) significant digits: the same IEEE value
+        a, b = float(mine), float(theirs)
+        if a != a or b != b:
+            return a != a and b != b
+        if s.size == 32:
+            return struct.pack("<f", a) == struct.pack("<f", b)
+        return a == b
+    return decimal.Decimal(mine) == decimal.Decimal(theirs)
+
+
+def compare_random(path, rng, gaps):
+    if os.path.basename(path).startswith("bad_"):
+        rc = subprocess.run([DRILLHIL, "decode", "--dbc", path, "/dev/null"], capture_output=True).returncode
+        if rc != 2:
+            fail(f"{path}: drillhil decode exited {rc} on a refused file, expected 2")
+        return 0
+    db = load(path)
+    lay, values = layouts(path)
+    lines, sent = [], []
+    for frame in db.frames:
+        for _ in range(RANDOM_FRAMES):
+            data = random_payload(rng, frame, lay.get(frame.name, {}), values.get(frame.name, set()))
+            lines.append(f"({len(lines)}.000000) vcan0 "
+                         f"{frame.arbitration_id.id:{'08X' if frame.arbitration_id.extended else '03X'}}#{data.hex().upper()}")
+            sent.append((frame, data))
+    if not db.frames:
+        gaps["no frame"] = gaps.get("no frame", 0) + 1
+        return 0
+    rc, rows, err = drillhil_long(path, lines)
+    if rc != 0:
+        fail(f"{path}: drillhil decode --format long exited {rc}: {err[:300]}")
+        return 0
+    checked = 0
+    for i, (frame, data) in enumerate(sent):
+        mine = rows.get(f"{i}.000000", {})
+        try:
+            theirs = {k: v.phys_value for k, v in frame.decode(data).items()}
+        except ValueError:  # canmatrix cannot unpack a signal beyond the frame
+            gaps["decode error"] = gaps.get("decode error", 0) + 1
+            continue
+        for s in frame.signals:
+            gap = gap_of(frame, s, lay.get(frame.name, {}).get(s.name))
+            if gap is not None:
+                gaps[gap] = gaps.get(gap, 0) + 1
+                continue
+            if (s.name in mine) != (s.name in theirs):
+                fail(f"{path}: {frame.name} {data.hex()}: {s.name} present for drillhil {s.name in mine}, "
+                     f"canmatrix {s.name in theirs}")
+            elif s.name in mine and not same_value(s, mine[s.name], theirs[s.name]):
+                fail(f"{path}: {frame.name} {data.hex()}: {s.name} drillhil {mine[s.name]}, canmatrix {theirs[s.name]}")
+            else:
+                checked += 1
+    return checked
+
+
+def random_all(rng):
+    paths = ["dbc/drillstring.dbc"] + sorted(glob.glob("tests/data/**/*.dbc", recursive=True))
+    gaps, total = {}, 0
+    for path in paths:
+        total += compare_random(path, rng, gaps)
+    print(f"random frames on {len(paths)} DBC files: {total} signal checks agree with canmatrix")
+    for gap, n in sorted(gaps.items()):
+        print(f"  left out ({n}): {KNOWN_GAPS[gap]}")
+    if total < 1000:
+        fail(f"only {total} random-frame checks")
+
+
 def main():
     rng = random.Random(20240603)
     catalog = load("dbc/drillstring.dbc")
@@ -226,6 +394,7 @@ def main():
         db = catalog if path == "dbc/drillstring.dbc" else load(path)
         forward(path, db, rng)
         reverse(path, db, rng)
+    random_all(rng)
     if failures:
         print(f"{len(failures)} failures")
         sys.exit(1)
