@@ -78,8 +78,7 @@ static void parse_all(dbc_parser *p)
     }
 }
 
-int dbc_load_string_opts(dbc_db *db, const char *text, const char *name, const dbc_load_opts *opts,
-                         dbc_diag *first)
+int dbc_load_string_opts(dbc_db *db, const char *text, const char *name, const dbc_load_opts *opts, dbc_diag *first)
 {
     if (db == NULL || text == NULL) {
         return -EINVAL;

@@ -116,15 +116,15 @@ typedef struct dbc_signal {
     char *unit;       /* "" when none */
     char **receivers; /* n_receivers names (Vector__XXX included as written) */
     size_t n_receivers;
-    char *comment; /* NULL when none */
-    dbc_mux_kind mux;   /* "mNM" (nested) is DBC_MUX_MULTIPLEXED with is_switch set */
-    uint32_t mux_value; /* DBC_MUX_MULTIPLEXED only: the N of mN as written */
-    bool is_switch;     /* "M" or "mNM": other signals select on its raw value */
+    char *comment;                       /* NULL when none */
+    dbc_mux_kind mux;                    /* "mNM" (nested) is DBC_MUX_MULTIPLEXED with is_switch set */
+    uint32_t mux_value;                  /* DBC_MUX_MULTIPLEXED only: the N of mN as written */
+    bool is_switch;                      /* "M" or "mNM": other signals select on its raw value */
     const struct dbc_signal *mux_parent; /* multiplexed: the switch it selects on (SG_MUL_VAL_,
                                           * else the message's only "M") */
-    dbc_mux_range *mux_ranges; /* SG_MUL_VAL_ ranges (n_mux_ranges); none: present at mux_value */
+    dbc_mux_range *mux_ranges;           /* SG_MUL_VAL_ ranges (n_mux_ranges); none: present at mux_value */
     size_t n_mux_ranges;
-    dbc_value *values;  /* VAL_ table, n_values entries, in file order */
+    dbc_value *values; /* VAL_ table, n_values entries, in file order */
     size_t n_values;
     unsigned layout_pos; /* derived: Intel = start_bit; Motorola = MSB as 8*byte + (7 - bit) */
 } dbc_signal;
@@ -150,13 +150,13 @@ typedef struct {
     size_t n_nodes;
     dbc_message *messages; /* in file order */
     size_t n_messages;
-    char *comment; /* global CM_, NULL when none */
+    char *comment;      /* global CM_, NULL when none */
     uint32_t *id_slots; /* hash of (ID, extended) -> message index + 1; id_mask + 1 slots */
     size_t id_mask;
-    dbc_diag *diags;          /* dbc_load_*_opts: every diagnostic in file order (at most
-                               * DBC_MAX_DIAGS), freed by dbc_free */
+    dbc_diag *diags; /* dbc_load_*_opts: every diagnostic in file order (at most
+                      * DBC_MAX_DIAGS), freed by dbc_free */
     size_t n_diags;
-    size_t n_errors;          /* counted, also beyond DBC_MAX_DIAGS */
+    size_t n_errors; /* counted, also beyond DBC_MAX_DIAGS */
     size_t n_warnings;
 } dbc_db;
 
@@ -182,8 +182,7 @@ int dbc_load_string(dbc_db *db, const char *text, const char *name, dbc_diag *di
  * none the first warning (message empty when the file is clean).
  */
 int dbc_load_file_opts(dbc_db *db, const char *path, const dbc_load_opts *opts, dbc_diag *first);
-int dbc_load_string_opts(dbc_db *db, const char *text, const char *name, const dbc_load_opts *opts,
-                         dbc_diag *first);
+int dbc_load_string_opts(dbc_db *db, const char *text, const char *name, const dbc_load_opts *opts, dbc_diag *first);
 
 /** Release everything dbc_load_* allocated; *db becomes empty. NULL-safe. */
 void dbc_free(dbc_db *db);
@@ -208,11 +207,11 @@ int dbc_signal_decimals(const dbc_signal *sig);
 
 /** How dbc_value_format prints one signal (dbc_value_format_init fills it; caller-owned). */
 typedef struct {
-    int decimals;        /* dbc_signal_decimals, or -1 for floats */
-    bool fixed;          /* the value is (raw * scale + bias) / 10^decimals exactly */
-    long long scale;     /* factor * 10^decimals */
-    long long bias;      /* offset * 10^decimals */
-    bool plain;          /* factor 1, offset 0: the raw integer itself */
+    int decimals;    /* dbc_signal_decimals, or -1 for floats */
+    bool fixed;      /* the value is (raw * scale + bias) / 10^decimals exactly */
+    long long scale; /* factor * 10^decimals */
+    long long bias;  /* offset * 10^decimals */
+    bool plain;      /* factor 1, offset 0: the raw integer itself */
 } dbc_value_fmt;
 
 /** The format of sig's values (-EINVAL on NULL). */

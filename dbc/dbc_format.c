@@ -84,8 +84,7 @@ static size_t fixed_text(bool neg, unsigned long long mag, int d, char *buf, siz
 }
 
 /* raw * scale + bias without overflow, or false. */
-static bool fixed_value(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t raw, bool *neg,
-                        unsigned long long *mag)
+static bool fixed_value(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t raw, bool *neg, unsigned long long *mag)
 {
     long long r;
     if (sig->is_signed) {

@@ -6,6 +6,7 @@
  *   dbc.c        dbc_load_*, dbc_free, dbc_diag_format
  *   dbc_mux.c    SG_MUL_VAL_, resolving (nested) multiplexers, the ID hash table
  *   dbc_pack.c   lookups, value tables, pack/unpack
+ *   dbc_format.c values as text for decoders (dbc_value_format)
  *
  * The parser builds the database in place. Each problem becomes a diagnostic in db->diags
  * (dbc_set_diag: an error, dbc_warn: a warning, an error under --strict). p->err is the
@@ -62,10 +63,10 @@ typedef struct {
     size_t n_mulval;
     long cycle_default;
     int e2e_default;
-    int err;     /* the current statement's first error, 0 while fine */
-    bool oom;    /* out of memory: parsing stops */
-    bool strict; /* warnings are errors */
-    bool quiet;  /* skipping a failed statement: its later problems are consequences */
+    int err;          /* the current statement's first error, 0 while fine */
+    bool oom;         /* out of memory: parsing stops */
+    bool strict;      /* warnings are errors */
+    bool quiet;       /* skipping a failed statement: its later problems are consequences */
     const char *stmt; /* keyword of the statement being parsed, for diagnostics */
     bool orphan_sg;   /* the last BO_ failed: its SG_ lines are skipped without a word */
     bool sg_added;    /* the current SG_ has added its signal (to drop when it fails) */

@@ -94,8 +94,8 @@ void dbc_parse_mul_val(dbc_parser *p)
         return;
     }
     if (!sw->is_switch || sw == s) {
-        dbc_set_diag(p, swtok.line, swtok.col, "SG_MUL_VAL_: %s is not a multiplexer switch (M or mNM) of %s",
-                     sw->name, m->name);
+        dbc_set_diag(p, swtok.line, swtok.col, "SG_MUL_VAL_: %s is not a multiplexer switch (M or mNM) of %s", sw->name,
+                     m->name);
         free(r);
         return;
     }

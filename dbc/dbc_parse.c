@@ -355,8 +355,8 @@ static void parse_cm(dbc_parser *p)
             }
         }
         if (slot == NULL) {
-            dbc_warn(p, p->tok.line, p->tok.col, "no node '%.*s': CM_ ignored", (int)(p->tok.len > 64 ? 64 : p->tok.len),
-                     p->tok.start);
+            dbc_warn(p, p->tok.line, p->tok.col, "no node '%.*s': CM_ ignored",
+                     (int)(p->tok.len > 64 ? 64 : p->tok.len), p->tok.start);
             dbc_skip_to_semicolon(p);
             return;
         }
@@ -595,9 +595,9 @@ static void parse_sig_valtype(dbc_parser *p)
 }
 
 static const char *const skipped_statements[] = {
-    "VAL_TABLE_",     "BO_TX_BU_",  "EV_",         "ENVVAR_DATA_", "SGTYPE_",     "SIG_GROUP_", "SIG_TYPE_REF_",
-    "CAT_DEF_",       "CAT_",       "FILTER",      "BA_DEF_REL_",  "BA_REL_",     "BA_DEF_DEF_REL_",
-    "BA_DEF_SGTYPE_", "BA_SGTYPE_", "SGTYPE_VAL_", "BU_SG_REL_",   "BU_EV_REL_",  "BU_BO_REL_",
+    "VAL_TABLE_", "BO_TX_BU_",   "EV_",        "ENVVAR_DATA_", "SGTYPE_",    "SIG_GROUP_",      "SIG_TYPE_REF_",
+    "CAT_DEF_",   "CAT_",        "FILTER",     "BA_DEF_REL_",  "BA_REL_",    "BA_DEF_DEF_REL_", "BA_DEF_SGTYPE_",
+    "BA_SGTYPE_", "SGTYPE_VAL_", "BU_SG_REL_", "BU_EV_REL_",   "BU_BO_REL_",
 };
 
 typedef struct {

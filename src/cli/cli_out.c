@@ -96,4 +96,3 @@ void cli_out_csv_cell(cli_out *o, const char *s)
     }
     cli_out_char(o, '"');
 }
-

@@ -74,6 +74,12 @@ typedef struct {
     size_t k;
 } col_entry;
 
+/* What a column shows: a signal and the index of its message. */
+typedef struct {
+    const dbc_signal *sig;
+    size_t msg;
+} col_ref;
+
 typedef struct {
     const dbc_db *db;
     out_format format;
@@ -85,7 +91,7 @@ typedef struct {
     col_entry *cols;    /* message i's chosen signals by column: cols[col_start[i] .. col_start[i+1]) */
     size_t *col_start;
     size_t n_cols;
-    const dbc_signal **col_sig; /* per column */
+    col_ref *col_sig; /* per column */
     cli_out *out;
 } decoder;
 
@@ -331,34 +337,30 @@ static size_t time_text(const can_log_time *t, char *buf)
 
 static int by_name(const void *a, const void *b)
 {
-    return strcmp((*(const dbc_signal *const *)a)->name, (*(const dbc_signal *const *)b)->name);
+    return strcmp(((const col_ref *)a)->sig->name, ((const col_ref *)b)->sig->name);
 }
 
 /* The wide CSV header: a signal name, MESSAGE.SIGNAL where several columns share the name. */
 static void csv_header(decoder *d)
 {
     cli_out *o = d->out;
-    const dbc_signal **sorted = malloc((d->n_cols + 1u) * sizeof *sorted);
+    col_ref *sorted = malloc((d->n_cols + 1u) * sizeof *sorted);
     if (sorted != NULL) {
         memcpy(sorted, d->col_sig, d->n_cols * sizeof *sorted);
         qsort(sorted, d->n_cols, sizeof *sorted, by_name);
     }
     cli_out_str(o, "t,message");
     for (size_t c = 0; c < d->n_cols; c++) {
-        const dbc_signal *s = d->col_sig[c];
-        const dbc_signal *key = s;
-        const dbc_signal **at = sorted != NULL ? bsearch(&key, sorted, d->n_cols, sizeof *sorted, by_name) : NULL;
-        const bool dup = at == NULL || (at > sorted && strcmp(at[-1]->name, s->name) == 0) ||
-            (at + 1 < sorted + d->n_cols && strcmp(at[1]->name, s->name) == 0);
+        const col_ref *r = &d->col_sig[c];
+        const col_ref *at = sorted != NULL ? bsearch(r, sorted, d->n_cols, sizeof *sorted, by_name) : NULL;
+        const bool dup = at == NULL || (at > sorted && by_name(at - 1, r) == 0) ||
+            (at + 1 < sorted + d->n_cols && by_name(at + 1, r) == 0);
         cli_out_char(o, ',');
-        for (size_t i = 0; dup && i < d->db->n_messages; i++) {
-            const dbc_message *m = &d->db->messages[i];
-            if (s >= m->signals && s < m->signals + m->n_signals) {
-                cli_out_str(o, m->name);
-                cli_out_char(o, '.');
-            }
+        if (dup) {
+            cli_out_str(o, d->db->messages[r->msg].name);
+            cli_out_char(o, '.');
         }
-        cli_out_str(o, s->name);
+        cli_out_str(o, r->sig->name);
     }
     cli_out_eol(o);
     free(sorted);
@@ -534,7 +536,7 @@ static int select_item(decoder *d, const char *item, size_t n, size_t *col_of, c
                 return 2;
             }
             col_of[d->base[i] + k] = d->n_cols;
-            d->col_sig[d->n_cols++] = &m->signals[k];
+            d->col_sig[d->n_cols++] = (col_ref){&m->signals[k], i};
             matched++;
         }
     }
@@ -614,7 +616,7 @@ static int decoder_init(decoder *d, const char *signals, const char *path)
         for (size_t k = 0; k < db->messages[i].n_signals; k++) {
             dbc_value_format_init(&d->fmt[d->base[i] + k], &db->messages[i].signals[k]);
             col_of[d->base[i] + k] = signals != NULL ? NO_COL : d->base[i] + k;
-            d->col_sig[d->base[i] + k] = &db->messages[i].signals[k];
+            d->col_sig[d->base[i] + k] = (col_ref){&db->messages[i].signals[k], i};
         }
     }
     d->n_cols = signals != NULL ? 0u : total;
