@@ -55,7 +55,7 @@ static char *digits_of(unsigned long long v, char *end)
     return end;
 }
 
-/* v / 10^d with exactly d decimals. */
+/* v / 10^d with exactly d decimals (d <= 15). */
 static size_t fixed_text(bool neg, unsigned long long mag, int d, char *buf, size_t size)
 {
     char tmp[48];
@@ -64,21 +64,18 @@ static size_t fixed_text(bool neg, unsigned long long mag, int d, char *buf, siz
     while (end - s <= d) { /* at least one digit before the point */
         *--s = '0';
     }
-    char out[56];
-    size_t n = 0;
+    if (d > 0) { /* open the point: the integer digits move one place left */
+        size_t ilen = (size_t)(end - s) - (size_t)d;
+        memmove(s - 1, s, ilen);
+        s--;
+        s[ilen] = '.';
+    }
     if (neg) {
-        out[n++] = '-';
+        *--s = '-';
     }
-    size_t ilen = (size_t)(end - s) - (size_t)d;
-    memcpy(out + n, s, ilen);
-    n += ilen;
-    if (d > 0) {
-        out[n++] = '.';
-        memcpy(out + n, s + ilen, (size_t)d);
-        n += (size_t)d;
-    }
+    size_t n = (size_t)(end - s);
     n = n < size ? n : size - 1u;
-    memcpy(buf, out, n);
+    memcpy(buf, s, n);
     buf[n] = '\0';
     return n;
 }

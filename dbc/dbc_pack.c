@@ -129,15 +129,26 @@ static uint64_t mask_of(unsigned length)
     return length >= 64u ? UINT64_MAX : (UINT64_C(1) << length) - 1u;
 }
 
-/* The 8 bytes from data[at] (zeros beyond len), as a little- or big-endian word. */
+/* The 8 bytes from p as a little- or big-endian word (compilers make it one load). */
+static uint64_t word_of(const uint8_t *p, bool big)
+{
+    if (big) {
+        return (uint64_t)p[0] << 56 | (uint64_t)p[1] << 48 | (uint64_t)p[2] << 40 | (uint64_t)p[3] << 32 |
+            (uint64_t)p[4] << 24 | (uint64_t)p[5] << 16 | (uint64_t)p[6] << 8 | (uint64_t)p[7];
+    }
+    return (uint64_t)p[7] << 56 | (uint64_t)p[6] << 48 | (uint64_t)p[5] << 40 | (uint64_t)p[4] << 32 |
+        (uint64_t)p[3] << 24 | (uint64_t)p[2] << 16 | (uint64_t)p[1] << 8 | (uint64_t)p[0];
+}
+
+/* The 8 bytes from data[at], zeros beyond len. */
 static uint64_t load_word(const uint8_t *data, size_t len, size_t at, bool big)
 {
-    uint64_t w = 0;
-    for (unsigned i = 0; i < 8u; i++) {
-        uint64_t b = at + i < len ? data[at + i] : 0u;
-        w |= b << (big ? 56u - 8u * i : 8u * i);
+    if (len - at >= 8u) {
+        return word_of(data + at, big);
     }
-    return w;
+    uint8_t b[8] = {0};
+    memcpy(b, data + at, len - at);
+    return word_of(b, big);
 }
 
 int dbc_signal_decode_raw(const dbc_signal *sig, const uint8_t *data, size_t len, uint64_t *raw)

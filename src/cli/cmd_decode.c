@@ -152,7 +152,8 @@ static void out_error_frame(cli_out *o, const can_msg *m)
 /* The raw value of a chosen signal when the frame carries it. */
 static bool carried(const dbc_message *dm, const dbc_signal *s, const can_msg *m, uint64_t *raw)
 {
-    return dbc_signal_active(dm, s, m->data, m->len) && dbc_signal_decode_raw(s, m->data, m->len, raw) == 0;
+    return (s->mux != DBC_MUX_MULTIPLEXED || dbc_signal_active(dm, s, m->data, m->len)) &&
+        dbc_signal_decode_raw(s, m->data, m->len, raw) == 0;
 }
 
 /* One wide CSV row: time, message (or the raw frame when dm is NULL), then a cell per column;
@@ -307,32 +308,20 @@ static bool decode_frame(decoder *d, const can_log_record *r, const char *t, siz
     return ok;
 }
 
-/* v zero-padded to width digits. */
-static size_t padded(uint64_t v, unsigned width, char *out)
+/* The timestamp as written in the log: the text between the parentheses of the line just
+ * parsed (digits kept, as can_log_time promises), else formatted from t. */
+static size_t time_text(const can_log_reader *rd, const can_log_time *t, char *buf, size_t size)
 {
-    char tmp[24];
-    size_t n = 0;
-    do {
-        tmp[n++] = (char)('0' + v % 10u);
-        v /= 10u;
-    } while (v != 0 && n < sizeof tmp);
-    while (n < width && n < sizeof tmp) {
-        tmp[n++] = '0';
+    const char *open = memchr(rd->buf, '(', rd->len);
+    const char *close = open != NULL ? memchr(open, ')', rd->len - (size_t)(open - rd->buf)) : NULL;
+    if (close != NULL && (size_t)(close - open) <= size) {
+        size_t n = (size_t)(close - open) - 1u;
+        memcpy(buf, open + 1, n);
+        buf[n] = '\0';
+        return n;
     }
-    for (size_t i = 0; i < n; i++) {
-        out[i] = tmp[n - 1u - i];
-    }
-    return n;
-}
-
-/* The timestamp as written in the log: seconds and fraction with their digits. */
-static size_t time_text(const can_log_time *t, char *buf)
-{
-    size_t n = padded(t->sec, t->sec_digits, buf);
-    buf[n++] = '.';
-    n += padded(t->frac, t->frac_digits, buf + n);
-    buf[n] = '\0';
-    return n;
+    int n = snprintf(buf, size, "%0*" PRIu64 ".%0*" PRIu32, (int)t->sec_digits, t->sec, (int)t->frac_digits, t->frac);
+    return n > 0 ? (size_t)n : 0u;
 }
 
 static int by_name(const void *a, const void *b)
@@ -401,7 +390,7 @@ static int run(decoder *d, FILE *in, const char *name)
             continue;
         }
         char t[48];
-        const size_t tlen = time_text(&r.t, t);
+        const size_t tlen = time_text(&rd, &r.t, t, sizeof t);
         const char *why = NULL;
         if (!decode_frame(d, &r, t, tlen, &why)) {
             const dbc_message *dm = dbc_message_by_id(d->db, r.msg.id, (r.msg.flags & CAN_MSG_EXT) != 0);
