@@ -26,7 +26,8 @@
  * Warnings (the file loads; the repair is in the message and in docs/traces.md):
  * a UTF-8 byte-order mark (skipped), a missing ';' at the end of a line (the line
  * ends the statement), a name that starts with a digit (accepted), a duplicate
- * node name (the second ignored), a 29-bit ID without the bit-31 flag (taken as
+ * node name (the second ignored), something else than a name in BU_ (skipped), a
+ * duplicate message name (lookups by name find the first), a 29-bit ID without the bit-31 flag (taken as
  * extended), [min|max] with min > max (no range), a signal that runs past its
  * message's DLC (kept; it decodes only from a frame long enough), CM_ SG_
  * without a signal name and CM_ / VAL_ / BA_ / SIG_VALTYPE_ / SG_MUL_VAL_
@@ -37,7 +38,7 @@
  * Errors (the load fails, no partial result): syntax errors, a line that ends
  * early, numbers that do not parse or do not fit, a zero factor, a signal of 0 or
  * more than 64 bits, float signals whose length is not 32/64, an ID beyond 29
- * bits, duplicate message names or IDs, duplicate signal names within a message,
+ * bits, duplicate message IDs, duplicate signal names within a message,
  * a multiplexed signal without a switch (or with several and no SG_MUL_VAL_
  * saying which), an SG_MUL_VAL_ switch that is not a switch, a multiplexer cycle,
  * a non-integer switch, unterminated strings, NUL bytes.

@@ -88,7 +88,13 @@ static void parse_bu(dbc_parser *p)
     }
     unsigned line = p->prev_line; /* the node list ends with the line */
     dbc_db *db = p->db;
-    while (p->err == 0 && p->tok.kind == DBC_TOK_IDENT && p->tok.line == line) {
+    while (p->err == 0 && p->tok.kind != DBC_TOK_EOF && p->tok.line == line) {
+        if (p->tok.kind != DBC_TOK_IDENT) { /* "BU_: + XXX 0" is in the wild */
+            dbc_warn(p, p->tok.line, p->tok.col, "'%.*s' in BU_ is not a node name: skipped",
+                     (int)(p->tok.len > 32 ? 32 : p->tok.len), p->tok.start);
+            dbc_consume(p);
+            continue;
+        }
         bool dup = false;
         for (size_t i = 0; i < db->n_nodes && !dup; i++) {
             dup = strlen(db->nodes[i]) == p->tok.len && memcmp(db->nodes[i], p->tok.start, p->tok.len) == 0;
@@ -132,6 +138,7 @@ static void parse_bo(dbc_parser *p)
     db->n_messages++; /* counted now so that dbc_free releases what follows */
     m->extended = (raw & 0x80000000ull) != 0;
     m->id = (uint32_t)(raw & 0x7FFFFFFFull);
+    unsigned nline = p->tok.line, ncol = p->tok.col;
     m->name = dbc_take_ident(p, "message name");
     if (m->name == NULL) {
         return;
@@ -148,10 +155,13 @@ static void parse_bo(dbc_parser *p)
                  raw, (unsigned)m->id);
         m->extended = true;
     }
+    bool named = false;
     for (size_t i = 0; i + 1 < db->n_messages; i++) {
-        if (strcmp(db->messages[i].name, m->name) == 0) {
-            dbc_set_diag(p, line, idcol, "duplicate message name '%s'", m->name);
-            return;
+        if (!named && strcmp(db->messages[i].name, m->name) == 0) {
+            /* frames are found by ID, so decoding is not ambiguous; canmatrix keeps both too */
+            dbc_warn(p, nline, ncol, "duplicate message name '%s' (line %u has it): lookups by name find the first",
+                     m->name, p->attr[i].line);
+            named = true;
         }
         if (db->messages[i].id == m->id && db->messages[i].extended == m->extended) {
             dbc_set_diag(p, idline, idcol, "duplicate message ID %llu (%s and %s)", raw, db->messages[i].name, m->name);

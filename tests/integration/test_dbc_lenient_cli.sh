@@ -28,8 +28,8 @@ check "protocol prints it leniently" $?
 # a refusal: every error of the file, exit 2
 "$D" decode --dbc tests/data/dbc/bad_several_errors.dbc /dev/null 2> "$work/err"
 [ $? -eq 2 ]; check "refused file: exit 2" $?
-[ "$(grep -c ': error: ' "$work/err")" -eq 4 ] && grep -q '4 errors, 2 warnings: not loaded' "$work/err"
-check "refused file: all four errors reported ($(tr '\n' '|' < "$work/err"))" $?
+[ "$(grep -c ': error: ' "$work/err")" -eq 3 ] && grep -q '3 errors, 3 warnings: not loaded' "$work/err"
+check "refused file: all three errors reported ($(tr '\n' '|' < "$work/err"))" $?
 
 # extended multiplexing in text and CSV; --signals picks columns in its order
 cat > "$work/x.log" <<'LOG'

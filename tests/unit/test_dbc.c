@@ -582,7 +582,7 @@ static void test_load_file_errors(void **state)
     assert_int_equal(dbc_load_string(&db, NULL, "x", &d), -EINVAL);
     assert_int_equal(dbc_load_string(&db, "BO_ 1 X: 8 A\nBO_ 2 X: 8 A\n", NULL, &d), -EBADMSG);
     assert_int_equal(db.n_messages, 0); /* no partial result */
-    assert_string_equal(dbc_diag_format(&d, buf, sizeof buf), "<string>:2:5: error: duplicate message name 'X'");
+    assert_string_equal(dbc_diag_format(&d, buf, sizeof buf), "<string>:2:7: error: duplicate message name 'X' (line 1 has it): lookups by name find the first");
 }
 
 int main(void)

@@ -135,7 +135,28 @@ static void check_mulval_plain(const dbc_db *db)
     assert_null(sig(db, "M", "Plain")->mux_parent);
 }
 
+static void check_node_junk(const dbc_db *db)
+{
+    assert_int_equal(db->n_nodes, 1);
+    assert_string_equal(db->nodes[0], "XXX");
+}
+
+static void check_dup_msg_name(const dbc_db *db)
+{
+    assert_int_equal(db->n_messages, 2);
+    assert_ptr_equal(dbc_message_by_name(db, "fromFSM"), dbc_message_by_id(db, 208, false)); /* the first */
+    const dbc_message *second = dbc_message_by_id(db, 352, false);
+    assert_non_null(second);
+    assert_non_null(dbc_signal_by_name(second, "Speed"));
+}
+
 static const case_t cases[] = {
+    {"ok_node_list_junk.dbc",
+     {"7:6: warning: '+' in BU_ is not a node name: skipped", "7:12: warning: '0' in BU_ is not a node name: skipped"},
+     check_node_junk},
+    {"ok_duplicate_message_name.dbc",
+     {"10:9: warning: duplicate message name 'fromFSM' (line 8 has it): lookups by name find the first"},
+     check_dup_msg_name},
     {"ok_cm_sg_no_signal.dbc", {"11:13: warning: CM_ SG_ M without a signal name: comment ignored"}, check_cm_sg},
     {"ok_unknown_refs.dbc",
      {"11:9: warning: no message with ID 999: CM_ ignored", "12:13: warning: message M has no signal 'Nope': CM_ ignored",
@@ -178,7 +199,8 @@ static const case_t cases[] = {
     {"bad_mux_without_switch.dbc", {"8:1: error: message M: signal A is multiplexed but there is no switch (M)"}, NULL},
     {"bad_several_errors.dbc",
      {"9:18: error: malformed number", "10:12: error: signal length must be 1..64",
-      "11:5: error: duplicate message name 'M'", "14:18: error: factor must not be 0",
+      "11:9: warning: duplicate message name 'M' (line 8 has it): lookups by name find the first",
+      "14:18: error: factor must not be 0",
       "15:6: warning: duplicate node 'TOOL' ignored", "15:11: warning: duplicate node 'TOOL' ignored"},
      NULL},
 };
