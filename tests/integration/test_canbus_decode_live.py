@@ -1,6 +1,7 @@
 #!/usr/bin/python3
-"""Live decoding: `candump -L vcan0 | drillhil decode --dbc dbc/drillstring.dbc` prints each frame
-as it arrives (line-buffered), with E2E verdicts, while candump keeps running."""
+"""Live decoding: `candump -L vcan0 | drillhil decode --dbc dbc/drillstring.dbc --line-buffered`
+prints each frame as it arrives (a pipe is block-buffered without the option), with E2E verdicts,
+while candump keeps running."""
 import os
 import select
 import socket
@@ -47,8 +48,8 @@ class Lines:
         return line.decode()
 
 
-pipe = subprocess.Popen(f"candump -L {IFACE} | {BUILD}/drillhil decode --dbc dbc/drillstring.dbc", shell=True,
-                        stdout=subprocess.PIPE, start_new_session=True)
+pipe = subprocess.Popen(f"candump -L {IFACE} | {BUILD}/drillhil decode --dbc dbc/drillstring.dbc --line-buffered",
+                        shell=True, stdout=subprocess.PIPE, start_new_session=True)
 lines = Lines(pipe.stdout.fileno())
 try:
     deadline = time.monotonic() + 30
