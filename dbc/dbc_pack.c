@@ -39,16 +39,11 @@ const dbc_message *dbc_message_by_name(const dbc_db *db, const char *name)
 
 const dbc_message *dbc_message_by_id(const dbc_db *db, uint32_t id, bool extended)
 {
-    if (db == NULL) {
+    if (db == NULL || db->id_slots == NULL) {
         return NULL;
     }
-    for (size_t i = 0; i < db->n_messages; i++) {
-        const dbc_message *m = &db->messages[i];
-        if (m->id == id && m->extended == extended && !dbc_is_independent_msg(m->name)) {
-            return m;
-        }
-    }
-    return NULL;
+    uint32_t slot = db->id_slots[dbc_id_slot(db, id, extended)];
+    return slot != 0 ? &db->messages[slot - 1u] : NULL;
 }
 
 const dbc_signal *dbc_signal_by_name(const dbc_message *msg, const char *name)
@@ -134,6 +129,28 @@ static uint64_t mask_of(unsigned length)
     return length >= 64u ? UINT64_MAX : (UINT64_C(1) << length) - 1u;
 }
 
+/* The 8 bytes from p as a little- or big-endian word (compilers make it one load). */
+static uint64_t word_of(const uint8_t *p, bool big)
+{
+    if (big) {
+        return (uint64_t)p[0] << 56 | (uint64_t)p[1] << 48 | (uint64_t)p[2] << 40 | (uint64_t)p[3] << 32 |
+            (uint64_t)p[4] << 24 | (uint64_t)p[5] << 16 | (uint64_t)p[6] << 8 | (uint64_t)p[7];
+    }
+    return (uint64_t)p[7] << 56 | (uint64_t)p[6] << 48 | (uint64_t)p[5] << 40 | (uint64_t)p[4] << 32 |
+        (uint64_t)p[3] << 24 | (uint64_t)p[2] << 16 | (uint64_t)p[1] << 8 | (uint64_t)p[0];
+}
+
+/* The 8 bytes from data[at], zeros beyond len. */
+static uint64_t load_word(const uint8_t *data, size_t len, size_t at, bool big)
+{
+    if (len - at >= 8u) {
+        return word_of(data + at, big);
+    }
+    uint8_t b[8] = {0};
+    memcpy(b, data + at, len - at);
+    return word_of(b, big);
+}
+
 int dbc_signal_decode_raw(const dbc_signal *sig, const uint8_t *data, size_t len, uint64_t *raw)
 {
     if (sig == NULL || data == NULL || raw == NULL) {
@@ -141,6 +158,13 @@ int dbc_signal_decode_raw(const dbc_signal *sig, const uint8_t *data, size_t len
     }
     if (!fits(sig, len)) {
         return -ERANGE;
+    }
+    const unsigned shift = sig->layout_pos % 8u;
+    if (shift + sig->length <= 64u) { /* within one 8-byte word from the signal's first byte */
+        const bool big = sig->order == DBC_MOTOROLA;
+        const uint64_t w = load_word(data, len, sig->layout_pos / 8u, big);
+        *raw = (big ? w >> (64u - shift - sig->length) : w >> shift) & mask_of(sig->length);
+        return 0;
     }
     uint64_t r = 0;
     for (unsigned i = 0; i < sig->length; i++) {
@@ -308,17 +332,36 @@ int dbc_signal_encode(const dbc_signal *sig, double physical, uint8_t *data, siz
     return sat ? DBC_SATURATED : 0;
 }
 
+/* Whether the switch value sw selects s: its SG_MUL_VAL_ ranges, else its mN value. */
+static bool selected(const dbc_signal *s, uint64_t sw)
+{
+    if (s->n_mux_ranges == 0) {
+        return sw == s->mux_value;
+    }
+    for (size_t i = 0; i < s->n_mux_ranges; i++) {
+        if (sw >= s->mux_ranges[i].lo && sw <= s->mux_ranges[i].hi) {
+            return true;
+        }
+    }
+    return false;
+}
+
 bool dbc_signal_active(const dbc_message *msg, const dbc_signal *sig, const uint8_t *data, size_t len)
 {
     if (msg == NULL || sig == NULL) {
         return false;
     }
-    if (sig->mux != DBC_MUX_MULTIPLEXED) {
-        return true;
+    /* up the chain of nested switches; the loader refuses loops, the bound is a guard */
+    for (size_t depth = 0; depth <= msg->n_signals; depth++) {
+        if (sig->mux != DBC_MUX_MULTIPLEXED) {
+            return true;
+        }
+        const dbc_signal *sw = sig->mux_parent != NULL ? sig->mux_parent : msg->mux_switch;
+        uint64_t raw;
+        if (sw == NULL || dbc_signal_decode_raw(sw, data, len, &raw) != 0 || !selected(sig, raw)) {
+            return false;
+        }
+        sig = sw;
     }
-    uint64_t sw;
-    if (msg->mux_switch == NULL || dbc_signal_decode_raw(msg->mux_switch, data, len, &sw) != 0) {
-        return false;
-    }
-    return sw == sig->mux_value;
+    return false;
 }
