@@ -31,6 +31,7 @@ FWH_SRC  := $(wildcard firmware-sim/host/*.c)
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
 TEST_HELPER_SRC := $(wildcard tests/unit/helpers/*.c)
 ITEST_SRC := $(wildcard tests/integration/*.c)
+BENCH_SRC := $(filter-out tests/bench/malloc_count.c,$(wildcard tests/bench/*.c))
 
 obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
 
@@ -42,6 +43,8 @@ UNIT_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
 # C helper programs of the integration tests (peers, probes): build/itests/NAME
 ITEST_BIN := $(patsubst tests/integration/%.c,$(BUILD)/itests/%,$(ITEST_SRC))
 PROGRAMS := $(DRILLHIL) $(if $(FWH_SRC),$(DRIVEFW))
+# make bench's programs (tests/bench/*.c: build/bench/NAME) and its LD_PRELOAD allocation counter
+BENCH_BIN := $(patsubst tests/bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC)) $(BUILD)/bench/malloc_count.so
 
 .SECONDARY:
 .PHONY: all deps demo test unit integration bench lint format docs install uninstall clean help
@@ -101,10 +104,18 @@ $(BUILD)/itests/%: $(BUILD)/obj/tests/integration/%.o $(LIB) $(FWCORE)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
+$(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%.o $(call obj,$(TEST_HELPER_SRC)) $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+$(BUILD)/bench/malloc_count.so: tests/bench/malloc_count.c
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -fPIC -shared $< -o $@
+
 # --- dependencies (Debian packages only) --------------------------------------
 DEPS_PKGS := build-essential pkg-config libcmocka-dev libinih-dev can-utils \
              user-mode-linux kmod iproute2 python3 python3-can python3-canmatrix \
-             python3-numpy gnuplot-nox clang-tidy cppcheck clang-format
+             python3-numpy gnuplot-nox clang-tidy cppcheck clang-format rt-tests time
 deps:
 	@missing=$$(for p in $(DEPS_PKGS); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null \
 	    | grep -q '^install ok installed' || echo $$p; done); \
@@ -131,7 +142,7 @@ demo: deps
 	@$(MAKE) --no-print-directory all
 	@DEMO_CLOCK=$(DEMO_CLOCK) BUILD=$(BUILD) firmware-sim/demo/run-demo.sh
 
-bench: all
+bench: all $(BENCH_BIN)
 	@BUILD=$(BUILD) tests/bench/run-bench.sh
 
 # --- quality ------------------------------------------------------------------
