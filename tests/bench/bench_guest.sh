@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# bench_guest.sh OUTDIR - the bus half of make bench, in one guest with vcan0 (run-bench.sh starts
+# it through tests/harness/vcan-run). Writes OUTDIR/guest.txt (key=value figures) and the raw
+# outputs next to it. Order: the 60 s footprint run first (while the host runs the plant
+# benches: RSS and allocation counts do not depend on the CPU's share), then, once OUTDIR/host-done
+# exists, the timing runs and the response runs, one program at a time on the guest's one CPU.
+set -u
+out=$1
+B=${BUILD:?BUILD: the absolute build directory}
+PRIO=${BENCH_PRIO:-80}
+LOOP_S=${BENCH_LOOP_S:-30}
+FOOT_S=${BENCH_FOOT_S:-60}
+N_RESP=${BENCH_N_RESP:-10000}
+res=$out/guest.txt
+: > "$res"
+put() { echo "$1" >> "$res"; }
+field() { sed -n -E "s/(^|.*[ :])$1=([^ ]*).*/\2/p" "$2" | tail -n 1; }
+
+# footprint: drillhil run realtime at the default 10 ms, driven by drive-fw, under the allocation counter
+footprint() {
+    "$B/drive-fw" --iface vcan0 --law pi --speed-rpm 40 --string well-b --duration "$((FOOT_S + 5))" --quiet \
+        --start-timeout-ms 30000 > "$out/foot_fw.txt" 2>&1 &
+    local fw=$!
+    /usr/bin/time -f "rss_kib=%M" -o "$out/foot_rss.txt" env LD_PRELOAD="$B/bench/malloc_count.so" \
+        MALLOC_COUNT_OUT="$out/foot_malloc.txt" "$B/drillhil" run --iface vcan0 --clock realtime --rt "$PRIO" \
+        --duration "$FOOT_S" > "$out/foot_run.txt" 2>&1
+    kill "$fw" 2>/dev/null; wait "$fw" 2>/dev/null
+    put "rss_kib=$(field rss_kib "$out/foot_rss.txt")"
+    put "loop_allocs=$(field loop "$out/foot_malloc.txt")"
+    put "foot_commands=$(field commands "$out/foot_run.txt")"
+    put "foot_overruns=$(field overruns "$out/foot_run.txt")"
+    # where the loop allocated, if it did: function and source line of each call site
+    grep '^malloc_count: site' "$out/foot_malloc.txt" 2>/dev/null | while read -r _ _ _ site; do
+        addr2line -f -C -e "${site%+*}" "${site##*+}" | paste -sd' '
+    done > "$out/foot_sites.txt"
+}
+
+# p99 and max of a cyclictest histogram (1 us bins; the bin's upper edge, as sim/latency.h reports)
+ct_stats() {
+    awk '/^[0-9]/ { n += $2; c[$1 + 0] = $2; if ($2 > 0) hi = $1 + 0 }
+         /Overflows:/ { ovf = $NF + 0 }
+         /Min Latencies:/ { mn = $NF + 0 } /Max Latencies:/ { mx = $NF + 0 } /Avg Latencies:/ { av = $NF + 0 }
+         END { tot = n + ovf; want = 0.99 * tot; s = 0; p99 = -1; p50 = -1
+               for (i = 0; i <= hi; i++) { s += c[i]; if (p50 < 0 && s >= 0.5 * tot) p50 = i + 1
+                                                     if (p99 < 0 && s >= want) p99 = i + 1 }
+               if (p99 < 0) p99 = mx; if (p50 < 0) p50 = mx
+               printf "min=%d p50=%d p99=%d max=%d avg=%d n=%d", mn, p50, p99, mx, av, tot }' "$1"
+}
+
+# loop timing at one interval [us]: cyclictest, then drillhil run, same interval and priority
+timing() {
+    local us=$1 tag=$2
+    cyclictest -m -q -t 1 -p "$PRIO" -i "$us" -D "$LOOP_S" -h 100000 > "$out/ct_$tag.txt" 2> "$out/ct_$tag.err"
+    local s; s=$(ct_stats "$out/ct_$tag.txt")
+    put "ct_${tag}: $s"
+    "$B/drillhil" run --iface vcan0 --clock realtime --rt "$PRIO" --duration "$LOOP_S" \
+        --set loop.cmd_period="$(awk "BEGIN { print $us / 1e6 }")" > "$out/dh_$tag.txt" 2>&1
+    local lat; lat=$(sed -n 's/.*wake-up latency us: \(.*\) (\([0-9]*\) periods)/\1 n=\2/p' "$out/dh_$tag.txt")
+    put "dh_${tag}: $lat overruns=$(field overruns "$out/dh_$tag.txt")"
+}
+
+# response of one responder (command line after the name), N_RESP commands from resp_probe
+response() {
+    local tag=$1 check=$2; shift 2
+    "$@" > "$out/resp_${tag}_responder.txt" 2>&1 &
+    local pid=$!
+    "$B/bench/resp_probe" vcan0 "$N_RESP" $check > "$out/resp_$tag.txt" 2>&1
+    kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+    put "resp_${tag}: $(sed -n 's/^resp_probe: //p' "$out/resp_$tag.txt")"
+}
+
+footprint
+for _ in $(seq 1 600); do [ -e "$out/host-done" ] && break; sleep 0.5; done
+timing 10000 10ms
+timing 1000 1ms
+response echo "" "$B/bench/can_echo" vcan0
+response drillhil --check "$B/drillhil" run --iface vcan0 --clock lockstep --preset seed-lab
+response pycan --check /usr/bin/python3 tests/bench/pycan_emu.py vcan0
+put "guest_done=1"
