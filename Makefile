@@ -57,7 +57,7 @@ help:
 	@echo "make test       unit tests + integration tests on a real vcan0 (native or user-mode-linux)"
 	@echo "make unit       unit tests only (no vcan0 needed)"
 	@echo "make integration  integration tests only, through tests/harness/vcan-run"
-	@echo "make bench      performance figures (docs/performance.md)"
+	@echo "make bench      HIL figures vs peers in one run: loop timing, response, footprint, throughput (docs/performance.md)"
 	@echo "make lint       clang-tidy, cppcheck and the clang-format check of FORMAT_SRC"
 	@echo "make format     clang-format -i on FORMAT_SRC (.clang-format)"
 	@echo "make docs       regenerate docs/protocol.md and docs/configuration.md"

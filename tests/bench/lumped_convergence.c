@@ -22,8 +22,7 @@ int main(int argc, char **argv)
         return 2;
     }
     const double scale = lw_rms(&ref);
-    printf("Reference: wave, %d cells (field-wave), %.0f s; RMS bit speed %.4f rad/s.\n\n", cells[0],
-           dur, scale);
+    printf("Reference: wave, %d cells (field-wave), %.0f s; RMS bit speed %.4f rad/s.\n\n", cells[0], dur, scale);
     printf("| model | f1 [Hz] | f1 vs wave | RMS(w_bit - w_bit,wave) [rad/s] | relative |\n");
     printf("|---|---|---|---|---|\n");
     for (size_t i = 0; i < sizeof cells / sizeof cells[0] + sizeof segs / sizeof segs[0]; i++) {
@@ -34,8 +33,8 @@ int main(int argc, char **argv)
             return 1;
         }
         const double e = lw_rms_diff(&t, &ref);
-        printf("| %s %d | %.6f | %+.1e | %.2e | %.2e |\n", is_wave ? "wave, cells" : "lumped N =", n,
-               t.f1_hz, t.f1_hz / ref.f1_hz - 1.0, e, e / scale);
+        printf("| %s %d | %.6f | %+.1e | %.2e | %.2e |\n", is_wave ? "wave, cells" : "lumped N =", n, t.f1_hz,
+               t.f1_hz / ref.f1_hz - 1.0, e, e / scale);
         lw_free(&t);
     }
     lw_free(&ref);

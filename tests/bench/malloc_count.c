@@ -58,10 +58,10 @@ void *malloc(size_t size)
     return __libc_malloc(size);
 }
 
-void *calloc(size_t n, size_t size)
+void *calloc(size_t nmemb, size_t size)
 {
     mc_count(__builtin_return_address(0));
-    return __libc_calloc(n, size);
+    return __libc_calloc(nmemb, size);
 }
 
 void *realloc(void *ptr, size_t size)
@@ -72,7 +72,7 @@ void *realloc(void *ptr, size_t size)
 
 /* The loop's clock: each absolute sleep moves the end of the measured span. The sleep itself
  * is the system call (the symbol replaced is glibc's), with clock_nanosleep's return convention. */
-int clock_nanosleep(clockid_t clk, int flags, const struct timespec *t, struct timespec *rem)
+int clock_nanosleep(clockid_t clock_id, int flags, const struct timespec *req, struct timespec *rem)
 {
     if ((flags & TIMER_ABSTIME) != 0) {
         const unsigned long now = atomic_load(&mc_total);
@@ -83,7 +83,7 @@ int clock_nanosleep(clockid_t clk, int flags, const struct timespec *t, struct t
         atomic_store(&mc_at_last_sleep, now);
         atomic_fetch_add(&mc_sleeps, 1);
     }
-    return syscall(SYS_clock_nanosleep, clk, flags, t, rem) == 0 ? 0 : errno;
+    return syscall(SYS_clock_nanosleep, clock_id, flags, req, rem) == 0 ? 0 : errno;
 }
 
 /* Where an allocation in the loop came from, as addr2line wants it. */
