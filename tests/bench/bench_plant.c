@@ -88,7 +88,7 @@ int main(int argc, char **argv)
     }
     const double c = median(cpu, BENCH_REPEATS), w = median(wall, BENCH_REPEATS);
     printf("%-13s %-8s cells=%-5d substeps=%d steps=%ld median of %d: cpu=%.3f s wall=%.3f s  "
-           "%.3g steps/s  %.0fx real time  (omega_bit %.3f)\n",
+           "%.3g steps/s  %.4gx real time  (omega_bit %.3f)\n",
            argv[1], plant_model_name(sc.plant.model), plant_size(p), plant_substeps(p), steps, BENCH_REPEATS, c, w,
            (double)steps / c, (double)steps * sc.dt_s / c, plant_outputs_get(p)->omega_bit_rad_s);
     plant_free(p);

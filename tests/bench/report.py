@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """report.py OUTDIR - the table and the final line of make bench, from run-bench.sh's raw outputs
-(plant.txt, numpy.txt, busload.txt, guest.txt, decode.txt in OUTDIR). A figure that could not be
+(plant.txt, wave10k.txt, numpy.txt, busload.txt, guest.txt, decode.txt in OUTDIR). A figure that could not be
 measured is n/a; targets are reported (met / MISSED), never enforced (exit 0)."""
 import os
 import re
@@ -36,9 +36,10 @@ def main(out):
     seed = next((ln for ln in plant if ln.startswith('seed-lab')), '')
     m = re.search(r'([0-9.e+]+) steps/s', seed)
     seed_rate = float(m.group(1)) if m else None
-    wave10k = next((ln for ln in plant if 'cells=107' in ln or 'cells=99' in ln and 'substeps=3' in ln), '')
+    wave10k = read(out, 'wave10k.txt')
     w = dict(re.findall(r'(\w+)=([0-9.]+)', wave10k))
-    wave_rt = 10.0 / float(w['cpu']) if 'cpu' in w else None  # 10 s simulated per run
+    m = re.search(r'([0-9.e+]+)x real time', wave10k)
+    wave_rt = float(m.group(1)) if m else None
     npy = fields(read(out, 'numpy.txt'), 'numpy_seed2dof')
     ct10, dh10 = fields(guest, 'ct_10ms:'), fields(guest, 'dh_10ms:')
     ct1, dh1 = fields(guest, 'ct_1ms:'), fields(guest, 'dh_1ms:')

@@ -29,9 +29,9 @@ echo "# physics throughput, one core; each line the median of 5 runs (bench_plan
     $pin "$bin" field-lumped 60                       # 100 segments, RK4, 1 ms
     $pin "$bin" field-wave 150 sim.dt=0.0009 plant.n_cells=1000   # about 1000 cells, one internal step per dt
     $pin "$bin" field-wave 150                        # the preset: 1 ms, 896 cells
-    # a 10 km string (9770 m pipe + 230 m BHA) at about 1 m cells, 1 ms: the model fits 10761 cells, 3 steps
-    $pin "$bin" field-wave 10 plant.pipe_length=9770 plant.n_cells=10000
 } | tee "$out/plant.txt"
+# a 10 km string (9770 m pipe + 230 m BHA) at about 1 m cells, 1 ms: the model fits 10761 cells, 3 steps
+$pin "$bin" field-wave 10 plant.pipe_length=9770 plant.n_cells=10000 | tee "$out/wave10k.txt"
 echo "# the seed2dof scheme in NumPy (seed2dof_np.py):"
 $pin /usr/bin/python3 tests/bench/seed2dof_np.py 20000 | tee "$out/numpy.txt"
 echo "# lumped converges to wave (docs/model.md):"
