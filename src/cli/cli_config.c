@@ -63,7 +63,7 @@ int cli_load_config(const char *prog, const cli_sources *src, sim_config *sc, hi
         fprintf(stderr, "%s: %s\n", prog, msg);
         return -EINVAL;
     }
-    if (sim_config_check(cfg, sc, msg, sizeof msg) < 0) {
+    if (sim_config_resolve(cfg, sc, msg, sizeof msg) < 0 || sim_config_check(cfg, sc, msg, sizeof msg) < 0) {
         fprintf(stderr, "%s: %s\n", prog, msg);
         return -EINVAL;
     }

@@ -16,7 +16,7 @@ void config_init(config *c)
     memset(c, 0, sizeof *c);
 }
 
-int config_add_table(config *c, const config_key *keys, size_t n_keys, void *target)
+int config_add_slot_table(config *c, const config_key *keys, size_t n_keys, void *target, config_slot_fn slot)
 {
     if (c->n_tables >= CONFIG_MAX_TABLES || c->n_keys + n_keys > CONFIG_MAX_KEYS) {
         return -ENOSPC;
@@ -24,9 +24,15 @@ int config_add_table(config *c, const config_key *keys, size_t n_keys, void *tar
     c->tables[c->n_tables].keys = keys;
     c->tables[c->n_tables].n_keys = n_keys;
     c->tables[c->n_tables].target = target;
+    c->tables[c->n_tables].slot = slot;
     c->n_tables++;
     c->n_keys += n_keys;
     return 0;
+}
+
+int config_add_table(config *c, const config_key *keys, size_t n_keys, void *target)
+{
+    return config_add_slot_table(c, keys, n_keys, target, NULL);
 }
 
 size_t config_key_count(const config *c)
@@ -64,6 +70,51 @@ static long lookup(const config *c, const char *name, const config_key **key, vo
                 *key = &c->tables[t].keys[i];
                 *target = c->tables[t].target;
                 return idx;
+            }
+        }
+    }
+    return -1;
+}
+
+/* The label name gives the slot key pattern ("prefix.*.key"), into label; 0 when it does not. */
+static int slot_match(const char *pattern, const char *name, char label[CONFIG_LABEL_MAX])
+{
+    const char *star = strchr(pattern, '*');
+    if (!star) {
+        return 0;
+    }
+    const size_t pre = (size_t)(star - pattern), post = strlen(star + 1), n = strlen(name);
+    if (n <= pre + post || strncmp(name, pattern, pre) != 0 || strcmp(name + n - post, star + 1) != 0) {
+        return 0;
+    }
+    const size_t len = n - pre - post;
+    if (len >= CONFIG_LABEL_MAX) {
+        return 0;
+    }
+    for (size_t i = 0; i < len; i++) {
+        const char ch = name[pre + i];
+        if (!((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' ||
+              ch == '-')) {
+            return 0;
+        }
+    }
+    memcpy(label, name + pre, len);
+    label[len] = '\0';
+    return 1;
+}
+
+/* Global index of the slot key name stands for, with its key and the slot's base as target;
+ * -1 when none, -2 when the table has no slot left for the label. */
+static long lookup_slot(config *c, const char *name, const char *origin, const config_key **key, void **target)
+{
+    long idx = 0;
+    for (size_t t = 0; t < c->n_tables; t++) {
+        for (size_t i = 0; i < c->tables[t].n_keys; i++, idx++) {
+            char label[CONFIG_LABEL_MAX];
+            if (c->tables[t].slot && slot_match(c->tables[t].keys[i].name, name, label)) {
+                *key = &c->tables[t].keys[i];
+                *target = c->tables[t].slot(c->tables[t].target, label, origin ? origin : "");
+                return *target ? idx : -2;
             }
         }
     }
@@ -210,7 +261,14 @@ int config_set(config *c, const char *name, const char *value, const char *origi
     const char *sep = origin ? ": " : "";
     const config_key *k;
     void *target;
-    const long i = lookup(c, name, &k, &target);
+    long i = strchr(name, '*') ? -1 : lookup(c, name, &k, &target);
+    if (i < 0) {
+        i = lookup_slot(c, name, origin, &k, &target);
+    }
+    if (i == -2) {
+        snprintf(msg, msg_len, "%s%s%s: too many different names", pre, sep, name);
+        return -ENOSPC;
+    }
     if (i < 0) {
         snprintf(msg, msg_len, "%s%sunknown key '%s' (drillhil config lists them)", pre, sep, name);
         return -ENOENT;

@@ -53,10 +53,22 @@ typedef struct config_key {
 #define CONFIG_MAX_KEYS 256
 #define CONFIG_ORIGIN_MAX 96
 
+/*
+ * Named slots. In a table registered with config_add_slot_table a key named "prefix.*.name"
+ * stands for every "prefix.LABEL.name" (LABEL: letters, digits, '_' or '-', at most
+ * CONFIG_LABEL_MAX - 1 of them), as an INI section [prefix.LABEL] writes them. slot(target,
+ * label, origin) returns the base address the key's offset applies to for that label (the
+ * target keeps one slot per label and may note the origin), or NULL when no slot is left
+ * (config_set returns -ENOSPC). The key's own name is not settable.
+ */
+#define CONFIG_LABEL_MAX 32
+typedef void *(*config_slot_fn)(void *target, const char *label, const char *origin);
+
 typedef struct config_table {
     const config_key *keys;
     size_t n_keys;
     void *target;
+    config_slot_fn slot; /* NULL: no slot keys */
 } config_table;
 
 typedef struct config {
@@ -70,6 +82,9 @@ void config_init(config *c);
 
 /** Registers keys (static storage) writing into target. 0 or -ENOSPC. */
 int config_add_table(config *c, const config_key *keys, size_t n_keys, void *target);
+
+/** The same for a table with slot keys ("prefix.*.name", see above). 0 or -ENOSPC. */
+int config_add_slot_table(config *c, const config_key *keys, size_t n_keys, void *target, config_slot_fn slot);
 
 /** Number of keys over all tables and the i-th one (NULL past the end). */
 size_t config_key_count(const config *c);

@@ -20,6 +20,8 @@ _Static_assert(sizeof(drive_source) == sizeof(int), "enum keys are stored as int
 static const char *const model_choices[] = {"seed2dof", "twodof", "lumped", "wave", NULL};
 static const char *const integrator_choices[] = {"rk4", "symplectic", NULL};
 static const char *const source_choices[] = {"sine", "torque", "speed", "trace", NULL};
+static const char *const side_force_choices[] = {"weight", "weight+tension", NULL}; /* plant_side_force */
+_Static_assert(sizeof(plant_side_force) == sizeof(int) && PLANT_SIDE_WEIGHT_TENSION == 1, "enum keys in order");
 
 /* clang-format would turn the braced row of each macro into a block: */
 /* clang-format off */
@@ -28,6 +30,7 @@ static const char *const source_choices[] = {"sine", "torque", "speed", "trace",
     {name, CONFIG_DOUBLE, unit, OFF(field), 0, lo, hi, flags, NULL, doc}
 #define INT(name, field, lo, hi, doc) {name, CONFIG_INT, "", OFF(field), 0, lo, hi, 0, NULL, doc}
 #define ENUM(name, field, choices, doc) {name, CONFIG_ENUM, "", OFF(field), 0, 0, 0, 0, choices, doc}
+#define TEXT(name, unit, field, doc) {name, CONFIG_STRING, unit, OFF(field), sizeof(((sim_config *)0)->field), 0, 0, 0, NULL, doc}
 /* clang-format on */
 #define BIG 1e12
 #define OPEN CONFIG_MIN_OPEN
@@ -104,6 +107,46 @@ static const config_key keys[] = {
         "speed: motor torque limit (anti-windup by conditional integration)."),
     {"drive.trace", CONFIG_STRING, "path", OFF(drive.trace), DRIVE_PATH_MAX, 0, 0, 0, NULL,
      "trace: candump -L log whose TD_CMD (and EMU_CTRL) frames drive the plant."},
+    TEXT("well.survey", "m:deg:deg", well.survey,
+         "Survey inline: MD:inclination[:azimuth] entries separated by commas, increasing MD, e.g. "
+         "0:0:0, 500:0:0, 1600:60:0, 4000:60:0; minimum-curvature interpolation. Empty: vertical."),
+    TEXT("well.survey_file", "path", well.survey_file,
+         "Survey as a CSV file: MD, inclination[, azimuth] per line (m, degrees), '#' comments, an optional "
+         "header line. Instead of well.survey."),
+    DBL("well.depth", "m", well.depth, 0.0, 1e5, 0,
+        "Bit depth (measured). A section of length rest fills the string to it; else it must equal the "
+        "string's length. 0: the string's length."),
+    DBL("well.mud_density", "kg/m^3", plant.mud_density, 0.0, 5e3, 0,
+        "Mud density for the buoyed weight of the string (0 = in air)."),
+    TEXT("string.sections", "", well.sections,
+         "The sections from the bit up, by name (bha hwdp pipe), each one [section.NAME]; they replace "
+         "plant.pipe_* and plant.bha_* (lumped, wave). Empty: the pipe and BHA keys."),
+    ENUM("string.side_force", plant.side_force, side_force_choices,
+         "Side force of the wall per cell: weight (buoyed weight x sin(inclination)) or weight+tension "
+         "(Johancsik: adds tension x curvature, tension 0 at the bit)."),
+    DBL("string.mu_static", "", plant.string_mu_static, 0.0, 10.0, 0,
+        "Static friction coefficient of the wall along the string (wave), the level within the stiction "
+        "band (>= string.mu_kinetic). 0 with mu_kinetic 0: no friction along the string."),
+    DBL("string.mu_kinetic", "", plant.string_mu_kinetic, 0.0, 10.0, 0,
+        "Kinetic friction coefficient along the string outside the stiction band (absolute, not a ratio)."),
+    DBL("string.stiction_speed", "rad/s", plant.stiction_speed, 0.0, 1e3, 0,
+        "Stiction band: a cell turning slower takes whatever torque stops it, up to the static level."),
+    TEXT("section.*.length", "m", well.slot[0].length,
+         "[section.NAME] length, or rest for the top section (well.depth minus the others). The preset columns show the first "
+         "section listed in string.sections."),
+    DBL("section.*.od", "m", well.slot[0].od, 0.0, 2.0, 0, "Outer diameter (a tube: with id)."),
+    DBL("section.*.id", "m", well.slot[0].id, 0.0, 2.0, 0, "Inner diameter (< od)."),
+    DBL("section.*.tool_joint_od", "m", well.slot[0].tool_joint_od, 0.0, 2.0, 0,
+        "Tool-joint outer diameter: the contact radius is max(od, tool_joint_od) / 2."),
+    DBL("section.*.polar_moment", "m^4", well.slot[0].polar_moment, 0.0, 1.0, 0,
+        "Effective polar moment of area, instead of od/id (as published models give it)."),
+    DBL("section.*.area", "m^2", well.slot[0].area, 0.0, 10.0, 0, "Effective steel area (weight), with polar_moment."),
+    DBL("section.*.contact_radius", "m", well.slot[0].contact_radius, 0.0, 2.0, 0,
+        "Effective contact radius (friction arm), with polar_moment."),
+    DBL("section.*.g", "Pa", well.slot[0].g, 0.0, 1e12, 0, "Shear modulus; 0: plant.g."),
+    DBL("section.*.rho", "kg/m^3", well.slot[0].rho, 0.0, 1e5, 0, "Density; 0: plant.rho."),
+    DBL("section.*.damping", "N.m.s/rad/m", well.slot[0].damping, 0.0, 1e6, 0,
+        "Distributed viscous damping of this section per metre (plant.damping is the pipe/BHA string's)."),
 };
 
 const config_key *sim_config_keys(size_t *n)
@@ -112,9 +155,17 @@ const config_key *sim_config_keys(size_t *n)
     return keys;
 }
 
+/* [section.NAME]: the slot's base, so that the keys' offsets into slot 0 land in its slot. */
+static void *section_slot(void *target, const char *label, const char *origin)
+{
+    sim_config *sc = target;
+    const int i = well_config_slot(&sc->well, label, origin);
+    return i < 0 ? NULL : (char *)target + (size_t)i * sizeof(well_section_config);
+}
+
 int sim_config_register(config *cfg, sim_config *sc)
 {
-    return config_add_table(cfg, keys, sizeof keys / sizeof keys[0], sc);
+    return config_add_slot_table(cfg, keys, sizeof keys / sizeof keys[0], sc, section_slot);
 }
 
 /* Common base: seed-lab. */
@@ -200,6 +251,58 @@ static void field_wave(sim_config *sc)
     well_b_string(sc, PLANT_WAVE);
 }
 
+/* One [section.NAME] of a preset from a well row's tube. */
+static void preset_section(sim_config *sc, const char *name, const well_tube *t, const char *length)
+{
+    const int i = well_config_slot(&sc->well, name, "");
+    well_section_config *s = &sc->well.slot[i]; /* a preset's few sections always fit */
+    snprintf(s->length, sizeof s->length, "%s", length);
+    if (t->polar_moment_m4 > 0.0) {
+        s->polar_moment = t->polar_moment_m4;
+        s->area = t->area_m2;
+        s->contact_radius = t->contact_radius_m;
+    } else {
+        s->od = t->od_m;
+        s->id = t->id_m;
+    }
+    s->g = t->g_pa;
+    s->damping = t->damping_nms_per_rad_m;
+}
+
+/* Well B as published, in its well: collar and pipe (the rest to 2500 m), friction along the
+ * string, the stiff PI every 10 ms to 40 rpm. */
+static plant_params *well_b_hole(sim_config *sc, double wob_n)
+{
+    const well_data *w = &well_b_published;
+    plant_params *p = field(sc, PLANT_WAVE, w->j_top_kgm2, w->j_bit_kgm2, w->c_top_nms_per_rad, w->c_bit_nms_per_rad);
+    sc->dt_s = 0.01;
+    sc->drive.ramp_s = 1.0;
+    sc->wob_n = wob_n;
+    p->g = w->g_pa;
+    p->rho = w->rho_kg_m3;
+    p->string_mu_static = w->hole.mu_static;
+    p->string_mu_kinetic = w->hole.mu_kinetic;
+    p->stiction_speed = w->hole.stiction_speed_rad_s;
+    p->mud_density = w->hole.mud_density_kg_m3;
+    p->side_force = PLANT_SIDE_WEIGHT;
+    snprintf(sc->well.survey, sizeof sc->well.survey, "%s", w->hole.survey);
+    snprintf(sc->well.sections, sizeof sc->well.sections, "collar pipe");
+    sc->well.depth = w->pipe.length_m + w->bha.length_m;
+    preset_section(sc, "collar", &w->bha, "230");
+    preset_section(sc, "pipe", &w->pipe, "rest");
+    return p;
+}
+
+static void wellb_offbottom(sim_config *sc)
+{
+    (void)well_b_hole(sc, 0.0);
+}
+
+static void wellb_drilling(sim_config *sc)
+{
+    (void)well_b_hole(sc, 100e3);
+}
+
 typedef struct preset_def {
     preset_info info;
     void (*apply)(sim_config *sc);
@@ -210,6 +313,11 @@ static const preset_def presets[] = {
     {{"field-2dof", "twodof with the Navarro-Lopez field set, stiff PI speed drive"}, field_2dof},
     {{"field-lumped", "Well B (2500 m, 230 m BHA) as 100 lumped segments, stiff PI speed drive"}, field_lumped},
     {{"field-wave", "Well B (2500 m, 230 m BHA) as a wave model, stiff PI speed drive"}, field_wave},
+    {{"wellb-offbottom",
+      "Aarsnes & Shor's Well B as published, 60 deg tangent, friction along the string, bit off "
+      "bottom, stiff PI every 10 ms to 40 rpm"},
+     wellb_offbottom},
+    {{"wellb-drilling", "wellb-offbottom on bottom: 100 kN WOB and the Karnopp bit law"}, wellb_drilling},
 };
 
 size_t preset_count(void)
@@ -224,13 +332,47 @@ const preset_info *preset_at(size_t i)
 
 int preset_apply(const char *name, sim_config *sc)
 {
+    char msg[160];
     for (size_t i = 0; i < preset_count(); i++) {
         if (strcmp(presets[i].info.name, name) == 0) {
             presets[i].apply(sc);
-            return 0;
+            return sim_config_resolve(NULL, sc, msg, sizeof msg) < 0 ? -EINVAL : 0; /* the table's own data */
         }
     }
     return -ENOENT;
+}
+
+int sim_config_resolve(const config *cfg, sim_config *sc, char *msg, size_t msg_len)
+{
+    const well_config_origins o = {
+        cfg ? config_origin(cfg, "well.survey") : "", cfg ? config_origin(cfg, "well.survey_file") : "",
+        cfg ? config_origin(cfg, "well.depth") : "", cfg ? config_origin(cfg, "string.sections") : ""};
+    return well_config_resolve(&sc->well, &o, &sc->plant, msg, msg_len);
+}
+
+/* A plant refusal with the key as configured: a section's by its name and where it was set. */
+static void plant_refusal(const config *cfg, const sim_config *sc, const plant_diag *pd, char *msg, size_t msg_len)
+{
+    char why[256];
+    const char *origin = "";
+    const int slot = pd->param >= PLANT_PARAM_SECTION_LENGTH && pd->param <= PLANT_PARAM_SECTION_DAMPING
+        ? well_config_section_at(&sc->well, pd->index)
+        : -1;
+    if (slot >= 0) {
+        char key[80];
+        const char *field = strrchr(plant_param_key(pd->param), '.') + 1;
+        snprintf(key, sizeof key, "section.%s.%s", sc->well.slot[slot].name, field);
+        plant_diag_format_as(pd, key, why, sizeof why);
+        origin = sc->well.slot[slot].origin;
+    } else {
+        plant_diag_format(pd, why, sizeof why);
+        /* where the refused key was set, else where the key it was checked against was */
+        origin = cfg ? config_origin(cfg, plant_param_key(pd->param)) : "";
+        if (origin[0] == '\0' && cfg && pd->other != PLANT_PARAM_NONE) {
+            origin = config_origin(cfg, plant_param_key(pd->other));
+        }
+    }
+    snprintf(msg, msg_len, "%s%s%s", origin, origin[0] ? ": " : "", why);
 }
 
 int sim_config_check(const config *cfg, const sim_config *sc, char *msg, size_t msg_len)
@@ -238,14 +380,7 @@ int sim_config_check(const config *cfg, const sim_config *sc, char *msg, size_t 
     plant_diag pd;
     int rc = plant_validate(&sc->plant, sc->dt_s, &pd);
     if (rc < 0) {
-        char why[256];
-        plant_diag_format(&pd, why, sizeof why);
-        /* where the refused key was set, else where the key it was checked against was */
-        const char *origin = cfg ? config_origin(cfg, plant_param_key(pd.param)) : "";
-        if (origin[0] == '\0' && cfg && pd.other != PLANT_PARAM_NONE) {
-            origin = config_origin(cfg, plant_param_key(pd.other));
-        }
-        snprintf(msg, msg_len, "%s%s%s", origin, origin[0] ? ": " : "", why);
+        plant_refusal(cfg, sc, &pd, msg, msg_len);
         return rc;
     }
     drive d;

@@ -20,6 +20,7 @@
 #include <stddef.h>
 
 #include "config/config.h"
+#include "config/well_config.h"
 #include "plant/plant.h"
 #include "sim/drive.h"
 
@@ -31,6 +32,7 @@ typedef struct sim_config {
     double ssi_window_s;   /* sim.ssi_window */
     double wob_n;          /* bit.wob */
     double friction_scale; /* bit.friction_scale */
+    well_config well;      /* [well], [string], [section.NAME]: plant.section/survey via sim_config_resolve */
 } sim_config;
 
 typedef struct preset_info {
@@ -50,6 +52,11 @@ int sim_config_register(config *cfg, sim_config *sc);
 
 /** The key table itself (for documentation). */
 const config_key *sim_config_keys(size_t *n);
+
+/** The well keys ([well], [string], [section.NAME], config/well_config.h) into sc->plant: after
+ * every source is applied, before sim_config_check (preset_apply does it for its own values).
+ * 0 or -EINVAL/-EIO, msg "FILE:LINE: key: reason". */
+int sim_config_resolve(const config *cfg, sim_config *sc, char *msg, size_t msg_len);
 
 /** Cross-field checks after every source is applied. 0 or negative (see above), msg filled. */
 int sim_config_check(const config *cfg, const sim_config *sc, char *msg, size_t msg_len);

@@ -32,3 +32,26 @@ const well_data well_b = {
     .j_bit_kgm2 = 20.0,
     .damping_nms_per_rad_m = 0.01,
 };
+
+/* Aarsnes & Shor's parameters_WellB.m at MD 2500 m with MAIN.m's friction (mu 0.3, fRat 0.65,
+ * oThres 1.5 rad/s): the pipe's radii, the BHA's length-weighted averages (polar moment with the
+ * code's own extra factor pi, area, outer radius) over 230 m, G 61 / 67 GPa, the weight in air.
+ * Damping: their kt = 50 at their 12 internal steps per 10 ms is a speed decay of
+ * 2 kt dt = 0.0833 1/s, i.e. 0.0833 rho I_p per metre of each section. */
+const well_data well_b_published = {
+    .g_pa = 61e9,
+    .rho_kg_m3 = 7850.0,
+    .pipe = {.od_m = 0.146529, .id_m = 0.123024, .length_m = 2270.0, .damping_nms_per_rad_m = 0.014895},
+    .bha = {.length_m = 230.0,
+            .polar_moment_m4 = 4.7067e-4,
+            .area_m2 = 0.022866,
+            .contact_radius_m = 0.09713,
+            .g_pa = 67e9,
+            .damping_nms_per_rad_m = 0.30790},
+    .j_top_kgm2 = 2900.0,
+    .j_bit_kgm2 = 0.001,
+    .hole = {.survey = "0:0:0, 500:0:0, 1600:60:0, 4000:60:0",
+             .mu_static = 0.3,
+             .mu_kinetic = 0.195,
+             .stiction_speed_rad_s = 1.5},
+};

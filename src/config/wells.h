@@ -14,12 +14,26 @@
 #ifndef DRILLHIL_WELLS_H
 #define DRILLHIL_WELLS_H
 
-/* One uniform tubular section. */
+/* One uniform tubular section; the effective values, when given (> 0), replace what od/id
+ * give (published models average a BHA of several tools into one section this way). */
 typedef struct well_tube {
     double od_m;
     double id_m;
     double length_m;
+    double polar_moment_m4;       /* effective polar moment of area */
+    double area_m2;               /* effective steel area */
+    double contact_radius_m;      /* effective friction arm */
+    double g_pa;                  /* shear modulus of this section (0: the row's) */
+    double damping_nms_per_rad_m; /* distributed damping of this section */
 } well_tube;
+
+/* The well around a string: survey and the wall's friction along the string. */
+typedef struct well_hole {
+    const char *survey;           /* MD:INC:AZI inline list (m, degrees), as well.survey */
+    double mud_density_kg_m3;     /* 0 = in air */
+    double mu_static, mu_kinetic; /* string friction: static and kinetic levels */
+    double stiction_speed_rad_s;
+} well_hole;
 
 typedef struct well_data {
     double g_pa;                                 /* shear modulus of the string */
@@ -34,11 +48,13 @@ typedef struct well_data {
     double j_bha_kgm2;                           /* lumped: BHA inertia at the end of the spring */
     double c_top_nms_per_rad, c_bit_nms_per_rad; /* viscous damping at the ends */
     double damping_nms_per_rad_m;                /* distributed damping per metre */
+    well_hole hole;                              /* survey.survey NULL: no well around the string */
 } well_data;
 
 /* The rows. */
-extern const well_data well_5in_dp;     /* 5" drill pipe, 2000 m, 259 kg.m^2 BHA (drive-fw only) */
-extern const well_data well_field_2dof; /* Navarro-Lopez field set, lumped 2-DOF */
-extern const well_data well_b;          /* Aarsnes & Shor Well B: 2270 m pipe, 230 m collars */
+extern const well_data well_5in_dp;      /* 5" drill pipe, 2000 m, 259 kg.m^2 BHA (drive-fw only) */
+extern const well_data well_field_2dof;  /* Navarro-Lopez field set, lumped 2-DOF */
+extern const well_data well_b;           /* Aarsnes & Shor Well B: 2270 m pipe, 230 m collars */
+extern const well_data well_b_published; /* Well B as their published code defines it, with its survey */
 
 #endif

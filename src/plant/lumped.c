@@ -1,12 +1,15 @@
 /*
  * lumped.c - N-segment lumped torsional string (docs/model.md, "lumped").
  *
- * The string (pipe, then BHA) is cut into N segments: n_pipe = round(N L_pipe / L) and the rest
- * for the BHA (at least one each when that section exists). Segment s of length l and polar
- * moment I_p has stiffness k_s = G I_p / l and inertia rho I_p l, split half to each end node.
+ * The string (pipe, then BHA, or the sections of string.sections from the top down) is cut
+ * into N segments by cumulative rounding: the boundary after section s at round(N L_cum / L),
+ * at least one segment each (pipe and BHA: n_pipe = round(N L_pipe / L)). Segment s of length
+ * l, polar moment I_p and its section's G, rho has stiffness k_s = G I_p / l and inertia
+ * rho I_p l, split half to each end node.
  * Nodes 0..N: node 0 also carries the top drive j_top and c_top, node N the bit j_bit, c_bit
  * and the Karnopp/Stribeck friction. Distributed damping: damping * (half the adjacent lengths)
- * to ground at every node, the lumped form of the wave model's source term.
+ * to ground at every node (each section's own), the lumped form of the wave model's source
+ * term. Friction along the string is the wave model's (plant_validate refuses it here).
  */
 #include <errno.h>
 #include <math.h>
@@ -27,62 +30,80 @@ static lumped_state *lumped_of(const plant *p)
     return (lumped_state *)p->model;
 }
 
-/* Segments of the pipe and the BHA: 0, or -EINVAL when they cannot be formed. */
-static int lumped_counts(const plant_params *prm, int *n_pipe, int *n_bha)
+/* Segments per section, top down: cumulative rounding of n L_cum / L, at least one each
+ * (pipe and BHA: n_pipe = round(n L_pipe / L)). Returns the number of sections, or -EINVAL
+ * when they cannot be formed. */
+static int lumped_counts(const plant_params *prm, plant_section sec[PLANT_MAX_SECTIONS], int counts[PLANT_MAX_SECTIONS])
 {
     const int n = prm->n_segments;
-    const double len = prm->pipe_length + prm->bha_length;
-    if (n < 1 || !(prm->pipe_length > 0.0) || !(len > 0.0)) {
+    const int ns = plant_string_sections(prm, sec);
+    double len = 0.0;
+    for (int s = 0; s < ns; s++) {
+        len += sec[s].length;
+    }
+    if (ns < 1 || n < ns || !(sec[0].length > 0.0) || !(len > 0.0)) {
         return -EINVAL;
     }
-    if (prm->bha_length > 0.0) {
-        if (n < 2) {
-            return -EINVAL;
-        }
-        long np = lround((double)n * prm->pipe_length / len);
-        np = np < 1 ? 1 : (np > n - 1 ? n - 1 : np);
-        *n_pipe = (int)np;
-        *n_bha = n - (int)np;
-    } else {
-        *n_pipe = n;
-        *n_bha = 0;
+    double cum = 0.0;
+    long done = 0;
+    for (int s = 0; s < ns - 1; s++) {
+        cum += sec[s].length;
+        long b = lround((double)n * cum / len);
+        b = b < done + 1 ? done + 1 : (b > n - (ns - 1 - s) ? n - (ns - 1 - s) : b);
+        counts[s] = (int)(b - done);
+        done = b;
     }
-    return 0;
+    counts[ns - 1] = n - (int)done;
+    return ns;
 }
 
-/* Length [m] and polar moment [m^4] of segment s. */
-static void segment(const plant_params *prm, int n_pipe, int n_bha, int s, double *l, double *ip)
+/* The segments laid out: section of each, from the counts. */
+typedef struct lumped_layout {
+    plant_section sec[PLANT_MAX_SECTIONS];
+    int counts[PLANT_MAX_SECTIONS];
+    int ns, n;
+} lumped_layout;
+
+static int lumped_lay(const plant_params *prm, lumped_layout *lay)
 {
-    if (s < n_pipe) {
-        *l = prm->pipe_length / (double)n_pipe;
-        *ip = plant_polar_moment(prm->pipe_od, prm->pipe_id);
-    } else {
-        *l = prm->bha_length / (double)n_bha;
-        *ip = plant_polar_moment(prm->bha_od, prm->bha_id);
+    lay->ns = lumped_counts(prm, lay->sec, lay->counts);
+    lay->n = prm->n_segments;
+    return lay->ns;
+}
+
+/* Length [m] and section of segment s. */
+static const plant_section *segment(const lumped_layout *lay, int s, double *l)
+{
+    int k = 0;
+    while (k < lay->ns - 1 && s >= lay->counts[k]) {
+        s -= lay->counts[k];
+        k++;
     }
+    *l = lay->sec[k].length / (double)lay->counts[k];
+    return &lay->sec[k];
 }
 
 /* Inertia, damping to ground and left/right stiffness of node i. */
-static void node(const plant_params *prm, int n_pipe, int n_bha, int i, double *j, double *c, double *k_sum,
+static void node(const plant_params *prm, const lumped_layout *lay, int i, double *j, double *c, double *k_sum,
                  double *k_right)
 {
-    const int n = n_pipe + n_bha;
-    double l, ip;
+    const int n = lay->n;
+    double l;
     *j = 0.0;
     *c = 0.0;
     *k_sum = 0.0;
     *k_right = 0.0;
     if (i > 0) {
-        segment(prm, n_pipe, n_bha, i - 1, &l, &ip);
-        *j += 0.5 * prm->rho * ip * l;
-        *c += 0.5 * prm->damping * l;
-        *k_sum += prm->g * ip / l;
+        const plant_section *s = segment(lay, i - 1, &l);
+        *j += 0.5 * s->rho * s->polar_moment * l;
+        *c += 0.5 * s->damping * l;
+        *k_sum += s->g * s->polar_moment / l;
     }
     if (i < n) {
-        segment(prm, n_pipe, n_bha, i, &l, &ip);
-        *j += 0.5 * prm->rho * ip * l;
-        *c += 0.5 * prm->damping * l;
-        *k_right = prm->g * ip / l;
+        const plant_section *s = segment(lay, i, &l);
+        *j += 0.5 * s->rho * s->polar_moment * l;
+        *c += 0.5 * s->damping * l;
+        *k_right = s->g * s->polar_moment / l;
         *k_sum += *k_right;
     }
     if (i == 0) {
@@ -98,15 +119,15 @@ static void node(const plant_params *prm, int n_pipe, int n_bha, int i, double *
 /* Gershgorin bounds: omega^2 <= max 2 (k_left + k_right) / J_i, damping rate <= max c_i / J_i. */
 static double lumped_omega_max(const plant_params *prm, double *rate_max)
 {
-    int np, nb;
+    lumped_layout lay;
     double w2 = 0.0, rate = 0.0;
-    if (lumped_counts(prm, &np, &nb) < 0) {
+    if (lumped_lay(prm, &lay) < 0) {
         *rate_max = 0.0;
         return 0.0;
     }
-    for (int i = 0; i <= np + nb; i++) {
+    for (int i = 0; i <= lay.n; i++) {
         double j, c, ks, kr;
-        node(prm, np, nb, i, &j, &c, &ks, &kr);
+        node(prm, &lay, i, &j, &c, &ks, &kr);
         w2 = fmax(w2, 2.0 * ks / j);
         rate = fmax(rate, c / j);
     }
@@ -178,7 +199,8 @@ static void lumped_observe(plant *p)
 
 static int lumped_validate(const plant_params *q, plant_diag *diag)
 {
-    const int min_segments = q->bha_length > 0.0 ? 2 : 1;
+    plant_section sec[PLANT_MAX_SECTIONS];
+    const int min_segments = plant_string_sections(q, sec);
     static const plant_sign_rule j_bit = {PLANT_PARAM_J_BIT, 0};
     if (plant_check_signs(q, &j_bit, 1, diag) < 0) {
         return -EINVAL;
@@ -207,12 +229,12 @@ static size_t lumped_memory(const plant_params *q, double dt_s)
 static int lumped_setup(plant *p, plant_diag *diag)
 {
     lumped_state *ls = lumped_of(p);
-    int np, nb;
-    if (lumped_counts(&p->prm, &np, &nb) < 0) {
+    lumped_layout lay;
+    if (lumped_lay(&p->prm, &lay) < 0) {
         return plant_refuse(diag, -EINVAL, PLANT_PARAM_N_SEGMENTS, PLANT_REASON_TOO_FEW, (double)p->prm.n_segments,
                             2.0);
     }
-    const int n = np + nb;
+    const int n = lay.n;
     const plant_state_desc sd = {.n_pos = (size_t)n + 1,
                                  .i_work = 2 * (size_t)n + 2,
                                  .i_diss = 2 * (size_t)n + 3,
@@ -225,7 +247,7 @@ static int lumped_setup(plant *p, plant_diag *diag)
     ls->k_seg = ls->c_node + n + 1;
     for (int i = 0; i <= n; i++) {
         double ks;
-        node(&p->prm, np, nb, i, &ls->j_node[i], &ls->c_node[i], &ks, i < n ? &ls->k_seg[i] : &ks);
+        node(&p->prm, &lay, i, &ls->j_node[i], &ls->c_node[i], &ks, i < n ? &ls->k_seg[i] : &ks);
     }
     if (p->desc->bit->sticks) {
         ls->ode.j_catch = ls->j_node[n];
@@ -234,7 +256,13 @@ static int lumped_setup(plant *p, plant_diag *diag)
     return 0;
 }
 
-const plant_model_desc plant_lumped_desc = {
-    "lumped",        &plant_top_motor,     &plant_bit_karnopp,
-    lumped_validate, plant_check_dt_bound, lumped_omega_max,
-    lumped_memory,   lumped_setup,         {plant_ode_run, plant_ode_reset, lumped_energy, lumped_observe}};
+const plant_model_desc plant_lumped_desc = {"lumped",
+                                            &plant_top_motor,
+                                            &plant_bit_karnopp,
+                                            lumped_validate,
+                                            plant_check_dt_bound,
+                                            lumped_omega_max,
+                                            lumped_memory,
+                                            lumped_setup,
+                                            {plant_ode_run, plant_ode_reset, lumped_energy, lumped_observe, NULL},
+                                            NULL};

@@ -190,6 +190,14 @@ plant_energy plant_energy_get(const plant *p)
     return p->desc->ops.energy(p);
 }
 
+int plant_string_breakaway(const plant *p, double *torque_nm, double *twist_rad)
+{
+    if (!p->desc->ops.breakaway) {
+        return -ENOTSUP;
+    }
+    return p->desc->ops.breakaway(p, torque_nm, twist_rad);
+}
+
 int plant_substeps(const plant *p)
 {
     return p->substeps;

@@ -59,6 +59,34 @@ typedef enum plant_integrator {
     PLANT_INTEGRATOR_COUNT
 } plant_integrator;
 
+#define PLANT_MAX_SECTIONS 8
+#define PLANT_MAX_STATIONS 256
+
+/** One uniform section of a string of sections (plant_params.section[], from the bit up). */
+typedef struct plant_section {
+    double length;         /* m */
+    double polar_moment;   /* m^4 */
+    double area;           /* m^2 of steel: the weight per metre is rho area g */
+    double contact_radius; /* m: the arm of the wall's friction (tool joint or body od / 2) */
+    double g;              /* shear modulus, Pa */
+    double rho;            /* density, kg/m^3 */
+    double damping;        /* distributed viscous damping, N.m.s/rad per m */
+} plant_section;
+
+/** A survey station: measured depth [m], inclination and azimuth [rad]. */
+typedef struct plant_station {
+    double md;
+    double inc;
+    double azi;
+} plant_station;
+
+/** How the side force of the wall on the string is computed (string.side_force). */
+typedef enum plant_side_force {
+    PLANT_SIDE_WEIGHT = 0,     /* buoyed weight x sin(inclination) */
+    PLANT_SIDE_WEIGHT_TENSION, /* Johancsik: adds tension x curvature (tension 0 at the bit) */
+    PLANT_SIDE_FORCE_COUNT
+} plant_side_force;
+
 /** Every model parameter; a model reads only the ones it needs (see docs/configuration.md). */
 typedef struct plant_params {
     plant_model model;
@@ -90,6 +118,18 @@ typedef struct plant_params {
     double damping;                       /* distributed viscous damping, N.m.s/rad per m of string */
     int n_segments;                       /* lumped */
     int n_cells;                          /* wave: target total number of cells */
+    /* a string of sections (lumped, wave): when n_sections > 0 they replace pipe and BHA */
+    int n_sections;                            /* 0: the pipe and BHA fields above */
+    plant_section section[PLANT_MAX_SECTIONS]; /* section[0] is at the bit */
+    /* the well: the string hangs from MD 0 at the top to its length at the bit */
+    int n_stations;                           /* 0: vertical */
+    plant_station survey[PLANT_MAX_STATIONS]; /* increasing md */
+    double mud_density;                       /* kg/m^3, buoyancy (0 = in air) */
+    /* Coulomb friction of the wall along the string (wave): 0 coefficients = none */
+    plant_side_force side_force;
+    double string_mu_static;  /* static level, within the stiction band */
+    double string_mu_kinetic; /* kinetic level, outside it */
+    double stiction_speed;    /* rad/s, the band |w| < stiction_speed */
 } plant_params;
 
 /** The parameter a set-up refused; plant_param_key() gives its configuration key. */
@@ -123,6 +163,21 @@ typedef enum plant_param {
     PLANT_PARAM_DAMPING,
     PLANT_PARAM_N_SEGMENTS,
     PLANT_PARAM_N_CELLS,
+    /* a section's parameter: plant_diag.index is the section (0 at the bit) */
+    PLANT_PARAM_SECTION_LENGTH,
+    PLANT_PARAM_SECTION_POLAR_MOMENT,
+    PLANT_PARAM_SECTION_AREA,
+    PLANT_PARAM_SECTION_CONTACT_RADIUS,
+    PLANT_PARAM_SECTION_G,
+    PLANT_PARAM_SECTION_RHO,
+    PLANT_PARAM_SECTION_DAMPING,
+    PLANT_PARAM_N_SECTIONS,
+    PLANT_PARAM_SURVEY, /* plant_diag.index is the station */
+    PLANT_PARAM_MUD_DENSITY,
+    PLANT_PARAM_SIDE_FORCE,
+    PLANT_PARAM_STRING_MU_STATIC,
+    PLANT_PARAM_STRING_MU_KINETIC,
+    PLANT_PARAM_STICTION_SPEED,
     PLANT_PARAM_COUNT
 } plant_param;
 
@@ -141,6 +196,9 @@ typedef enum plant_reason {
     PLANT_REASON_DT_UNSTABLE,      /* -ERANGE: dt value > limit (omega_max, model, integrator) */
     PLANT_REASON_TOO_MANY_CELLS,   /* -ERANGE: n_cells value at dt limit: too many cells/steps */
     PLANT_REASON_CELLS_MISFIT,     /* -ERANGE: the cells do not fit dt (other = PLANT_PARAM_DT) */
+    PLANT_REASON_NOT_INCREASING,   /* survey: station index's md (value) <= the previous (limit) */
+    PLANT_REASON_ABOVE,            /* must be <= limit (value) */
+    PLANT_REASON_NOT_FOR_MODEL,    /* not supported by diag.model (value) */
     PLANT_REASON_NO_MEMORY         /* -ENOMEM */
 } plant_reason;
 
@@ -154,6 +212,7 @@ typedef struct plant_diag {
     double omega_max; /* PLANT_REASON_DT_UNSTABLE: highest natural frequency, rad/s */
     plant_model model;
     plant_integrator integrator;
+    int index; /* the section or survey station of a PLANT_PARAM_SECTION_* / SURVEY refusal */
 } plant_diag;
 
 typedef double (*plant_torque_fn)(void *ctx, double t_s);
@@ -204,6 +263,9 @@ const char *plant_param_key(plant_param param);
 /** The one-line message of diag ("plant.j_top must be > 0 (got -1)") into buf, NUL-terminated. */
 void plant_diag_format(const plant_diag *diag, char *buf, size_t len);
 
+/** The same with the parameter's name given (the configuration names a section "section.bha.od"). */
+void plant_diag_format_as(const plant_diag *diag, const char *key, char *buf, size_t len);
+
 /** Largest stable dt [s] for prm's model and integrator (wave: no limit, returns +inf). */
 double plant_dt_max(const plant_params *prm);
 
@@ -228,6 +290,11 @@ const plant_outputs *plant_outputs_get(const plant *p);
 
 /** Energy bookkeeping now. */
 plant_energy plant_energy_get(const plant *p);
+
+/** Torque at the top [N.m] and twist top-to-bit [rad] that free the whole string from the
+ * wall's static friction, summed over the model's own cells (wave). 0, or -ENOTSUP for a model
+ * without friction along the string. */
+int plant_string_breakaway(const plant *p, double *torque_nm, double *twist_rad);
 
 /** Wave: internal steps per dt_s (1 for the ODE models). */
 int plant_substeps(const plant *p);

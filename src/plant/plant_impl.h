@@ -25,6 +25,14 @@
  *   (plant_state_desc: positions, then speeds, then accumulators), a descriptor in plant.c
  *   that composes it with a bit law returning WOB and a hoist top; the integrator (ode.c) needs
  *   no change, it only reads the descriptor.
+ * - a contact law along the string (the wall's friction on every cell, string.c): a
+ *   plant_contact_law (validate, dw). Unlike a bit law it acts on every cell of a distributed
+ *   string: the string computes each cell's side force x contact radius at set-up
+ *   (plant_side_profile over the survey), and after each internal step asks the law for the
+ *   speed change of each cell given the changes its static and kinetic levels could make in
+ *   that step; the change is applied to both invariants (the torque is untouched) and the
+ *   energy it removes is counted as dissipation. A descriptor names its law in .contact (NULL:
+ *   the model refuses string friction, plant_validate).
  * - a model: a plant_model_desc (validate, check_dt, omega_max, memory, setup, ops), one
  *   plant_model enum value before PLANT_MODEL_COUNT, its name in model_choices of
  *   src/config/preset.c (in enum order) and its row in the table of plant.c.
@@ -41,6 +49,8 @@ typedef struct plant_ops {
     void (*reset)(plant *p);
     plant_energy (*energy)(const plant *p);
     void (*observe)(plant *p); /* outputs from the state at p->t_s */
+    /* the string's quasi-static breakaway (plant_string_breakaway); NULL: no string friction */
+    int (*breakaway)(const plant *p, double *torque_nm, double *twist_rad);
 } plant_ops;
 
 /* Top boundary: the torque it applies at time t of the step in progress. */
@@ -70,6 +80,17 @@ typedef struct plant_bit_law {
     int sticks;
 } plant_bit_law;
 
+/* Contact law along the string: the speed change [rad/s] friction makes on a cell turning at
+ * w after the step's other forces, when its static and kinetic levels could change its speed by
+ * dw_static and dw_kinetic in the step (level x h / cell inertia); band is the stiction speed. */
+typedef struct plant_contact_law {
+    const char *name;
+    int (*validate)(const plant_params *prm, plant_diag *diag);
+    double (*dw)(double w, double dw_static, double dw_kinetic, double band);
+} plant_contact_law;
+
+extern const plant_contact_law plant_contact_coulomb;
+
 extern const plant_top_law plant_top_motor;
 extern const plant_bit_law plant_bit_seed;
 extern const plant_bit_law plant_bit_karnopp;
@@ -92,6 +113,7 @@ typedef struct plant_model_desc {
     size_t (*memory)(const plant_params *prm, double dt_s);
     int (*setup)(plant *p, plant_diag *diag);
     plant_ops ops;
+    const plant_contact_law *contact; /* friction along the string, NULL: none */
 } plant_model_desc;
 
 extern const plant_model_desc plant_seed2dof_desc;
@@ -248,6 +270,29 @@ int plant_twobody_setup(plant *p, plant_diag *diag, plant_rhs_fn rhs, void (*rk4
 
 /* Common checks of the distributed strings (lumped, wave): g, rho, damping, the tubes. */
 int plant_tube_validate(const plant_params *q, plant_diag *diag);
+
+/* string.c: the sections from the top down (the pipe and BHA fields, or section[] reversed);
+ * returns their number. */
+int plant_string_sections(const plant_params *q, plant_section top_down[PLANT_MAX_SECTIONS]);
+/* Total length of the string [m] (= the bit's measured depth). */
+double plant_string_length(const plant_params *q);
+
+/* The hole at a measured depth: inclination [rad], build and turn rates [rad/m]. */
+typedef struct plant_hole {
+    double inc;
+    double build;
+    double turn;
+} plant_hole;
+plant_hole plant_survey_at(const plant_params *q, double md);
+
+/* Side force x contact radius [N.m] of the n cells of length dx of section s whose top is at
+ * md_top, into nr[0..n-1] (top first). *tension: the tension at the section's bottom on entry,
+ * at its top on return (the weight of the string below). */
+void plant_side_profile(const plant_params *q, const plant_section *s, double md_top, int n, double dx, double *tension,
+                        double *nr);
+
+/* Nonzero when a coefficient of friction along the string is set. */
+int plant_string_has_friction(const plant_params *q);
 
 /* Polar moment of an annulus [m^4]. */
 static inline double plant_polar_moment(double od, double id)

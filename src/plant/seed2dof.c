@@ -55,6 +55,13 @@ static int seed_validate(const plant_params *q, plant_diag *diag)
 }
 
 const plant_model_desc plant_seed2dof_desc = {
-    "seed2dof",           &plant_top_motor,     &plant_bit_seed,
-    seed_validate,        plant_check_dt_bound, plant_twobody_omega_max,
-    plant_twobody_memory, seed_setup,           {plant_ode_run, plant_ode_reset, plant_twobody_energy, seed_observe}};
+    "seed2dof",
+    &plant_top_motor,
+    &plant_bit_seed,
+    seed_validate,
+    plant_check_dt_bound,
+    plant_twobody_omega_max,
+    plant_twobody_memory,
+    seed_setup,
+    {plant_ode_run, plant_ode_reset, plant_twobody_energy, seed_observe, NULL},
+    NULL};

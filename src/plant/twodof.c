@@ -58,12 +58,14 @@ static int twodof_setup(plant *p, plant_diag *diag)
     return plant_twobody_setup(p, diag, twodof_rhs, twodof_rk4);
 }
 
-const plant_model_desc plant_twodof_desc = {"twodof",
-                                            &plant_top_motor,
-                                            &plant_bit_karnopp,
-                                            plant_twobody_validate,
-                                            plant_check_dt_bound,
-                                            plant_twobody_omega_max,
-                                            plant_twobody_memory,
-                                            twodof_setup,
-                                            {plant_ode_run, plant_ode_reset, plant_twobody_energy, twodof_observe}};
+const plant_model_desc plant_twodof_desc = {
+    "twodof",
+    &plant_top_motor,
+    &plant_bit_karnopp,
+    plant_twobody_validate,
+    plant_check_dt_bound,
+    plant_twobody_omega_max,
+    plant_twobody_memory,
+    twodof_setup,
+    {plant_ode_run, plant_ode_reset, plant_twobody_energy, twodof_observe, NULL},
+    NULL};

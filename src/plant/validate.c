@@ -50,6 +50,20 @@ static const param_info params[PLANT_PARAM_COUNT] = {
     [PLANT_PARAM_DAMPING] = {"plant.damping", FIELD(damping)},
     [PLANT_PARAM_N_SEGMENTS] = {"plant.n_segments", NO_FIELD},
     [PLANT_PARAM_N_CELLS] = {"plant.n_cells", NO_FIELD},
+    [PLANT_PARAM_SECTION_LENGTH] = {"section.*.length", NO_FIELD},
+    [PLANT_PARAM_SECTION_POLAR_MOMENT] = {"section.*.polar_moment", NO_FIELD},
+    [PLANT_PARAM_SECTION_AREA] = {"section.*.area", NO_FIELD},
+    [PLANT_PARAM_SECTION_CONTACT_RADIUS] = {"section.*.contact_radius", NO_FIELD},
+    [PLANT_PARAM_SECTION_G] = {"section.*.g", NO_FIELD},
+    [PLANT_PARAM_SECTION_RHO] = {"section.*.rho", NO_FIELD},
+    [PLANT_PARAM_SECTION_DAMPING] = {"section.*.damping", NO_FIELD},
+    [PLANT_PARAM_N_SECTIONS] = {"string.sections", NO_FIELD},
+    [PLANT_PARAM_SURVEY] = {"well.survey", NO_FIELD},
+    [PLANT_PARAM_MUD_DENSITY] = {"well.mud_density", FIELD(mud_density)},
+    [PLANT_PARAM_SIDE_FORCE] = {"string.side_force", NO_FIELD},
+    [PLANT_PARAM_STRING_MU_STATIC] = {"string.mu_static", FIELD(string_mu_static)},
+    [PLANT_PARAM_STRING_MU_KINETIC] = {"string.mu_kinetic", FIELD(string_mu_kinetic)},
+    [PLANT_PARAM_STICTION_SPEED] = {"string.stiction_speed", FIELD(stiction_speed)},
 };
 
 const char *plant_param_key(plant_param param)
@@ -94,7 +108,20 @@ int plant_refuse_against(plant_diag *diag, int rc, plant_param param, plant_para
 
 void plant_diag_format(const plant_diag *d, char *buf, size_t len)
 {
-    const char *key = plant_param_key(d->param), *other = plant_param_key(d->other);
+    char key[64];
+    if (d->param >= PLANT_PARAM_SECTION_LENGTH && d->param <= PLANT_PARAM_SECTION_DAMPING) {
+        snprintf(key, sizeof key, "%s of section %d from the bit", plant_param_key(d->param), d->index + 1);
+    } else if (d->param == PLANT_PARAM_SURVEY) {
+        snprintf(key, sizeof key, "%s station %d", plant_param_key(d->param), d->index + 1);
+    } else {
+        snprintf(key, sizeof key, "%s", plant_param_key(d->param));
+    }
+    plant_diag_format_as(d, key, buf, len);
+}
+
+void plant_diag_format_as(const plant_diag *d, const char *key, char *buf, size_t len)
+{
+    const char *other = plant_param_key(d->other);
     switch (d->reason) {
     case PLANT_REASON_NONE:
         snprintf(buf, len, "ok");
@@ -143,6 +170,16 @@ void plant_diag_format(const plant_diag *d, char *buf, size_t len)
     case PLANT_REASON_CELLS_MISFIT:
         snprintf(buf, len, "%s: cannot fit the cells to %s", key, other);
         break;
+    case PLANT_REASON_NOT_INCREASING:
+        snprintf(buf, len, "%s: measured depth %g is not below the previous station's %g", key, d->value, d->limit);
+        break;
+    case PLANT_REASON_ABOVE:
+        snprintf(buf, len, "%s must be <= %g (got %g)", key, d->limit, d->value);
+        break;
+    case PLANT_REASON_NOT_FOR_MODEL:
+        snprintf(buf, len, "%s is not supported by the %s model (got %g; use plant.model = wave)", key,
+                 plant_model_name(d->model), d->value);
+        break;
     case PLANT_REASON_NO_MEMORY:
     default:
         snprintf(buf, len, "out of memory");
@@ -168,6 +205,52 @@ static int validate_common(const plant_params *prm, double dt_s, plant_diag *dia
     return 0;
 }
 
+/* Survey stations: md >= 0 and increasing, inclination in [0, pi], azimuth finite. */
+static int validate_survey(const plant_params *q, plant_diag *diag)
+{
+    int rc = 0;
+    if (q->n_stations < 0 || q->n_stations > PLANT_MAX_STATIONS) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_SURVEY, PLANT_REASON_ABOVE, (double)q->n_stations,
+                            (double)PLANT_MAX_STATIONS);
+    }
+    for (int i = 0; i < q->n_stations && rc == 0; i++) {
+        const plant_station *s = &q->survey[i];
+        if (!(s->md >= 0.0 && isfinite(s->md))) {
+            rc = plant_refuse(diag, -EINVAL, PLANT_PARAM_SURVEY, PLANT_REASON_NEGATIVE, s->md, 0.0);
+        } else if (i > 0 && !(s->md > q->survey[i - 1].md)) {
+            rc = plant_refuse(diag, -EINVAL, PLANT_PARAM_SURVEY, PLANT_REASON_NOT_INCREASING, s->md,
+                              q->survey[i - 1].md);
+        } else if (!(s->inc >= 0.0 && s->inc <= UNITS_PI) || !isfinite(s->azi)) {
+            rc = plant_refuse(diag, -EINVAL, PLANT_PARAM_SURVEY, PLANT_REASON_ABOVE, s->inc, UNITS_PI);
+        }
+        if (rc < 0 && diag) {
+            diag->index = i;
+        }
+    }
+    return rc;
+}
+
+/* The well and the friction along the string: the model's contact law, or none at all. */
+static int validate_well(const plant_params *q, const plant_model_desc *m, plant_diag *diag)
+{
+    int rc = validate_survey(q, diag);
+    if (rc < 0) {
+        return rc;
+    }
+    if (m->contact) {
+        return m->contact->validate(q, diag);
+    }
+    if (plant_string_has_friction(q)) {
+        const plant_param p = q->string_mu_static > 0.0 ? PLANT_PARAM_STRING_MU_STATIC : PLANT_PARAM_STRING_MU_KINETIC;
+        rc = plant_refuse(diag, -EINVAL, p, PLANT_REASON_NOT_FOR_MODEL, fmax(q->string_mu_static, q->string_mu_kinetic),
+                          0.0);
+        if (diag) {
+            diag->model = q->model;
+        }
+    }
+    return rc;
+}
+
 int plant_validate(const plant_params *prm, double dt_s, plant_diag *diag)
 {
     int rc = validate_common(prm, dt_s, diag);
@@ -178,8 +261,8 @@ int plant_validate(const plant_params *prm, double dt_s, plant_diag *diag)
     static const plant_sign_rule c_bit = {PLANT_PARAM_C_BIT, 0};
     const plant_model_desc *m = plant_model_desc_get(prm->model);
     if ((rc = m->top->validate(prm, diag)) < 0 || (rc = plant_check_signs(prm, &c_bit, 1, diag)) < 0 ||
-        (rc = m->validate(prm, diag)) < 0 || (rc = m->bit->validate(prm, diag)) < 0 ||
-        (rc = m->check_dt(prm, dt_s, diag)) < 0) {
+        (rc = m->validate(prm, diag)) < 0 || (rc = validate_well(prm, m, diag)) < 0 ||
+        (rc = m->bit->validate(prm, diag)) < 0 || (rc = m->check_dt(prm, dt_s, diag)) < 0) {
         return rc;
     }
     return plant_refuse(diag, 0, PLANT_PARAM_NONE, PLANT_REASON_NONE, 0.0, 0.0);
@@ -219,8 +302,48 @@ static int validate_tube(plant_param p_od, double od, double id, double len, pla
     return 0;
 }
 
+/* A section's value v of parameter p must be > 0 (strict) or >= 0. */
+static int section_sign(int index, plant_param p, double v, int strict, plant_diag *diag)
+{
+    if (strict ? v > 0.0 : v >= 0.0) {
+        return 0;
+    }
+    const int rc = plant_refuse(diag, -EINVAL, p, strict ? PLANT_REASON_NOT_POSITIVE : PLANT_REASON_NEGATIVE, v, 0.0);
+    if (diag) {
+        diag->index = index;
+    }
+    return rc;
+}
+
+static int validate_sections(const plant_params *q, plant_diag *diag)
+{
+    if (q->n_sections > PLANT_MAX_SECTIONS) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_N_SECTIONS, PLANT_REASON_ABOVE, (double)q->n_sections,
+                            (double)PLANT_MAX_SECTIONS);
+    }
+    int rc = 0;
+    for (int i = 0; i < q->n_sections && rc == 0; i++) {
+        const plant_section *s = &q->section[i];
+        if ((rc = section_sign(i, PLANT_PARAM_SECTION_LENGTH, s->length, 1, diag)) < 0 ||
+            (rc = section_sign(i, PLANT_PARAM_SECTION_POLAR_MOMENT, s->polar_moment, 1, diag)) < 0 ||
+            (rc = section_sign(i, PLANT_PARAM_SECTION_AREA, s->area, 0, diag)) < 0 ||
+            (rc = section_sign(i, PLANT_PARAM_SECTION_CONTACT_RADIUS, s->contact_radius, 0, diag)) < 0 ||
+            (rc = section_sign(i, PLANT_PARAM_SECTION_G, s->g, 1, diag)) < 0 ||
+            (rc = section_sign(i, PLANT_PARAM_SECTION_RHO, s->rho, 1, diag)) < 0 ||
+            (rc = section_sign(i, PLANT_PARAM_SECTION_DAMPING, s->damping, 0, diag)) < 0) {
+            break;
+        }
+    }
+    return rc;
+}
+
 int plant_tube_validate(const plant_params *q, plant_diag *diag)
 {
+    if (q->n_sections != 0) {
+        return q->n_sections < 0
+            ? plant_refuse(diag, -EINVAL, PLANT_PARAM_N_SECTIONS, PLANT_REASON_NEGATIVE, (double)q->n_sections, 0.0)
+            : validate_sections(q, diag);
+    }
     static const plant_sign_rule rules[] = {
         {PLANT_PARAM_G, 1}, {PLANT_PARAM_RHO, 1}, {PLANT_PARAM_DAMPING, 0}, {PLANT_PARAM_BHA_LENGTH, 0}};
     int rc = plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);

@@ -33,15 +33,19 @@ typedef struct wave_section {
     double lambda; /* Courant number c*h/dx, <= 1 */
     double decay;  /* damping per internal step: h * damping / (rho Ip) */
     double e_cell; /* energy per cell per unit invariant^2: zeta dx / (4 c) */
+    double gj;     /* torsional stiffness G I_p = zeta c, N.m^2/rad */
     double *d, *u; /* down- and up-going invariants, w = (d+u)/2, tau = zeta (d-u)/2 */
+    double *dw_s;  /* friction along the string, per cell: the speed changes its static and */
+    double *dw_k;  /* kinetic levels make in one internal step (NULL: no friction) */
 } wave_section;
 
-#define WAVE_MAX_SECTIONS 2
+#define WAVE_MAX_SECTIONS PLANT_MAX_SECTIONS
 
 /* Private state: the sections (their cells follow this struct), the two end bodies and the
  * energy counters. */
 typedef struct wave_state {
     int n_sections;
+    int friction; /* friction along the string is on (some cell has a side force) */
     wave_section sec[WAVE_MAX_SECTIONS];
     double w_top, w_bit, phi_top, phi_bit, work_in_j, dissipated_j, numerical_j;
 } wave_state;
@@ -85,6 +89,22 @@ static double damp(wave_section *s)
     for (int i = 0; i < s->n; i++) {
         const double delta = s->decay * 0.5 * (s->d[i] + s->u[i]);
         const double w = 0.5 * (s->d[i] + s->u[i]);
+        s->d[i] -= delta;
+        s->u[i] -= delta;
+        e += 4.0 * delta * w - 2.0 * delta * delta;
+    }
+    return s->e_cell * e;
+}
+
+/* The wall's friction on every cell (the contact law); returns the energy removed. */
+static double rub(const plant *p, wave_section *s)
+{
+    const plant_contact_law *law = p->desc->contact;
+    const double band = p->prm.stiction_speed;
+    double e = 0.0;
+    for (int i = 0; i < s->n; i++) {
+        const double w = 0.5 * (s->d[i] + s->u[i]);
+        const double delta = law->dw(w, s->dw_s[i], s->dw_k[i], band);
         s->d[i] -= delta;
         s->u[i] -= delta;
         e += 4.0 * delta * w - 2.0 * delta * delta;
@@ -157,6 +177,9 @@ static void wave_substep(plant *p, double t, double h)
         if (sec->decay > 0.0) {
             ws->dissipated_j += damp(sec);
         }
+        if (ws->friction) {
+            ws->dissipated_j += rub(p, sec);
+        }
     }
 }
 
@@ -226,26 +249,16 @@ static void wave_observe(plant *p)
     o->stuck = 0;
 }
 
-/* Section lengths and polar moments; returns the number of sections. */
-static int wave_sections(const plant_params *q, double len[], double ip[])
-{
-    int n = 0;
-    len[n] = q->pipe_length;
-    ip[n++] = plant_polar_moment(q->pipe_od, q->pipe_id);
-    if (q->bha_length > 0.0) {
-        len[n] = q->bha_length;
-        ip[n++] = plant_polar_moment(q->bha_od, q->bha_id);
-    }
-    return n;
-}
-
 /* Cells per section and internal steps per dt; returns the number of sections or -ERANGE. */
 static int wave_layout(const plant_params *prm, double dt_s, int *substeps, int cells[])
 {
-    double len[WAVE_MAX_SECTIONS], ip[WAVE_MAX_SECTIONS];
-    const int ns = wave_sections(prm, len, ip);
-    const double c = sqrt(prm->g / prm->rho);
-    const double h0 = (prm->pipe_length + prm->bha_length) / c / (double)prm->n_cells;
+    plant_section sec[WAVE_MAX_SECTIONS];
+    const int ns = plant_string_sections(prm, sec);
+    double travel = 0.0; /* s, top to bit */
+    for (int s = 0; s < ns; s++) {
+        travel += sec[s].length / sqrt(sec[s].g / sec[s].rho);
+    }
+    const double h0 = travel / (double)prm->n_cells;
     const double m = fmax(1.0, floor(dt_s / h0 + 0.5));
     if (!(m >= 1.0) || m > 1e7) {
         return -ERANGE;
@@ -253,7 +266,7 @@ static int wave_layout(const plant_params *prm, double dt_s, int *substeps, int 
     const double h = dt_s / m;
     *substeps = (int)m;
     for (int s = 0; s < ns; s++) {
-        const double n = floor(len[s] / (c * h) + 1e-9);
+        const double n = floor(sec[s].length / (sqrt(sec[s].g / sec[s].rho) * h) + 1e-9);
         if (n > 1e8) {
             return -ERANGE;
         }
@@ -287,53 +300,116 @@ static int wave_check_dt(const plant_params *q, double dt_s, plant_diag *diag)
     return 0;
 }
 
-/* The struct, then the down- and up-going invariants of every cell. */
+/* The struct, then the down- and up-going invariants of every cell, then with friction along
+ * the string its two levels per cell. */
 static size_t wave_memory(const plant_params *q, double dt_s)
 {
     int m, cells[WAVE_MAX_SECTIONS];
     const int ns = wave_layout(q, dt_s, &m, cells);
+    const size_t per_cell = plant_string_has_friction(q) ? 4 : 2;
     size_t n = 0;
     for (int s = 0; s < ns; s++) {
-        n += 2 * (size_t)cells[s];
+        n += per_cell * (size_t)cells[s];
     }
     return sizeof(wave_state) + n * sizeof(double);
+}
+
+/* Friction levels of every cell from the side-force profile (tension summed from the bit up);
+ * friction stays off when no cell touches the wall. */
+static void wave_friction_setup(plant *p, const plant_section *sec, double h)
+{
+    const plant_params *q = &p->prm;
+    wave_state *ws = wave_of(p);
+    double md_top[WAVE_MAX_SECTIONS], md = 0.0, tension = 0.0;
+    for (int s = 0; s < ws->n_sections; s++) {
+        md_top[s] = md;
+        md += sec[s].length;
+    }
+    ws->friction = 0;
+    for (int s = ws->n_sections - 1; s >= 0; s--) {
+        wave_section *ss = &ws->sec[s];
+        plant_side_profile(q, &sec[s], md_top[s], ss->n, ss->dx, &tension, ss->dw_s);
+        const double per_inertia = h / (4.0 * ss->e_cell); /* the cell's inertia is rho I_p dx */
+        for (int i = 0; i < ss->n; i++) {
+            const double nr = ss->dw_s[i];
+            ss->dw_s[i] = q->string_mu_static * nr * per_inertia;
+            ss->dw_k[i] = q->string_mu_kinetic * nr * per_inertia;
+            ws->friction |= ss->dw_s[i] > 0.0 || ss->dw_k[i] > 0.0;
+        }
+    }
 }
 
 static int wave_setup(plant *p, plant_diag *diag)
 {
     const plant_params *q = &p->prm;
     wave_state *ws = wave_of(p);
-    double len[WAVE_MAX_SECTIONS], ip[WAVE_MAX_SECTIONS];
+    plant_section sec[WAVE_MAX_SECTIONS];
     int cells[WAVE_MAX_SECTIONS];
-    const int ns = wave_sections(q, len, ip);
+    const int ns = plant_string_sections(q, sec);
     if (wave_layout(q, p->dt_s, &p->substeps, cells) != ns) {
         return plant_refuse_against(diag, -ERANGE, PLANT_PARAM_N_CELLS, PLANT_PARAM_DT, PLANT_REASON_CELLS_MISFIT,
                                     (double)q->n_cells, p->dt_s);
     }
-    const double c = sqrt(q->g / q->rho);
+    const int friction = plant_string_has_friction(q);
     const double h = p->dt_s / (double)p->substeps;
     ws->n_sections = ns;
     p->size = 0;
-    double *cell_mem = (double *)(ws + 1); /* 2 * total cells (wave_memory) */
+    double *cell_mem = (double *)(ws + 1); /* per cell 2 (+ 2 with friction), wave_memory */
     p->courant_min = 1.0;
     for (int s = 0; s < ns; s++) {
-        wave_section *sec = &ws->sec[s];
-        sec->n = cells[s];
-        sec->d = cell_mem;
-        sec->u = cell_mem + cells[s];
+        wave_section *w = &ws->sec[s];
+        const double c = sqrt(sec[s].g / sec[s].rho);
+        w->n = cells[s];
+        w->d = cell_mem;
+        w->u = cell_mem + cells[s];
         cell_mem += 2 * (size_t)cells[s];
-        sec->dx = len[s] / (double)cells[s];
-        sec->zeta = ip[s] * sqrt(q->g * q->rho);
-        sec->lambda = fmin(1.0, c * h / sec->dx);
-        sec->decay = h * q->damping / (q->rho * ip[s]);
-        sec->e_cell = sec->zeta * sec->dx / (4.0 * c);
+        if (friction) {
+            w->dw_s = cell_mem;
+            w->dw_k = cell_mem + cells[s];
+            cell_mem += 2 * (size_t)cells[s];
+        }
+        w->dx = sec[s].length / (double)cells[s];
+        w->zeta = sec[s].polar_moment * sqrt(sec[s].g * sec[s].rho);
+        w->lambda = fmin(1.0, c * h / w->dx);
+        w->decay = h * sec[s].damping / (sec[s].rho * sec[s].polar_moment);
+        w->e_cell = w->zeta * w->dx / (4.0 * c);
+        w->gj = w->zeta * c;
         p->size += cells[s];
-        p->courant_min = fmin(p->courant_min, sec->lambda);
+        p->courant_min = fmin(p->courant_min, w->lambda);
+    }
+    if (friction) {
+        wave_friction_setup(p, sec, h);
     }
     return 0;
 }
 
-const plant_model_desc plant_wave_desc = {
-    "wave",        &plant_top_motor, &plant_bit_karnopp,
-    wave_validate, wave_check_dt,    NULL,
-    wave_memory,   wave_setup,       {wave_step, wave_reset, wave_energy, wave_observe}};
+/* Quasi-static breakaway of the model's own cells: every cell at its static level, the torque
+ * at each cell's middle the sum of the levels below plus half its own. */
+static int wave_breakaway(const plant *p, double *torque_nm, double *twist_rad)
+{
+    const wave_state *ws = wave_of(p);
+    const double h = p->dt_s / (double)p->substeps;
+    double below = 0.0, twist = 0.0;
+    for (int s = ws->n_sections - 1; s >= 0 && ws->friction; s--) {
+        const wave_section *w = &ws->sec[s];
+        for (int i = w->n - 1; i >= 0; i--) {
+            const double level = w->dw_s[i] * 4.0 * w->e_cell / h;
+            twist += (below + 0.5 * level) * w->dx / w->gj;
+            below += level;
+        }
+    }
+    *torque_nm = below;
+    *twist_rad = twist;
+    return 0;
+}
+
+const plant_model_desc plant_wave_desc = {"wave",
+                                          &plant_top_motor,
+                                          &plant_bit_karnopp,
+                                          wave_validate,
+                                          wave_check_dt,
+                                          NULL,
+                                          wave_memory,
+                                          wave_setup,
+                                          {wave_step, wave_reset, wave_energy, wave_observe, wave_breakaway},
+                                          &plant_contact_coulomb};

@@ -1,0 +1,160 @@
+/*
+ * string.c - the string in its well (plant_impl.h): the sections from the top down, the
+ * survey by minimum curvature, the wall's side force along the string and the Coulomb contact
+ * law of a cell (docs/model.md, "The string in a well").
+ *
+ * Minimum curvature: between two stations the hole is the circular arc tangent to both
+ * direction vectors t1, t2 (dogleg beta = angle(t1, t2)); at a fraction f of the interval its
+ * direction is the spherical interpolation (sin((1 - f) beta) t1 + sin(f beta) t2) / sin(beta).
+ * Above the first station the first direction holds, below the last one the last.
+ *
+ * Side force per metre (soft string, tension 0 at the bit: the bit off bottom or the WOB's
+ * compression neglected): weight n = w_b sin(theta) with the buoyed weight
+ * w_b = (rho - rho_mud) A g; weight+tension (Johancsik et al. 1984)
+ * n = sqrt((T alpha' sin(theta))^2 + (w_b sin(theta) - T theta')^2), theta' and alpha' the
+ * interval's build and turn rates per metre down, T the weight of the string below
+ * (w_b cos(theta) summed): Johancsik's "T dtheta + W sin(theta)" with dtheta counted from the
+ * bit up, so that in a build the tension lifts the string off the low side.
+ */
+#include <errno.h>
+#include <math.h>
+
+#include "plant/plant_impl.h"
+
+#define GRAVITY 9.80665 /* m/s^2 */
+
+int plant_string_sections(const plant_params *q, plant_section top_down[PLANT_MAX_SECTIONS])
+{
+    if (q->n_sections > 0) {
+        const int n = q->n_sections < PLANT_MAX_SECTIONS ? q->n_sections : PLANT_MAX_SECTIONS; /* validated */
+        for (int i = 0; i < n; i++) {
+            top_down[i] = q->section[n - 1 - i];
+        }
+        return n;
+    }
+    const double od[2] = {q->pipe_od, q->bha_od}, id[2] = {q->pipe_id, q->bha_id};
+    const double len[2] = {q->pipe_length, q->bha_length};
+    const int n = q->bha_length > 0.0 ? 2 : 1;
+    for (int i = 0; i < n; i++) {
+        const plant_section s = {.length = len[i],
+                                 .polar_moment = plant_polar_moment(od[i], id[i]),
+                                 .area = UNITS_PI * (od[i] * od[i] - id[i] * id[i]) / 4.0,
+                                 .contact_radius = od[i] / 2.0,
+                                 .g = q->g,
+                                 .rho = q->rho,
+                                 .damping = q->damping};
+        top_down[i] = s;
+    }
+    return n;
+}
+
+double plant_string_length(const plant_params *q)
+{
+    plant_section s[PLANT_MAX_SECTIONS];
+    const int n = plant_string_sections(q, s);
+    double len = 0.0;
+    for (int i = 0; i < n; i++) {
+        len += s[i].length;
+    }
+    return len;
+}
+
+static void direction(const plant_station *s, double t[3])
+{
+    t[0] = sin(s->inc) * cos(s->azi);
+    t[1] = sin(s->inc) * sin(s->azi);
+    t[2] = cos(s->inc);
+}
+
+plant_hole plant_survey_at(const plant_params *q, double md)
+{
+    plant_hole h = {0.0, 0.0, 0.0};
+    const int n = q->n_stations;
+    if (n == 0) {
+        return h;
+    }
+    const plant_station *sv = q->survey;
+    if (md <= sv[0].md || n == 1) {
+        h.inc = sv[0].inc;
+        return h;
+    }
+    int i = 0;
+    while (i < n - 1 && md > sv[i + 1].md) {
+        i++;
+    }
+    if (i == n - 1) {
+        h.inc = sv[n - 1].inc;
+        return h;
+    }
+    const plant_station *a = &sv[i], *b = &sv[i + 1];
+    const double len = b->md - a->md, f = (md - a->md) / len;
+    double t1[3], t2[3], t[3];
+    direction(a, t1);
+    direction(b, t2);
+    const double cosb = fmax(-1.0, fmin(1.0, t1[0] * t2[0] + t1[1] * t2[1] + t1[2] * t2[2]));
+    const double beta = acos(cosb);
+    for (int k = 0; k < 3; k++) {
+        t[k] = beta > 1e-12 ? (sin((1.0 - f) * beta) * t1[k] + sin(f * beta) * t2[k]) / sin(beta)
+                            : t1[k] + f * (t2[k] - t1[k]);
+    }
+    h.inc = atan2(hypot(t[0], t[1]), t[2]);
+    h.build = (b->inc - a->inc) / len;
+    h.turn = remainder(b->azi - a->azi, 2.0 * UNITS_PI) / len;
+    return h;
+}
+
+void plant_side_profile(const plant_params *q, const plant_section *s, double md_top, int n, double dx, double *tension,
+                        double *nr)
+{
+    const double w_b = (s->rho - q->mud_density) * s->area * GRAVITY;
+    for (int i = n - 1; i >= 0; i--) {
+        const plant_hole h = plant_survey_at(q, md_top + ((double)i + 0.5) * dx);
+        const double sin_i = sin(h.inc), cos_i = cos(h.inc);
+        double side = fabs(w_b * sin_i);
+        if (q->side_force == PLANT_SIDE_WEIGHT_TENSION) {
+            const double t_mid = *tension + 0.5 * w_b * cos_i * dx;
+            side = hypot(t_mid * h.turn * sin_i, w_b * sin_i - t_mid * h.build);
+        }
+        *tension += w_b * cos_i * dx;
+        nr[i] = side * dx * s->contact_radius;
+    }
+}
+
+/* Within the band the cell takes whatever stops it, up to the static level; outside it the
+ * kinetic level, never reversing the cell. */
+static double coulomb_dw(double w, double dw_static, double dw_kinetic, double band)
+{
+    if (fabs(w) < band) {
+        return fmax(-dw_static, fmin(dw_static, w));
+    }
+    return friction_sgn(w) * fmin(fabs(w), dw_kinetic);
+}
+
+static int coulomb_validate(const plant_params *q, plant_diag *diag)
+{
+    static const plant_sign_rule rules[] = {
+        {PLANT_PARAM_MUD_DENSITY, 0}, {PLANT_PARAM_STRING_MU_STATIC, 0}, {PLANT_PARAM_STRING_MU_KINETIC, 0}};
+    int rc = plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);
+    if (rc < 0) {
+        return rc;
+    }
+    if ((unsigned)q->side_force >= PLANT_SIDE_FORCE_COUNT) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_SIDE_FORCE, PLANT_REASON_UNKNOWN, (double)q->side_force, 0.0);
+    }
+    if (q->string_mu_kinetic > q->string_mu_static) {
+        return plant_refuse_against(diag, -EINVAL, PLANT_PARAM_STRING_MU_STATIC, PLANT_PARAM_STRING_MU_KINETIC,
+                                    PLANT_REASON_BELOW_OTHER, q->string_mu_static, q->string_mu_kinetic);
+    }
+    if (q->string_mu_static > 0.0 && !(q->stiction_speed > 0.0)) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_STICTION_SPEED, PLANT_REASON_NOT_POSITIVE, q->stiction_speed,
+                            0.0);
+    }
+    return 0;
+}
+
+const plant_contact_law plant_contact_coulomb = {"coulomb", coulomb_validate, coulomb_dw};
+
+int plant_string_has_friction(const plant_params *q)
+{
+    return q->string_mu_static > 0.0 || q->string_mu_kinetic > 0.0;
+}
