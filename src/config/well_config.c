@@ -53,10 +53,14 @@ static int parse_station(const char *text, const char *seps, plant_station *st)
         if (*p == '\0') {
             break;
         }
-        if (!strchr(seps, *p) || n == 2) {
+        if (n == 2) {
             return -EINVAL;
         }
-        p++;
+        if (strchr(seps, *p) && *p != ' ' && *p != '\t') {
+            p++;
+        } else if (p == end || !strchr(seps, ' ')) {
+            return -EINVAL; /* blanks separate only where the format allows them */
+        }
     }
     if (n < 1) {
         return -EINVAL; /* MD and inclination at least */
@@ -145,7 +149,7 @@ static int section_geometry(const well_section_config *c, plant_section *s, char
             snprintf(why, len, "section.%s.id (%g) must be < od (%g)", c->name, c->id, c->od);
             return -EINVAL;
         }
-        s->polar_moment = UNITS_PI * (pow(c->od, 4.0) - pow(c->id, 4.0)) / 32.0;
+        s->polar_moment = UNITS_PI * (c->od * c->od * c->od * c->od - c->id * c->id * c->id * c->id) / 32.0;
         s->area = UNITS_PI * (c->od * c->od - c->id * c->id) / 4.0;
         s->contact_radius = fmax(c->od, c->tool_joint_od) / 2.0;
         return 0;
