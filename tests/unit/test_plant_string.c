@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "config/preset.h"
+#include "firmware-sim/host/dfw_opts.h"
 #include "plant/plant.h"
 #include "plant/plant_impl.h" /* white box: plant_survey_at */
 #include "sim/batch.h"
@@ -363,6 +364,42 @@ static void test_energy_friction(void **state)
     assert_true(residual < 1e-9);
 }
 
+/* drive-fw's --string well-b tunes for the first mode the plant it is tuned for has: the
+ * field-wave string (config/wells.h well_b) with the top held, rung by a speed step. */
+static void test_first_mode_well_b(void **state)
+{
+    (void)state;
+    sim_config sc = ptu_preset("field-wave");
+    plant_params q = sc.plant;
+    q.j_top = 1e9;
+    q.c_top = q.c_bit = q.damping = 0.0;
+    const double dt = 1e-3;
+    plant *p;
+    assert_int_equal(plant_create(&q, dt, &p, NULL), 0);
+    enum { N = 100000, DEC = 10 };
+    static double x[N / DEC];
+    plant_input u = PLANT_INPUT_INIT;
+    for (int k = 0; k < N; k++) {
+        u.torque_motor_nm = k == 0 ? q.j_top / dt : 0.0; /* top spun up to 1 rad/s */
+        assert_int_equal(plant_step(p, &u, dt), 0);
+        const plant_outputs *y = plant_outputs_get(p);
+        if (k % DEC == 0) {
+            x[k / DEC] = y->omega_bit_rad_s - y->omega_top_rad_s;
+        }
+    }
+    plant_free(p);
+    const double f_plant = ptu_peak_hz(x, N / DEC, dt * DEC, 0.1, 0.3);
+    char *argv[] = {"drive-fw", "--iface", "vcan0", "--law", "pi", "--speed-rpm", "40", "--string", "well-b", NULL};
+    dfw_opts o;
+    assert_int_equal(dfw_opts_parse(&o, 9, argv, stdout, stderr), DFW_PARSE_OK);
+    fw_config c;
+    fw_string_props props;
+    assert_int_equal(dfw_opts_config(&o, 0.01, &c, &props, stderr), 0);
+    print_message("first mode: plant %.5f Hz, drive-fw well-b %.5f Hz (%+.3f %%)\n", f_plant, props.f1_hz,
+                  100.0 * (props.f1_hz / f_plant - 1.0));
+    assert_true(fabs(props.f1_hz / f_plant - 1.0) < 0.002); /* the BHA lumped in drive-fw: +0.12 % */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -370,6 +407,7 @@ int main(void)
         cmocka_unit_test(test_min_curvature),      cmocka_unit_test(test_config_sections),
         cmocka_unit_test(test_config_survey_file), cmocka_unit_test(test_static_breakaway),
         cmocka_unit_test(test_breakaway_run),      cmocka_unit_test(test_energy_friction),
+        cmocka_unit_test(test_first_mode_well_b),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
