@@ -132,7 +132,8 @@ static const config_key keys[] = {
     DBL("string.stiction_speed", "rad/s", plant.stiction_speed, 0.0, 1e3, 0,
         "Stiction band: a cell turning slower takes whatever torque stops it, up to the static level."),
     TEXT("section.*.length", "m", well.slot[0].length,
-         "[section.NAME] length, or rest for the top section (well.depth minus the others). The preset columns show the first "
+         "[section.NAME] length, or rest for the top section (well.depth minus the others). The preset columns show "
+         "the first "
          "section listed in string.sections."),
     DBL("section.*.od", "m", well.slot[0].od, 0.0, 2.0, 0, "Outer diameter (a tube: with id)."),
     DBL("section.*.id", "m", well.slot[0].id, 0.0, 2.0, 0, "Inner diameter (< od)."),
@@ -147,6 +148,15 @@ static const config_key keys[] = {
     DBL("section.*.rho", "kg/m^3", well.slot[0].rho, 0.0, 1e5, 0, "Density; 0: plant.rho."),
     DBL("section.*.damping", "N.m.s/rad/m", well.slot[0].damping, 0.0, 1e6, 0,
         "Distributed viscous damping of this section per metre (plant.damping is the pipe/BHA string's)."),
+    DBL("topdrive.torque_tau", "s", plant.topdrive_tau, 0.0, 100.0, 0,
+        "lumped, wave: the motor torque follows the command through a first-order lag of this time "
+        "constant (0: at once)."),
+    DBL("topdrive.torque_rate", "N.m/s", plant.topdrive_rate, 0.0, BIG, OPEN | CONFIG_INF_OK,
+        "lumped, wave: rate limit of the motor torque (inf: none)."),
+    DBL("topdrive.gear_ratio", "", plant.gear_ratio, 0.0, 1e3, OPEN,
+        "lumped, wave: quill torque / motor torque; the command and the motor's limits are the motor's."),
+    DBL("topdrive.motor_inertia", "kg.m^2", plant.motor_inertia, 0.0, BIG, 0,
+        "lumped, wave: motor rotor inertia, seen at the quill as gear_ratio^2 x it on top of plant.j_top."),
 };
 
 const config_key *sim_config_keys(size_t *n)

@@ -67,6 +67,8 @@ void plant_params_default(plant_params *prm)
     prm->damping = 0.0;
     prm->n_segments = 100;
     prm->n_cells = 1000;
+    prm->topdrive_rate = INFINITY;
+    prm->gear_ratio = 1.0;
 }
 
 const plant_model_desc *plant_model_desc_get(plant_model m)
@@ -85,18 +87,73 @@ int plant_model_find(const char *name, plant_model *m)
     return -ENOENT;
 }
 
-static double motor_torque(const plant *p, double t)
+static double ideal_torque(const plant *p, double t)
 {
     return plant_torque_at(p, t);
 }
 
+/* Nonzero when the top drive is more than an ideal torque source at the quill. */
+static int topdrive_lags(const plant_params *q)
+{
+    return q->topdrive_tau > 0.0 || isfinite(q->topdrive_rate);
+}
+
+/* The motor torque s into a step that starts at t0 with the command c held: the lag
+ * T' = (c - T) / tau, its slope limited to the rate r, solved exactly (a ramp at r while
+ * |c - T| > r tau, then the exponential). */
+static double lag_nm(double t0, double c, double s, double tau, double r)
+{
+    const double e = c - t0, sg = (double)((e > 0.0) - (e < 0.0));
+    if (!(tau > 0.0)) {
+        return fabs(e) <= r * s ? c : t0 + sg * r * s;
+    }
+    const double s1 = fabs(e) > r * tau ? (fabs(e) - r * tau) / r : 0.0;
+    if (s < s1) {
+        return t0 + sg * r * s;
+    }
+    const double left = s1 > 0.0 ? r * tau : fabs(e);
+    return c - sg * left * exp(-(s - s1) / tau);
+}
+
+static double motor_torque(const plant *p, double t)
+{
+    const plant_params *q = &p->prm;
+    if (!topdrive_lags(q)) {
+        return q->gear_ratio * plant_torque_at(p, t);
+    }
+    return q->gear_ratio *
+        lag_nm(p->tm_lag, plant_torque_at(p, p->lag_t0), t - p->lag_t0, q->topdrive_tau, q->topdrive_rate);
+}
+
 static int motor_validate(const plant_params *q, plant_diag *diag)
 {
-    static const plant_sign_rule rules[] = {{PLANT_PARAM_J_TOP, 1}, {PLANT_PARAM_C_TOP, 0}};
+    static const plant_sign_rule rules[] = {{PLANT_PARAM_J_TOP, 1},        {PLANT_PARAM_C_TOP, 0},
+                                            {PLANT_PARAM_TOPDRIVE_TAU, 0}, {PLANT_PARAM_TOPDRIVE_RATE, 1},
+                                            {PLANT_PARAM_GEAR_RATIO, 1},   {PLANT_PARAM_MOTOR_INERTIA, 0}};
     return plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);
 }
 
-const plant_top_law plant_top_motor = {"motor-torque", motor_validate, motor_torque};
+/* The 2-DOF models inline the torque (plant_torque_at): no top-drive dynamics there. */
+static int ideal_validate(const plant_params *q, plant_diag *diag)
+{
+    static const plant_sign_rule rules[] = {{PLANT_PARAM_J_TOP, 1}, {PLANT_PARAM_C_TOP, 0}};
+    int rc = plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);
+    const plant_param p = q->topdrive_tau > 0.0        ? PLANT_PARAM_TOPDRIVE_TAU
+        : isfinite(q->topdrive_rate)                   ? PLANT_PARAM_TOPDRIVE_RATE
+        : (q->gear_ratio < 1.0 || q->gear_ratio > 1.0) ? PLANT_PARAM_GEAR_RATIO
+        : q->motor_inertia > 0.0                       ? PLANT_PARAM_MOTOR_INERTIA
+                                                       : PLANT_PARAM_NONE;
+    if (rc == 0 && p != PLANT_PARAM_NONE) {
+        rc = plant_refuse(diag, -EINVAL, p, PLANT_REASON_NOT_FOR_MODEL, 0.0, 0.0);
+        if (diag) {
+            diag->model = q->model;
+        }
+    }
+    return rc;
+}
+
+const plant_top_law plant_top_motor = {"top-drive", motor_validate, motor_torque};
+const plant_top_law plant_top_ideal = {"motor-torque", ideal_validate, ideal_torque};
 
 double plant_omega_max(const plant_params *prm)
 {
@@ -145,6 +202,8 @@ int plant_create(const plant_params *prm, double dt_s, plant **out, plant_diag *
     }
     p->desc = m;
     p->prm = *prm;
+    /* the motor's inertia as the quill sees it: from here on j_top is the whole top */
+    p->prm.j_top = prm->j_top + prm->gear_ratio * prm->gear_ratio * prm->motor_inertia;
     p->dt_s = dt_s;
     p->substeps = 1;
     p->courant_min = 1.0;
@@ -167,6 +226,8 @@ void plant_reset(plant *p)
 {
     p->t_s = 0.0;
     p->tm_hold = 0.0;
+    p->tm_lag = 0.0;
+    p->lag_t0 = 0.0;
     p->u = NULL;
     p->desc->ops.reset(p);
     p->desc->ops.observe(p);
@@ -177,7 +238,21 @@ int plant_step(plant *p, const plant_input *u, double dt_s)
     if (!p || !u || !(dt_s > 0.0) || !isfinite(dt_s)) {
         return -EINVAL;
     }
-    return p->desc->ops.step(p, u, dt_s);
+    if (!topdrive_lags(&p->prm)) {
+        return p->desc->ops.step(p, u, dt_s);
+    }
+    /* the command of this step, held (a torque_fn sampled now) */
+    plant_input held = *u;
+    held.torque_fn = NULL;
+    held.torque_motor_nm = u->torque_fn ? u->torque_fn(u->torque_ctx, p->t_s) : u->torque_motor_nm;
+    p->lag_t0 = p->t_s;
+    const int rc = p->desc->ops.step(p, &held, dt_s);
+    if (rc == 0) {
+        const plant_params *q = &p->prm;
+        p->tm_lag = lag_nm(p->tm_lag, held.torque_motor_nm, dt_s, q->topdrive_tau, q->topdrive_rate);
+        p->lag_t0 = p->t_s;
+    }
+    return rc;
 }
 
 const plant_outputs *plant_outputs_get(const plant *p)

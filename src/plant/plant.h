@@ -28,7 +28,12 @@
  * Motor torque. plant_input.torque_motor_nm is held constant over the step (zero-order hold),
  * unless plant_input.torque_fn is set: then the torque is torque_fn(torque_ctx, t) at the
  * integrator's own stage times (t, t+h/2, t+h/2, t+h for RK4), as the seed's sine forcing was.
- * The callback must not allocate or block.
+ * The callback must not allocate or block. Top drive (lumped, wave): the command is the motor's
+ * torque; the motor follows it through a first-order lag topdrive_tau with the rate limit
+ * topdrive_rate (exact within the step for the command held over it: a torque_fn is then
+ * sampled at the step's start), and the quill gets gear_ratio times it, the motor inertia
+ * reflected as gear_ratio^2 motor_inertia on top of j_top. plant_outputs.torque_motor_nm and
+ * the work in are the quill's. The defaults (0, +inf, 1, 0) are the ideal torque source.
  *
  * Energy bookkeeping (plant_energy_get): stored (kinetic + elastic), cumulative work of the
  * motor torque and cumulative dissipation (viscous, friction, and the kinetic energy removed
@@ -130,6 +135,11 @@ typedef struct plant_params {
     double string_mu_static;  /* static level, within the stiction band */
     double string_mu_kinetic; /* kinetic level, outside it */
     double stiction_speed;    /* rad/s, the band |w| < stiction_speed */
+    /* top drive (lumped, wave; the defaults are an ideal torque source at the quill) */
+    double topdrive_tau;  /* s, first-order lag of the motor torque (0: none) */
+    double topdrive_rate; /* N.m/s at the motor, rate limit of the motor torque (+inf: none) */
+    double gear_ratio;    /* quill torque / motor torque (1: direct drive) */
+    double motor_inertia; /* kg.m^2 at the motor, reflected to the quill as gear_ratio^2 x */
 } plant_params;
 
 /** The parameter a set-up refused; plant_param_key() gives its configuration key. */
@@ -178,6 +188,10 @@ typedef enum plant_param {
     PLANT_PARAM_STRING_MU_STATIC,
     PLANT_PARAM_STRING_MU_KINETIC,
     PLANT_PARAM_STICTION_SPEED,
+    PLANT_PARAM_TOPDRIVE_TAU,
+    PLANT_PARAM_TOPDRIVE_RATE,
+    PLANT_PARAM_GEAR_RATIO,
+    PLANT_PARAM_MOTOR_INERTIA,
     PLANT_PARAM_COUNT
 } plant_param;
 

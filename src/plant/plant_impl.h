@@ -91,7 +91,8 @@ typedef struct plant_contact_law {
 
 extern const plant_contact_law plant_contact_coulomb;
 
-extern const plant_top_law plant_top_motor;
+extern const plant_top_law plant_top_motor; /* with the top drive's lag, rate limit and gearbox */
+extern const plant_top_law plant_top_ideal; /* the 2-DOF models': the command is the torque */
 extern const plant_bit_law plant_bit_seed;
 extern const plant_bit_law plant_bit_karnopp;
 
@@ -132,6 +133,8 @@ struct plant {
     plant_outputs out;
     const plant_input *u; /* input of the step in progress (NULL between steps) */
     double tm_hold;       /* zero-order-hold torque of the step in progress */
+    double tm_lag;        /* top drive: the motor torque at lag_t0 (plant_top_motor) */
+    double lag_t0;        /* start of the step in progress */
     int substeps;         /* internal steps per dt_s */
     int size;
     double courant_min;

@@ -56,7 +56,7 @@ static int seed_validate(const plant_params *q, plant_diag *diag)
 
 const plant_model_desc plant_seed2dof_desc = {
     "seed2dof",
-    &plant_top_motor,
+    &plant_top_ideal,
     &plant_bit_seed,
     seed_validate,
     plant_check_dt_bound,

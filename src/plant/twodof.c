@@ -60,7 +60,7 @@ static int twodof_setup(plant *p, plant_diag *diag)
 
 const plant_model_desc plant_twodof_desc = {
     "twodof",
-    &plant_top_motor,
+    &plant_top_ideal,
     &plant_bit_karnopp,
     plant_twobody_validate,
     plant_check_dt_bound,

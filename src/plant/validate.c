@@ -64,6 +64,10 @@ static const param_info params[PLANT_PARAM_COUNT] = {
     [PLANT_PARAM_STRING_MU_STATIC] = {"string.mu_static", FIELD(string_mu_static)},
     [PLANT_PARAM_STRING_MU_KINETIC] = {"string.mu_kinetic", FIELD(string_mu_kinetic)},
     [PLANT_PARAM_STICTION_SPEED] = {"string.stiction_speed", FIELD(stiction_speed)},
+    [PLANT_PARAM_TOPDRIVE_TAU] = {"topdrive.torque_tau", FIELD(topdrive_tau)},
+    [PLANT_PARAM_TOPDRIVE_RATE] = {"topdrive.torque_rate", FIELD(topdrive_rate)},
+    [PLANT_PARAM_GEAR_RATIO] = {"topdrive.gear_ratio", FIELD(gear_ratio)},
+    [PLANT_PARAM_MOTOR_INERTIA] = {"topdrive.motor_inertia", FIELD(motor_inertia)},
 };
 
 const char *plant_param_key(plant_param param)

@@ -180,12 +180,12 @@ static void test_config_sections(void **state)
     assert_int_equal(load("[well]\n\nsurvey = 0:0:0, 500:10:0, 400:20:0\n", &sc, msg, sizeof msg), -EINVAL);
     snprintf(want, sizeof want, "%s:3: well.survey station 3", ini_path);
     assert_non_null(strstr(msg, want));
-    assert_int_equal(load("[string]\nsections = bha pipe\n[section.bha]\nlength = 10\nod = 0.2\n", &sc, msg, sizeof msg),
-                     -EINVAL);
+    assert_int_equal(
+        load("[string]\nsections = bha pipe\n[section.bha]\nlength = 10\nod = 0.2\n", &sc, msg, sizeof msg), -EINVAL);
     assert_non_null(strstr(msg, "string.sections: 'pipe' has no [section.pipe]"));
-    assert_int_equal(load("[string]\nsections = bha\n[section.bha]\nlength = 10\nod = 0.2\nid = 0.3\n", &sc, msg,
-                          sizeof msg),
-                     -EINVAL);
+    assert_int_equal(
+        load("[string]\nsections = bha\n[section.bha]\nlength = 10\nod = 0.2\nid = 0.3\n", &sc, msg, sizeof msg),
+        -EINVAL);
     snprintf(want, sizeof want, "%s:4: section.bha.id (0.3) must be < od (0.2)", ini_path);
     assert_non_null(strstr(msg, want));
     assert_int_equal(load("[string]\nsections = bha\n[section.bha]\nlength = rest\nod = 0.2\n", &sc, msg, sizeof msg),
