@@ -320,7 +320,7 @@ static void wave_friction_setup(plant *p, const plant_section *sec, double h)
 {
     const plant_params *q = &p->prm;
     wave_state *ws = wave_of(p);
-    double md_top[WAVE_MAX_SECTIONS], md = 0.0, tension = 0.0;
+    double md_top[WAVE_MAX_SECTIONS] = {0.0}, md = 0.0, tension = 0.0;
     for (int s = 0; s < ws->n_sections; s++) {
         md_top[s] = md;
         md += sec[s].length;

@@ -45,27 +45,21 @@ static void assert_same_run(const plant_params *a, const plant_params *b, double
     plant_free(pb);
 }
 
+/* A tube of q's material as a section. */
+static plant_section tube(const plant_params *q, double od, double id, double length)
+{
+    const plant_section s = {
+        length, plant_polar_moment(od, id), UNITS_PI * (od * od - id * id) / 4.0, od / 2.0, q->g, q->rho, q->damping};
+    return s;
+}
+
 /* The pipe and BHA fields written as two sections from the bit up. */
 static plant_params as_sections(const plant_params *q)
 {
     plant_params s = *q;
     s.n_sections = 2;
-    const plant_section bha = {q->bha_length,
-                               plant_polar_moment(q->bha_od, q->bha_id),
-                               UNITS_PI * (q->bha_od * q->bha_od - q->bha_id * q->bha_id) / 4.0,
-                               q->bha_od / 2.0,
-                               q->g,
-                               q->rho,
-                               q->damping};
-    const plant_section pipe = {q->pipe_length,
-                                plant_polar_moment(q->pipe_od, q->pipe_id),
-                                UNITS_PI * (q->pipe_od * q->pipe_od - q->pipe_id * q->pipe_id) / 4.0,
-                                q->pipe_od / 2.0,
-                                q->g,
-                                q->rho,
-                                q->damping};
-    s.section[0] = bha;
-    s.section[1] = pipe;
+    s.section[0] = tube(q, q->bha_od, q->bha_id, q->bha_length);
+    s.section[1] = tube(q, q->pipe_od, q->pipe_id, q->pipe_length);
     s.pipe_od = 0.0; /* the sections, not these, must be what the model reads */
     s.bha_length = 0.0;
     return s;
