@@ -24,7 +24,7 @@ LDFLAGS  += -fsanitize=address,undefined
 endif
 
 # Sources by role (see docs/architecture.md). New files are picked up by wildcard.
-LIB_SRC  := $(wildcard canbus/*.c dbc/*.c src/plant/*.c src/sim/*.c src/config/*.c)
+LIB_SRC  := $(wildcard canbus/*.c dbc/*.c src/plant/*.c src/sim/*.c src/config/*.c src/inspect/*.c)
 CLI_SRC  := $(wildcard src/cli/*.c)
 FWC_SRC  := $(wildcard firmware-sim/core/*.c)
 FWH_SRC  := $(wildcard firmware-sim/host/*.c)
@@ -104,7 +104,7 @@ $(BUILD)/itests/%: $(BUILD)/obj/tests/integration/%.o $(LIB) $(FWCORE)
 # --- dependencies (Debian packages only) --------------------------------------
 DEPS_PKGS := build-essential pkg-config libcmocka-dev libinih-dev can-utils \
              user-mode-linux kmod iproute2 python3 python3-can python3-canmatrix \
-             python3-numpy gnuplot-nox clang-tidy cppcheck clang-format
+             python3-numpy gnuplot-nox clang-tidy cppcheck clang-format tmux
 deps:
 	@missing=$$(for p in $(DEPS_PKGS); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null \
 	    | grep -q '^install ok installed' || echo $$p; done); \
