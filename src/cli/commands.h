@@ -21,5 +21,7 @@ int cmd_decode(int argc, char **argv);
 int cmd_protocol(int argc, char **argv);
 /** `drillhil run`: the HIL emulator on a SocketCAN interface. */
 int cmd_run(int argc, char **argv);
+/** `drillhil stats`: timing, integrity and bus load of a candump -L trace. */
+int cmd_stats(int argc, char **argv);
 
 #endif

@@ -1,0 +1,96 @@
+/*
+ * cli_trace.c - trace reading and option parsing shared by the inspection commands.
+ */
+#include "cli/cli_trace.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "inspect/trace_reader.h"
+
+#define READ_BUF (1u << 20)
+
+static int read_all(const char *prog, FILE *in, const char *name, cli_trace_fn fn, void *ctx, unsigned long *bad)
+{
+    static char buf[READ_BUF];
+    trace_reader rd;
+    trace_reader_init(&rd, in, buf, sizeof buf);
+    for (;;) {
+        can_log_record rec;
+        can_log_diag diag;
+        int64_t t_ns = 0;
+        const int rc = trace_reader_next(&rd, &rec, &t_ns, &diag);
+        if (rc == 0) {
+            return 0;
+        }
+        if (rc < 0) {
+            char why[512];
+            if (rc == -ERANGE) {
+                fprintf(stderr, "%s:%lu:1: time stamp too large\n", name, diag.line);
+            } else {
+                fprintf(stderr, "%s\n", can_log_diag_format(&diag, name, why, sizeof why));
+            }
+            if (rc == -EIO || rc == -EINVAL) {
+                fprintf(stderr, "%s: reading %s failed\n", prog, name);
+                return 1;
+            }
+            (*bad)++;
+            continue;
+        }
+        const int stop = fn(ctx, &rec, t_ns);
+        if (stop != 0) {
+            return stop;
+        }
+    }
+}
+
+int cli_trace_each(const char *prog, const char *path, cli_trace_fn fn, void *ctx, unsigned long *bad)
+{
+    FILE *in = stdin;
+    const char *name = "<stdin>";
+    if (path != NULL && strcmp(path, "-") != 0) {
+        in = fopen(path, "r");
+        if (in == NULL) {
+            fprintf(stderr, "%s: %s: %s\n", prog, path, strerror(errno));
+            return 1;
+        }
+        name = path;
+    }
+    const int rc = read_all(prog, in, name, fn, ctx, bad);
+    if (in != stdin) {
+        fclose(in);
+    }
+    if (rc == 0 && *bad > 0) {
+        fprintf(stderr, "%s: %lu bad line%s in %s\n", prog, *bad, *bad == 1 ? "" : "s", name);
+    }
+    return rc;
+}
+
+int cli_parse_long(const char *prog, const char *opt, const char *arg, long min, long max, long *out)
+{
+    char *end;
+    errno = 0;
+    const long v = strtol(arg, &end, 10);
+    if (errno != 0 || end == arg || *end != '\0' || v < min || v > max) {
+        fprintf(stderr, "%s: --%s '%s': expected %ld..%ld\n", prog, opt, arg, min, max);
+        return -EINVAL;
+    }
+    *out = v;
+    return 0;
+}
+
+int cli_parse_seconds(const char *prog, const char *opt, const char *arg, double *out)
+{
+    char *end;
+    errno = 0;
+    const double v = strtod(arg, &end);
+    if (errno != 0 || end == arg || *end != '\0' || !isfinite(v) || v < 0.0) {
+        fprintf(stderr, "%s: --%s '%s': expected seconds >= 0\n", prog, opt, arg);
+        return -EINVAL;
+    }
+    *out = v;
+    return 0;
+}

@@ -1,0 +1,108 @@
+/*
+ * trace_reader.c - block-buffered candump -L reader (see trace_reader.h).
+ */
+#include "inspect/trace_reader.h"
+
+#include <errno.h>
+#include <string.h>
+
+#include "inspect/trace_stats.h"
+
+void trace_reader_init(trace_reader *r, FILE *fp, char *buf, size_t cap)
+{
+    *r = (trace_reader){.fp = fp, .buf = buf, .cap = cap};
+}
+
+/* Move the unread bytes to the front and read more. 0, or -EIO. */
+static int refill(trace_reader *r)
+{
+    memmove(r->buf, r->buf + r->pos, r->end - r->pos);
+    r->end -= r->pos;
+    r->pos = 0;
+    const size_t n = fread(r->buf + r->end, 1, r->cap - r->end, r->fp);
+    r->end += n;
+    if (n == 0) {
+        if (ferror(r->fp)) {
+            return -EIO;
+        }
+        r->eof = true;
+    }
+    return 0;
+}
+
+/* The next line as buf[*start .. *start + *len) without its '\n': 1, 0 at the end, -EMSGSIZE
+ * (too long, skipped), -EIO. */
+static int next_line(trace_reader *r, size_t *start, size_t *len)
+{
+    bool toolong = false;
+    for (;;) {
+        const char *nl = memchr(r->buf + r->pos, '\n', r->end - r->pos);
+        const size_t avail = nl != NULL ? (size_t)(nl - (r->buf + r->pos)) : r->end - r->pos;
+        if (nl == NULL && avail >= TRACE_READER_LINE_MAX) {
+            toolong = true; /* drop what we have and look for the line's end */
+            r->pos = r->end;
+            continue;
+        }
+        if (nl != NULL || r->eof) {
+            if (nl == NULL && avail == 0 && !toolong) {
+                return 0;
+            }
+            *start = r->pos;
+            *len = avail;
+            r->pos += avail + (nl != NULL ? 1u : 0u);
+            r->line++;
+            return toolong ? -EMSGSIZE : 1;
+        }
+        if (refill(r) < 0) {
+            return -EIO;
+        }
+    }
+}
+
+static int fail(can_log_diag *diag, can_log_diag_kind kind, unsigned long line, size_t col, int code)
+{
+    *diag = (can_log_diag){.kind = kind, .line = line, .col = col, .sys_errno = code == -EIO ? errno : 0};
+    return code;
+}
+
+int trace_reader_next(trace_reader *r, can_log_record *rec, int64_t *t_ns, can_log_diag *diag)
+{
+    can_log_diag scratch;
+    if (diag == NULL) {
+        diag = &scratch;
+    }
+    if (r == NULL || r->buf == NULL || r->fp == NULL || rec == NULL || r->cap < 2u * TRACE_READER_LINE_MAX) {
+        return fail(diag, CAN_LOG_DIAG_NONE, 0, 0, -EINVAL);
+    }
+    for (;;) {
+        size_t start = 0, len = 0;
+        errno = 0;
+        const int got = next_line(r, &start, &len);
+        if (got == 0) {
+            return 0;
+        }
+        if (got == -EIO) {
+            return fail(diag, CAN_LOG_DIAG_READ, r->line + 1u, 0, -EIO);
+        }
+        if (got == -EMSGSIZE) {
+            return fail(diag, CAN_LOG_DIAG_TOOLONG, r->line, TRACE_READER_LINE_MAX, -EMSGSIZE);
+        }
+        const int rc = can_log_parse(r->buf + start, len, rec, diag);
+        if (rc < 0) {
+            diag->line = r->line;
+            return rc;
+        }
+        if (rc == 0) {
+            continue;
+        }
+        int64_t ns = 0;
+        if (trace_stats_time_ns(&rec->t, &ns) != 0) {
+            return fail(diag, CAN_LOG_DIAG_TIME, r->line, 1, -ERANGE);
+        }
+        if (t_ns != NULL) {
+            *t_ns = ns;
+        }
+        memset(diag, 0, sizeof *diag);
+        return 1;
+    }
+}
