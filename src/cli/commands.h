@@ -23,5 +23,7 @@ int cmd_protocol(int argc, char **argv);
 int cmd_run(int argc, char **argv);
 /** `drillhil stats`: timing, integrity and bus load of a candump -L trace. */
 int cmd_stats(int argc, char **argv);
+/** `drillhil monitor`: live view of a CAN bus through a DBC (read-only). */
+int cmd_monitor(int argc, char **argv);
 
 #endif

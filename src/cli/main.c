@@ -19,6 +19,7 @@ static const struct subcommand subcommands[] = {
     {"presets", cmd_presets, "list the built-in presets"},
     {"config", cmd_config, "list the configuration keys"},
     {"protocol", cmd_protocol, "print the message catalog of a DBC as Markdown"},
+    {"monitor", cmd_monitor, "live view of a CAN bus through a DBC: latest values, rates, E2E"},
     {"stats", cmd_stats, "timing, E2E, error frames and bus load of a candump -L trace"},
 };
 

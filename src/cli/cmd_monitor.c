@@ -1,0 +1,415 @@
+/*
+ * cmd_monitor.c - `drillhil monitor`: a live view of a CAN bus through a DBC, in the spirit
+ * of can-utils' cansniffer: one row per message with its latest decoded signals, rate,
+ * jitter and E2E state. Plain ANSI on a terminal (redrawn in place), periodic plain lines
+ * otherwise. Read-only: the socket is opened to receive (error frames included) and never
+ * written to.
+ */
+#include <errno.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <math.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/ioctl.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "canbus/can_socket.h"
+#include "cli/cli_config.h"
+#include "cli/cli_trace.h"
+#include "cli/commands.h"
+#include "dbc/dbc.h"
+#include "dbc/e2e.h"
+#include "inspect/trace_stats.h"
+
+#define PROG "drillhil monitor"
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: drillhil monitor --iface IFACE --dbc FILE [--interval S] [--duration S]\n"
+            "                        [--e2e-max-delta N]\n"
+            "\n"
+            "A live view of the bus: one row per DBC message with its latest decoded signals, its\n"
+            "rate over the last interval, the jitter (standard deviation of its periods since the\n"
+            "start) and its E2E state (last verdict, faults so far); then unknown IDs, error frames\n"
+            "and the controller state. Read-only: nothing is ever sent.\n"
+            "\n"
+            "  --iface IFACE       the SocketCAN interface (required)\n"
+            "  --dbc FILE          the catalog (required)\n"
+            "  --interval S        refresh period (default 0.25 s on a terminal, 1 s otherwise)\n"
+            "  --duration S        quit after S seconds (default: until q or SIGINT)\n"
+            "  --e2e-max-delta N   largest accepted E2E counter step, 1..14 (default 1)\n"
+            "  -h, --help          this text\n"
+            "\n"
+            "On a terminal the view is redrawn in place; q quits. When stdout is not a terminal each\n"
+            "refresh prints a block of plain lines. Exit status 0 after q, SIGINT, SIGTERM or\n"
+            "--duration, 1 bus failure, 2 bad usage.\n");
+}
+
+static volatile sig_atomic_t stop_requested;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_requested = 1;
+}
+
+typedef struct {
+    const dbc_db *db;
+    trace_stats st;
+    can_msg *last;         /* latest frame per message */
+    uint64_t *prev_count;  /* count at the previous refresh */
+    double *rate;          /* frames/s over the last interval */
+    uint64_t prev_unknown;
+    double unknown_rate;
+    can_socket_bus_state bus_state;
+    int64_t start_ns, prev_refresh_ns;
+    bool tty;
+    unsigned width;
+} monitor;
+
+static int64_t now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+static void on_frame(monitor *mo, const can_msg *m, int64_t t_ns)
+{
+    if (trace_stats_add(&mo->st, t_ns, m) != 0) {
+        return;
+    }
+    if (m->flags & CAN_MSG_ERR) {
+        can_socket_error_info e;
+        if (can_socket_error_decode(m, &e) == 0 && e.state != CAN_SOCKET_STATE_UNKNOWN) {
+            mo->bus_state = e.state;
+        }
+        return;
+    }
+    const int idx = trace_stats_message_index(&mo->st, m);
+    if (idx >= 0 && !(m->flags & CAN_MSG_RTR)) {
+        mo->last[idx] = *m;
+    }
+}
+
+/* One signal as "name=value unit" (enums by name) appended at p, at most n bytes. */
+static int signal_text(const dbc_message *dm, const dbc_signal *s, const can_msg *m, char *p, size_t n)
+{
+    uint64_t raw;
+    if (!dbc_signal_active(dm, s, m->data, m->len) || dbc_signal_decode_raw(s, m->data, m->len, &raw) != 0) {
+        return 0;
+    }
+    const char *vname = s->value_type == DBC_VT_INT ? dbc_value_name(s, dbc_raw_to_signed(s, raw)) : NULL;
+    if (vname != NULL) {
+        return snprintf(p, n, " %s=%s", s->name, vname);
+    }
+    const int d = dbc_signal_decimals(s);
+    const double v = dbc_raw_to_physical(s, raw);
+    return snprintf(p, n, d >= 0 ? " %s=%.*f%s%s" : " %s=%.*g%s%s", s->name, d >= 0 ? d : 7, v,
+                    s->unit[0] != '\0' ? " " : "", s->unit);
+}
+
+static void message_row(const monitor *mo, size_t i, char *line, size_t size)
+{
+    const dbc_message *dm = &mo->db->messages[i];
+    const trace_stats_msg *sm = &mo->st.msgs[i];
+    char e2e[48] = "-";
+    if (dm->e2e && sm->last_e2e >= 0) {
+        snprintf(e2e, sizeof e2e, "%s/%" PRIu64, e2e_verdict_name((e2e_verdict)sm->last_e2e),
+                 sm->e2e[E2E_BAD_CRC] + sm->e2e[E2E_REPEATED] + sm->e2e[E2E_WRONG_SEQUENCE]);
+    }
+    char id[16];
+    snprintf(id, sizeof id, dm->extended ? "%08" PRIX32 : "%03" PRIX32, dm->id);
+    int n = snprintf(line, size, "%-8s %-12s %8.1f %8.3f %-18s", id, dm->name, mo->rate[i],
+                     trace_stats_period_std_s(sm) * 1e3, e2e);
+    if (sm->count == 0) {
+        snprintf(line + n, size - (size_t)n, " (not seen)");
+        return;
+    }
+    for (size_t k = 0; k < dm->n_signals && n >= 0 && (size_t)n < size; k++) {
+        n += signal_text(dm, &dm->signals[k], &mo->last[i], line + n, size - (size_t)n);
+    }
+}
+
+/* Rates over the interval since the previous refresh. */
+static void update_rates(monitor *mo, int64_t now)
+{
+    const double dt = (double)(now - mo->prev_refresh_ns) * 1e-9;
+    for (size_t i = 0; i < mo->db->n_messages; i++) {
+        const uint64_t c = mo->st.msgs[i].count;
+        mo->rate[i] = dt > 0 ? (double)(c - mo->prev_count[i]) / dt : 0.0;
+        mo->prev_count[i] = c;
+    }
+    mo->unknown_rate = dt > 0 ? (double)(mo->st.unknown_frames - mo->prev_unknown) / dt : 0.0;
+    mo->prev_unknown = mo->st.unknown_frames;
+    mo->prev_refresh_ns = now;
+}
+
+/* One line: on a terminal cut to its width and cleared to its end. */
+static void put_line(const monitor *mo, const char *text)
+{
+    if (mo->tty) {
+        printf("%.*s\x1b[K\n", (int)mo->width, text);
+    } else {
+        printf("%s\n", text);
+    }
+}
+
+static void draw(monitor *mo, const char *iface)
+{
+    char line[1024];
+    const int64_t now = now_ns();
+    update_rates(mo, now);
+    if (mo->tty) {
+        fputs("\x1b[H", stdout);
+    }
+    snprintf(line, sizeof line, "drillhil monitor %s  +%.1f s  %" PRIu64 " frames%s", iface,
+             (double)(now - mo->start_ns) * 1e-9, mo->st.frames, mo->tty ? "  (q quits)" : "");
+    put_line(mo, line);
+    snprintf(line, sizeof line, "%-8s %-12s %8s %8s %-18s %s", "ID", "MESSAGE", "RATE/s", "JIT/ms", "E2E/FAULTS",
+             "SIGNALS");
+    put_line(mo, line);
+    for (size_t i = 0; i < mo->db->n_messages; i++) {
+        message_row(mo, i, line, sizeof line);
+        put_line(mo, line);
+    }
+    snprintf(line, sizeof line, "unknown IDs: %" PRIu64 " frames (%.1f/s)  error frames: %" PRIu64
+             " (bus-off %" PRIu64 ")  controller: %s",
+             mo->st.unknown_frames, mo->unknown_rate, mo->st.error_frames, mo->st.err_class[6],
+             can_socket_bus_state_name(mo->bus_state));
+    put_line(mo, line);
+    if (mo->tty) {
+        fputs("\x1b[J", stdout);
+    } else {
+        putchar('\n');
+    }
+    fflush(stdout);
+}
+
+/* Receive what is queued, or wait until the next refresh. 0, 1 quit (q), or -errno of the bus. */
+static int pump(monitor *mo, can_socket *s, int64_t until_ns, bool keys)
+{
+    for (;;) {
+        const int64_t left = until_ns - now_ns();
+        if (left <= 0 || stop_requested) {
+            return 0;
+        }
+        struct pollfd p[2] = {{.fd = can_socket_fd(s), .events = POLLIN}, {.fd = STDIN_FILENO, .events = POLLIN}};
+        const int r = poll(p, keys ? 2u : 1u, (int)((left + 999999) / 1000000));
+        if (r < 0) {
+            return errno == EINTR ? 0 : -errno;
+        }
+        if (keys && (p[1].revents & POLLIN)) {
+            char c = 0;
+            if (read(STDIN_FILENO, &c, 1) == 1 && (c == 'q' || c == 'Q')) {
+                return 1;
+            }
+        }
+        for (int k = 0; k < 256 && (p[0].revents & POLLIN); k++) { /* bounded: the view keeps refreshing */
+            can_msg m;
+            can_rx_info info;
+            const int got = can_socket_recv(s, &m, &info, 0);
+            if (got < 0) {
+                return got;
+            }
+            if (got == 0) {
+                break;
+            }
+            on_frame(mo, &m, info.t_ns != 0 ? info.t_ns : now_ns());
+        }
+    }
+}
+
+enum { OPT_IFACE = 256, OPT_DBC, OPT_INTERVAL, OPT_DURATION, OPT_MAX_DELTA };
+
+static const struct option monitor_options[] = {
+    {"help", no_argument, NULL, 'h'},
+    {"iface", required_argument, NULL, OPT_IFACE},
+    {"dbc", required_argument, NULL, OPT_DBC},
+    {"interval", required_argument, NULL, OPT_INTERVAL},
+    {"duration", required_argument, NULL, OPT_DURATION},
+    {"e2e-max-delta", required_argument, NULL, OPT_MAX_DELTA},
+    {NULL, 0, NULL, 0},
+};
+
+typedef struct {
+    const char *iface, *dbc_path;
+    double interval, duration;
+    long max_delta;
+} monitor_args;
+
+/* 0 to go on, 1 after --help, 2 on bad usage (printed). */
+static int parse_args(int argc, char **argv, monitor_args *a)
+{
+    int c;
+    optind = 0;
+    while ((c = getopt_long(argc, argv, ":h", monitor_options, NULL)) != -1) {
+        int rc = 0;
+        switch (c) {
+        case 'h':
+            usage(stdout);
+            return 1;
+        case OPT_IFACE:
+            a->iface = optarg;
+            break;
+        case OPT_DBC:
+            a->dbc_path = optarg;
+            break;
+        case OPT_INTERVAL:
+            rc = cli_parse_seconds(PROG, "interval", optarg, &a->interval);
+            if (rc == 0 && (a->interval < 0.05 || a->interval > 60.0)) {
+                fprintf(stderr, PROG ": --interval '%s': expected 0.05..60 s\n", optarg);
+                rc = -EINVAL;
+            }
+            break;
+        case OPT_DURATION:
+            rc = cli_parse_seconds(PROG, "duration", optarg, &a->duration);
+            break;
+        case OPT_MAX_DELTA:
+            rc = cli_parse_long(PROG, "e2e-max-delta", optarg, 1, E2E_MAX_DELTA_LIMIT, &a->max_delta);
+            break;
+        default:
+            cli_option_error(PROG, c, argv, monitor_options);
+            return 2;
+        }
+        if (rc != 0) {
+            return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, PROG ": unexpected argument '%s'\n", argv[optind]);
+        return 2;
+    }
+    if (a->iface == NULL) {
+        fprintf(stderr, PROG ": --iface IFACE is required (see --help)\n");
+        return 2;
+    }
+    return 0;
+}
+
+static int monitor_init(monitor *mo, const dbc_db *db, uint8_t max_delta)
+{
+    const trace_stats_opts o = {.bitrate = 500000, .data_bitrate = 500000, .e2e_max_delta = max_delta};
+    *mo = (monitor){.db = db, .bus_state = CAN_SOCKET_STATE_UNKNOWN};
+    if (trace_stats_init(&mo->st, db, &o) != 0) {
+        return -ENOMEM;
+    }
+    mo->last = calloc(db->n_messages + 1u, sizeof *mo->last);
+    mo->prev_count = calloc(db->n_messages + 1u, sizeof *mo->prev_count);
+    mo->rate = calloc(db->n_messages + 1u, sizeof *mo->rate);
+    return mo->last != NULL && mo->prev_count != NULL && mo->rate != NULL ? 0 : -ENOMEM;
+}
+
+static void monitor_free(monitor *mo)
+{
+    trace_stats_free(&mo->st);
+    free(mo->last);
+    free(mo->prev_count);
+    free(mo->rate);
+}
+
+/* Terminal width, for cutting rows (160 when unknown). */
+static unsigned term_width(void)
+{
+    struct winsize ws;
+    return ioctl(STDOUT_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0 ? ws.ws_col : 160u;
+}
+
+/* Refresh until q, a signal or the duration. 0, or 1 on a bus failure (printed). */
+static int refresh_loop(monitor *mo, can_socket *s, const monitor_args *a, bool keys)
+{
+    const int64_t step = (int64_t)(a->interval * 1e9);
+    const int64_t end = a->duration > 0 ? mo->start_ns + (int64_t)(a->duration * 1e9) : INT64_MAX;
+    int64_t next = mo->start_ns + step;
+    for (;;) {
+        const int rc = pump(mo, s, next < end ? next : end, keys);
+        if (rc < 0) {
+            fprintf(stderr, PROG ": %s: %s\n", a->iface, strerror(-rc));
+            return 1;
+        }
+        if (mo->tty) {
+            mo->width = term_width();
+        }
+        draw(mo, a->iface);
+        if (rc == 1 || stop_requested || now_ns() >= end) {
+            return 0;
+        }
+        next += step;
+    }
+}
+
+static int run(monitor *mo, const monitor_args *a)
+{
+    can_socket s;
+    can_socket_opts so = can_socket_default_opts();
+    so.err_mask = CAN_ERR_MASK;
+    const int orc = can_socket_open(&s, a->iface, &so);
+    if (orc < 0) {
+        fprintf(stderr, PROG ": %s: %s\n", a->iface, strerror(-orc));
+        return 1;
+    }
+    struct termios saved;
+    const bool keys = mo->tty && isatty(STDIN_FILENO) && tcgetattr(STDIN_FILENO, &saved) == 0;
+    if (keys) {
+        struct termios raw = saved;
+        raw.c_lflag &= ~(tcflag_t)(ICANON | ECHO);
+        raw.c_cc[VMIN] = 0;
+        raw.c_cc[VTIME] = 0;
+        tcsetattr(STDIN_FILENO, TCSANOW, &raw);
+    }
+    if (mo->tty) {
+        fputs("\x1b[2J\x1b[?25l", stdout); /* clear, hide the cursor */
+    }
+    mo->start_ns = now_ns();
+    mo->prev_refresh_ns = mo->start_ns;
+    const int rc = refresh_loop(mo, &s, a, keys);
+    if (mo->tty) {
+        fputs("\x1b[?25h", stdout);
+        fflush(stdout);
+    }
+    if (keys) {
+        tcsetattr(STDIN_FILENO, TCSANOW, &saved);
+    }
+    can_socket_close(&s);
+    return rc;
+}
+
+int cmd_monitor(int argc, char **argv)
+{
+    monitor_args a = {.max_delta = 1};
+    const int parsed = parse_args(argc, argv, &a);
+    if (parsed != 0) {
+        return parsed == 1 ? 0 : 2;
+    }
+    dbc_db db;
+    if (cli_load_dbc(PROG, a.dbc_path, &db) < 0) {
+        return 2;
+    }
+    monitor mo;
+    int rc = 1;
+    if (monitor_init(&mo, &db, (uint8_t)a.max_delta) != 0) {
+        fprintf(stderr, PROG ": out of memory\n");
+    } else {
+        mo.tty = isatty(STDOUT_FILENO) != 0;
+        if (a.interval <= 0) {
+            a.interval = mo.tty ? 0.25 : 1.0;
+        }
+        struct sigaction sa = {.sa_handler = on_signal};
+        sigemptyset(&sa.sa_mask);
+        sigaction(SIGINT, &sa, NULL); /* no SA_RESTART: poll returns at once */
+        sigaction(SIGTERM, &sa, NULL);
+        rc = run(&mo, &a);
+    }
+    monitor_free(&mo);
+    dbc_free(&db);
+    return rc;
+}
