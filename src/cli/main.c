@@ -20,6 +20,7 @@ static const struct subcommand subcommands[] = {
     {"config", cmd_config, "list the configuration keys"},
     {"protocol", cmd_protocol, "print the message catalog of a DBC as Markdown"},
     {"monitor", cmd_monitor, "live view of a CAN bus through a DBC: latest values, rates, E2E"},
+    {"plot", cmd_plot, "plot signals of a candump -L trace (gnuplot PNG/SVG), one panel per unit"},
     {"stats", cmd_stats, "timing, E2E, error frames and bus load of a candump -L trace"},
 };
 

@@ -1,0 +1,459 @@
+/*
+ * cmd_plot.c - `drillhil plot`: signals of a candump -L trace as a picture, through gnuplot:
+ * one panel per unit, each message's samples as lines broken at gaps of more than 3 cycle
+ * times, decimated per pixel column (src/inspect/decimate.h) so that a trace of hours
+ * plots as fast as its reading and a one-sample spike stays visible.
+ */
+#include <errno.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "cli/cli_config.h"
+#include "cli/cli_trace.h"
+#include "cli/commands.h"
+#include "dbc/dbc.h"
+#include "inspect/decimate.h"
+#include "inspect/signal_select.h"
+
+#define PROG "drillhil plot"
+#define MAX_SIGNALS 32u
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: drillhil plot --dbc FILE --signals SIG[,SIG...] [--from T0] [--to T1]\n"
+            "                     [--out FILE.png|FILE.svg] [--size WxH] [TRACE|-]\n"
+            "\n"
+            "Plot signals of a candump -L trace (TRACE, or stdin for '-' or none) with gnuplot.\n"
+            "\n"
+            "  --dbc FILE          the catalog (required)\n"
+            "  --signals LIST      MESSAGE.SIGNAL or a signal name only one message carries,\n"
+            "                      comma-separated (at most %u); an unknown name is refused with\n"
+            "                      the closest names\n"
+            "  --from T0, --to T1  the time range, s from the trace's first frame (default: all)\n"
+            "  --out FILE          .png (gnuplot pngcairo) or .svg (default plot.png)\n"
+            "  --size WxH          pixels (default 1200 x 300 per panel)\n"
+            "  -h, --help          this text\n"
+            "\n"
+            "One panel per unit (signals of the same unit share it), time from the trace's first\n"
+            "frame. Lines join each message's samples, except across a gap longer than 3 x its\n"
+            "GenMsgCycleTime, which shows as a gap. Long traces are reduced to the minimum and\n"
+            "maximum of each pixel column, so spikes stay visible. Frames whose length differs\n"
+            "from the DBC are not plotted. Exit status 0 written, 1 I/O or gnuplot failure,\n"
+            "2 bad usage or bad input (an unknown signal, a bad trace line).\n",
+            MAX_SIGNALS);
+}
+
+typedef struct {
+    const dbc_message *msg;
+    const dbc_signal *sig;
+    size_t panel;
+    decim_series ser;
+} plot_signal;
+
+typedef struct {
+    const char *dbc_path, *trace, *signals, *out;
+    double from, to;
+    bool have_to;
+    long width, height;
+} plot_args;
+
+typedef struct {
+    const plot_args *a;
+    plot_signal s[MAX_SIGNALS];
+    size_t n;
+    const char *units[MAX_SIGNALS]; /* one panel each */
+    size_t n_panels;
+    bool started;
+    int64_t t_first_ns, t_last_rel_ns;
+    int init_rc;
+} plot;
+
+static void refuse_unknown(const dbc_db *db, const char *name, int why)
+{
+    if (why == -ENOTUNIQ) {
+        fprintf(stderr, PROG ": --signals: '%s' is carried by several messages:", name);
+        for (size_t i = 0; i < db->n_messages; i++) {
+            if (dbc_signal_by_name(&db->messages[i], name) != NULL) {
+                fprintf(stderr, " %s.%s", db->messages[i].name, name);
+            }
+        }
+        fprintf(stderr, " (say MESSAGE.SIGNAL)\n");
+        return;
+    }
+    const dbc_message *msgs[3];
+    const dbc_signal *sigs[3];
+    const size_t n = sigsel_closest(db, name, msgs, sigs, 3);
+    fprintf(stderr, PROG ": --signals: unknown signal '%s'%s", name, n > 0 ? "; closest:" : "");
+    for (size_t i = 0; i < n; i++) {
+        fprintf(stderr, "%s %s.%s", i > 0 ? "," : "", msgs[i]->name, sigs[i]->name);
+    }
+    fputc('\n', stderr);
+}
+
+/* The panel of a unit, a new one for a unit not seen yet. */
+static size_t panel_of(plot *p, const char *unit)
+{
+    for (size_t i = 0; i < p->n_panels; i++) {
+        if (strcmp(p->units[i], unit) == 0) {
+            return i;
+        }
+    }
+    p->units[p->n_panels] = unit;
+    return p->n_panels++;
+}
+
+/* Each name of the comma-separated list into p->s. 0, or 2 after printing why not. */
+static int select_signals(plot *p, const dbc_db *db, char *list)
+{
+    for (char *save = NULL, *name = strtok_r(list, ",", &save); name != NULL; name = strtok_r(NULL, ",", &save)) {
+        const dbc_message *m;
+        const dbc_signal *s;
+        const int rc = sigsel_resolve(db, name, &m, &s);
+        if (rc != 0) {
+            refuse_unknown(db, name, rc);
+            return 2;
+        }
+        bool dup = false;
+        for (size_t i = 0; i < p->n; i++) {
+            dup = dup || p->s[i].sig == s;
+        }
+        if (dup) {
+            continue;
+        }
+        if (p->n == MAX_SIGNALS) {
+            fprintf(stderr, PROG ": --signals: more than %u signals\n", MAX_SIGNALS);
+            return 2;
+        }
+        p->s[p->n++] = (plot_signal){.msg = m, .sig = s, .panel = panel_of(p, s->unit)};
+    }
+    if (p->n == 0) {
+        fprintf(stderr, PROG ": --signals: no signal named\n");
+        return 2;
+    }
+    return 0;
+}
+
+/* The series start at the first frame (+ --from) once it is known. */
+static int start_series(plot *p, int64_t t_ns)
+{
+    p->started = true;
+    p->t_first_ns = t_ns;
+    const int64_t t0 = t_ns + (int64_t)(p->a->from * 1e9);
+    for (size_t i = 0; i < p->n; i++) {
+        const int64_t gap = 3 * (int64_t)p->s[i].msg->cycle_time_ms * 1000000;
+        if (decim_init(&p->s[i].ser, (size_t)p->a->width, t0, gap) != 0) {
+            fprintf(stderr, PROG ": out of memory\n");
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static int add_record(void *ctx, const can_log_record *rec, int64_t t_ns)
+{
+    plot *p = ctx;
+    if (!p->started && start_series(p, t_ns) != 0) {
+        p->init_rc = 1;
+        return 1;
+    }
+    const can_msg *m = &rec->msg;
+    const int64_t rel = t_ns - p->t_first_ns;
+    if ((m->flags & (CAN_MSG_ERR | CAN_MSG_RTR)) || (double)rel < p->a->from * 1e9 ||
+        (p->a->have_to && (double)rel > p->a->to * 1e9)) {
+        return 0;
+    }
+    for (size_t i = 0; i < p->n; i++) {
+        const plot_signal *s = &p->s[i];
+        double v;
+        if (s->msg->id != m->id || s->msg->extended != ((m->flags & CAN_MSG_EXT) != 0) || m->len != s->msg->dlc ||
+            !dbc_signal_active(s->msg, s->sig, m->data, m->len) ||
+            dbc_signal_decode(s->sig, m->data, m->len, &v) != 0) {
+            continue;
+        }
+        if (decim_add(&p->s[i].ser, t_ns, v) == 0 && rel > p->t_last_rel_ns) {
+            p->t_last_rel_ns = rel;
+        }
+    }
+    return 0;
+}
+
+static void emit_point(void *ctx, double t_s, double v, bool gap_before)
+{
+    FILE *f = ctx;
+    fprintf(f, "%s%.9f %.17g\n", gap_before ? "\n" : "", t_s, v);
+}
+
+/* One gnuplot data block per signal with samples (index k in order). 0, or -errno. */
+static int write_data(const plot *p, FILE *f)
+{
+    for (size_t i = 0; i < p->n; i++) {
+        (void)decim_points(&p->s[i].ser, emit_point, f);
+        fputs("\n\n", f);
+    }
+    return fflush(f) != 0 || ferror(f) ? -EIO : 0;
+}
+
+/* A gnuplot single-quoted string: ' doubled. */
+static void put_quoted(FILE *g, const char *s)
+{
+    fputc('\'', g);
+    for (; *s != '\0'; s++) {
+        if (*s == '\'') {
+            fputc('\'', g);
+        }
+        fputc(*s, g);
+    }
+    fputc('\'', g);
+}
+
+static void write_panel(const plot *p, FILE *g, size_t panel, const char *data)
+{
+    fputs("set ylabel ", g);
+    put_quoted(g, p->units[panel][0] != '\0' ? p->units[panel] : "(no unit)");
+    fputs(panel + 1 == p->n_panels ? "\nset xlabel 'time from the first frame [s]'\n" : "\nunset xlabel\n", g);
+    fputs("plot ", g);
+    const char *sep = "";
+    size_t index = 0;
+    for (size_t i = 0; i < p->n; i++) {
+        if (p->s[i].panel == panel) {
+            fputs(sep, g);
+            put_quoted(g, data);
+            fprintf(g, " index %zu with lines lw 1.5 title ", index);
+            char title[256];
+            snprintf(title, sizeof title, "%s.%s", p->s[i].msg->name, p->s[i].sig->name);
+            put_quoted(g, title);
+            sep = ", ";
+        }
+        index++;
+    }
+    fputc('\n', g);
+}
+
+/* Signals without a sample in the range are left out (with a note); the panels are renumbered.
+ * Returns how many signals remain. */
+static size_t drop_empty(plot *p)
+{
+    size_t kept = 0;
+    p->n_panels = 0;
+    for (size_t i = 0; i < p->n; i++) {
+        if (p->s[i].ser.samples == 0) {
+            fprintf(stderr, PROG ": no samples of %s.%s in the range: not plotted\n", p->s[i].msg->name,
+                    p->s[i].sig->name);
+            decim_free(&p->s[i].ser);
+            continue;
+        }
+        p->s[kept] = p->s[i];
+        p->s[kept].panel = panel_of(p, p->s[kept].sig->unit);
+        kept++;
+    }
+    p->n = kept;
+    return kept;
+}
+
+static void write_script(const plot *p, FILE *g, const char *data, bool svg)
+{
+    fprintf(g, "set terminal %s size %ld,%ld noenhanced%s\nset output ", svg ? "svg" : "pngcairo", p->a->width,
+            p->a->height, svg ? " background rgb 'white'" : " font ',9'");
+    put_quoted(g, p->a->out);
+    fprintf(g, "\nset multiplot layout %zu,1 title ", p->n_panels);
+    put_quoted(g, p->a->trace != NULL ? p->a->trace : "<stdin>");
+    const double t1 = p->a->have_to ? p->a->to : (double)p->t_last_rel_ns * 1e-9;
+    fprintf(g, "\nset lmargin 12\nset rmargin 3\nset grid lc rgb '#d8d8d8'\nset key top right\n"
+               "set xrange [%.9f:%.9f]\n",
+            p->a->from, t1 > p->a->from ? t1 : p->a->from + 1e-3);
+    for (size_t k = 0; k < p->n_panels; k++) {
+        write_panel(p, g, k, data);
+    }
+    fputs("unset multiplot\n", g);
+}
+
+/* Data file and gnuplot run. 0, or 1 after printing why not. */
+static int render(const plot *p)
+{
+    const char *dir = getenv("TMPDIR");
+    char data[512];
+    snprintf(data, sizeof data, "%s/drillhil-plot-XXXXXX", dir != NULL && dir[0] != '\0' ? dir : "/tmp");
+    const int fd = mkstemp(data);
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (f == NULL) {
+        fprintf(stderr, PROG ": temporary file %s: %s\n", data, strerror(errno));
+        return 1;
+    }
+    int rc = write_data(p, f);
+    fclose(f);
+    if (rc != 0) {
+        fprintf(stderr, PROG ": writing %s failed\n", data);
+        unlink(data);
+        return 1;
+    }
+    const size_t len = strlen(p->a->out);
+    const bool svg = len >= 4 && strcmp(p->a->out + len - 4, ".svg") == 0;
+    FILE *g = popen("gnuplot", "w");
+    if (g == NULL) {
+        fprintf(stderr, PROG ": cannot start gnuplot: %s\n", strerror(errno));
+        unlink(data);
+        return 1;
+    }
+    write_script(p, g, data, svg);
+    const int st = pclose(g);
+    unlink(data);
+    if (st == -1 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) {
+        fprintf(stderr, PROG ": gnuplot failed (status %d%s)\n", st == -1 ? -1 : WEXITSTATUS(st),
+                st != -1 && WIFEXITED(st) && WEXITSTATUS(st) == 127 ? ": not installed? Debian: gnuplot-nox" : "");
+        return 1;
+    }
+    return 0;
+}
+
+enum { OPT_DBC = 256, OPT_SIGNALS, OPT_FROM, OPT_TO, OPT_OUT, OPT_SIZE };
+
+static const struct option plot_options[] = {
+    {"help", no_argument, NULL, 'h'},
+    {"dbc", required_argument, NULL, OPT_DBC},
+    {"signals", required_argument, NULL, OPT_SIGNALS},
+    {"from", required_argument, NULL, OPT_FROM},
+    {"to", required_argument, NULL, OPT_TO},
+    {"out", required_argument, NULL, OPT_OUT},
+    {"size", required_argument, NULL, OPT_SIZE},
+    {NULL, 0, NULL, 0},
+};
+
+static int parse_size(const char *arg, plot_args *a)
+{
+    char w[16], h[16];
+    const char *x = strchr(arg, 'x');
+    if (x == NULL || (size_t)(x - arg) >= sizeof w || strlen(x + 1) >= sizeof h) {
+        fprintf(stderr, PROG ": --size '%s': expected WxH, e.g. 1200x900\n", arg);
+        return -EINVAL;
+    }
+    memcpy(w, arg, (size_t)(x - arg));
+    w[x - arg] = '\0';
+    strcpy(h, x + 1);
+    if (cli_parse_long(PROG, "size (width)", w, 200, 10000, &a->width) != 0 ||
+        cli_parse_long(PROG, "size (height)", h, 100, 10000, &a->height) != 0) {
+        return -EINVAL;
+    }
+    return 0;
+}
+
+static int check_args(int argc, char **argv, plot_args *a)
+{
+    if (optind + 1 < argc) {
+        fprintf(stderr, PROG ": more than one TRACE ('%s', '%s')\n", argv[optind], argv[optind + 1]);
+        return 2;
+    }
+    a->trace = optind < argc ? argv[optind] : NULL;
+    const size_t len = strlen(a->out);
+    if (len < 5 || (strcmp(a->out + len - 4, ".png") != 0 && strcmp(a->out + len - 4, ".svg") != 0)) {
+        fprintf(stderr, PROG ": --out '%s': expected FILE.png or FILE.svg\n", a->out);
+        return 2;
+    }
+    if (a->signals == NULL) {
+        fprintf(stderr, PROG ": --signals SIG[,SIG...] is required (see --help)\n");
+        return 2;
+    }
+    if (a->have_to && a->to <= a->from) {
+        fprintf(stderr, PROG ": --to %g is not after --from %g\n", a->to, a->from);
+        return 2;
+    }
+    return 0;
+}
+
+/* 0 to go on, 1 after --help, 2 on bad usage (printed). */
+static int parse_args(int argc, char **argv, plot_args *a)
+{
+    int c;
+    optind = 0;
+    while ((c = getopt_long(argc, argv, ":h", plot_options, NULL)) != -1) {
+        int rc = 0;
+        switch (c) {
+        case 'h':
+            usage(stdout);
+            return 1;
+        case OPT_DBC:
+            a->dbc_path = optarg;
+            break;
+        case OPT_SIGNALS:
+            a->signals = optarg;
+            break;
+        case OPT_FROM:
+            rc = cli_parse_seconds(PROG, "from", optarg, &a->from);
+            break;
+        case OPT_TO:
+            rc = cli_parse_seconds(PROG, "to", optarg, &a->to);
+            a->have_to = true;
+            break;
+        case OPT_OUT:
+            a->out = optarg;
+            break;
+        case OPT_SIZE:
+            rc = parse_size(optarg, a);
+            break;
+        default:
+            cli_option_error(PROG, c, argv, plot_options);
+            return 2;
+        }
+        if (rc != 0) {
+            return 2;
+        }
+    }
+    return check_args(argc, argv, a);
+}
+
+/* Read, decimate and render. Exit status. */
+static int plot_trace(plot *p)
+{
+    unsigned long bad = 0;
+    const int rc = cli_trace_each(PROG, p->a->trace, add_record, p, &bad);
+    if (rc != 0) {
+        return p->init_rc != 0 ? p->init_rc : rc;
+    }
+    if (bad > 0) {
+        return 2; /* no picture of a partly read trace */
+    }
+    if (drop_empty(p) == 0) {
+        fprintf(stderr, PROG ": nothing to plot\n");
+        return 1;
+    }
+    plot_args *a = (plot_args *)p->a;
+    if (a->height == 0) {
+        a->height = 300 * (long)p->n_panels;
+    }
+    return render(p);
+}
+
+int cmd_plot(int argc, char **argv)
+{
+    plot_args a = {.out = "plot.png", .width = 1200};
+    const int parsed = parse_args(argc, argv, &a);
+    if (parsed != 0) {
+        return parsed == 1 ? 0 : 2;
+    }
+    dbc_db db;
+    if (cli_load_dbc(PROG, a.dbc_path, &db) < 0) {
+        return 2;
+    }
+    static plot p;
+    p = (plot){.a = &a};
+    char *list = strdup(a.signals);
+    int rc = list == NULL ? 1 : select_signals(&p, &db, list);
+    free(list);
+    if (rc == 0) {
+        rc = plot_trace(&p);
+    }
+    for (size_t i = 0; i < p.n; i++) {
+        decim_free(&p.s[i].ser);
+    }
+    if (rc == 0) {
+        printf("%s: %zu signal%s in %zu panel%s\n", a.out, p.n, p.n == 1 ? "" : "s", p.n_panels,
+               p.n_panels == 1 ? "" : "s");
+    }
+    dbc_free(&db);
+    return rc;
+}
