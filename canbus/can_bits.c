@@ -8,8 +8,7 @@
 
 static int fd_len_valid(unsigned len)
 {
-    return len <= 8u || len == 12u || len == 16u || len == 20u || len == 24u || len == 32u || len == 48u ||
-           len == 64u;
+    return len <= 8u || len == 12u || len == 16u || len == 20u || len == 24u || len == 32u || len == 48u || len == 64u;
 }
 
 static void classic_bits(const can_msg *msg, can_bits *out)

@@ -65,9 +65,9 @@ static void on_signal(int sig)
 typedef struct {
     const dbc_db *db;
     trace_stats st;
-    can_msg *last;         /* latest frame per message */
-    uint64_t *prev_count;  /* count at the previous refresh */
-    double *rate;          /* frames/s over the last interval */
+    can_msg *last;        /* latest frame per message */
+    uint64_t *prev_count; /* count at the previous refresh */
+    double *rate;         /* frames/s over the last interval */
     uint64_t prev_unknown;
     double unknown_rate;
     can_socket_bus_state bus_state;
@@ -182,8 +182,9 @@ static void draw(monitor *mo, const char *iface)
         message_row(mo, i, line, sizeof line);
         put_line(mo, line);
     }
-    snprintf(line, sizeof line, "unknown IDs: %" PRIu64 " frames (%.1f/s)  error frames: %" PRIu64
-             " (bus-off %" PRIu64 ")  controller: %s",
+    snprintf(line, sizeof line,
+             "unknown IDs: %" PRIu64 " frames (%.1f/s)  error frames: %" PRIu64 " (bus-off %" PRIu64
+             ")  controller: %s",
              mo->st.unknown_frames, mo->unknown_rate, mo->st.error_frames, mo->st.err_class[6],
              can_socket_bus_state_name(mo->bus_state));
     put_line(mo, line);

@@ -10,6 +10,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
+#include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -264,13 +266,55 @@ static void write_script(const plot *p, FILE *g, const char *data, bool svg)
     fprintf(g, "\nset multiplot layout %zu,1 title ", p->n_panels);
     put_quoted(g, p->a->trace != NULL ? p->a->trace : "<stdin>");
     const double t1 = p->a->have_to ? p->a->to : (double)p->t_last_rel_ns * 1e-9;
-    fprintf(g, "\nset lmargin 12\nset rmargin 3\nset grid lc rgb '#d8d8d8'\nset key top right\n"
-               "set xrange [%.9f:%.9f]\n",
+    fprintf(g,
+            "\nset lmargin 12\nset rmargin 3\nset grid lc rgb '#d8d8d8'\nset key top right\n"
+            "set xrange [%.9f:%.9f]\n",
             p->a->from, t1 > p->a->from ? t1 : p->a->from + 1e-3);
     for (size_t k = 0; k < p->n_panels; k++) {
         write_panel(p, g, k, data);
     }
     fputs("unset multiplot\n", g);
+}
+
+/* gnuplot reads the script on its stdin (no shell between). Its exit status, 127 when it
+ * could not be started, or -errno. */
+static int run_gnuplot(const plot *p, const char *data, bool svg)
+{
+    int fds[2];
+    if (pipe(fds) != 0) {
+        return -errno;
+    }
+    fflush(NULL);
+    const pid_t pid = fork();
+    if (pid < 0) {
+        const int e = errno;
+        close(fds[0]);
+        close(fds[1]);
+        return -e;
+    }
+    if (pid == 0) {
+        dup2(fds[0], STDIN_FILENO);
+        close(fds[0]);
+        close(fds[1]);
+        execlp("gnuplot", "gnuplot", (char *)NULL);
+        _exit(127);
+    }
+    close(fds[0]);
+    signal(SIGPIPE, SIG_IGN); /* a gnuplot that dies early is reported by its status, not by SIGPIPE */
+    FILE *g = fdopen(fds[1], "w");
+    if (g == NULL) {
+        close(fds[1]);
+    } else {
+        write_script(p, g, data, svg);
+        fclose(g);
+    }
+    int st;
+    while (waitpid(pid, &st, 0) < 0) {
+        if (errno != EINTR) {
+            return -errno;
+        }
+    }
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
 }
 
 /* Data file and gnuplot run. 0, or 1 after printing why not. */
@@ -294,18 +338,11 @@ static int render(const plot *p)
     }
     const size_t len = strlen(p->a->out);
     const bool svg = len >= 4 && strcmp(p->a->out + len - 4, ".svg") == 0;
-    FILE *g = popen("gnuplot", "w");
-    if (g == NULL) {
-        fprintf(stderr, PROG ": cannot start gnuplot: %s\n", strerror(errno));
-        unlink(data);
-        return 1;
-    }
-    write_script(p, g, data, svg);
-    const int st = pclose(g);
+    const int st = run_gnuplot(p, data, svg);
     unlink(data);
-    if (st == -1 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) {
-        fprintf(stderr, PROG ": gnuplot failed (status %d%s)\n", st == -1 ? -1 : WEXITSTATUS(st),
-                st != -1 && WIFEXITED(st) && WEXITSTATUS(st) == 127 ? ": not installed? Debian: gnuplot-nox" : "");
+    if (st != 0) {
+        fprintf(stderr, PROG ": gnuplot failed (%s%d)%s\n", st < 0 ? "error " : "exit status ", st < 0 ? -st : st,
+                st == 127 ? ": not installed? Debian: gnuplot-nox" : "");
         return 1;
     }
     return 0;
@@ -334,7 +371,7 @@ static int parse_size(const char *arg, plot_args *a)
     }
     memcpy(w, arg, (size_t)(x - arg));
     w[x - arg] = '\0';
-    strcpy(h, x + 1);
+    snprintf(h, sizeof h, "%s", x + 1);
     if (cli_parse_long(PROG, "size (width)", w, 200, 10000, &a->width) != 0 ||
         cli_parse_long(PROG, "size (height)", h, 100, 10000, &a->height) != 0) {
         return -EINVAL;

@@ -55,7 +55,7 @@ static int add_record(void *ctx, const can_log_record *rec, int64_t t_ns)
 static const char *secs_text(int64_t ns, int decimals, char *buf, size_t size)
 {
     const char *sign = ns < 0 ? "-" : "";
-    uint64_t a = ns < 0 ? (uint64_t)-(ns + 1) + 1u : (uint64_t)ns;
+    uint64_t a = ns < 0 ? (uint64_t) - (ns + 1) + 1u : (uint64_t)ns;
     if (decimals == 6) {
         a = (a + 500u) / 1000u;
         snprintf(buf, size, "%s%" PRIu64 ".%06" PRIu64, sign, a / 1000000u, a % 1000000u);
@@ -231,7 +231,8 @@ static void print_table(const trace_stats *st, const char *name)
     char b[40];
     double wstart;
     const double worst = trace_stats_bus_load_worst_pct(st, &wstart);
-    printf("%s: %" PRIu64 " frames in %s s, bus load %.2f %% at %" PRIu32 " bit/s, worst 100 ms %.2f %% from +%.3f s\n\n",
+    printf("%s: %" PRIu64 " frames in %s s, bus load %.2f %% at %" PRIu32
+           " bit/s, worst 100 ms %.2f %% from +%.3f s\n\n",
            name, st->frames, us_text(trace_stats_duration_ns(st), b, sizeof b), trace_stats_bus_load_pct(st),
            st->opts.bitrate, worst, wstart);
     printf("%-10s %-16s %9s %8s %5s %9s %8s %8s %8s %5s %9s %20s %5s %7s %7s %8s %9s\n", "ID", "NAME", "COUNT",

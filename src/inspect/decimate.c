@@ -14,8 +14,8 @@ int decim_init(decim_series *s, size_t columns, int64_t t0_ns, int64_t gap_ns)
     if (s == NULL || columns == 0) {
         return -EINVAL;
     }
-    *s = (decim_series){.cap = 2u * columns, .t0_ns = t0_ns, .width_ns = START_WIDTH_NS,
-                        .gap_ns = gap_ns > 0 ? gap_ns : INT64_MAX};
+    *s = (decim_series){
+        .cap = 2u * columns, .t0_ns = t0_ns, .width_ns = START_WIDTH_NS, .gap_ns = gap_ns > 0 ? gap_ns : INT64_MAX};
     s->b = calloc(s->cap, sizeof *s->b);
     return s->b != NULL ? 0 : -ENOMEM;
 }

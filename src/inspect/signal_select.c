@@ -65,8 +65,7 @@ static size_t distance(const char *a, const char *b)
     return row[lb];
 }
 
-size_t sigsel_closest(const dbc_db *db, const char *spec, const dbc_message **msgs, const dbc_signal **sigs,
-                      size_t max)
+size_t sigsel_closest(const dbc_db *db, const char *spec, const dbc_message **msgs, const dbc_signal **sigs, size_t max)
 {
     size_t best_d[SIGSEL_MAX_CLOSEST];
     size_t n = 0;

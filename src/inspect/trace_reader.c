@@ -10,7 +10,13 @@
 
 void trace_reader_init(trace_reader *r, FILE *fp, char *buf, size_t cap)
 {
-    *r = (trace_reader){.fp = fp, .buf = buf, .cap = cap};
+    r->fp = fp;
+    r->buf = buf;
+    r->cap = cap;
+    r->pos = 0;
+    r->end = 0;
+    r->line = 0;
+    r->eof = false;
 }
 
 /* Move the unread bytes to the front and read more. 0, or -EIO. */
@@ -71,7 +77,7 @@ int trace_reader_next(trace_reader *r, can_log_record *rec, int64_t *t_ns, can_l
     if (diag == NULL) {
         diag = &scratch;
     }
-    if (r == NULL || r->buf == NULL || r->fp == NULL || rec == NULL || r->cap < 2u * TRACE_READER_LINE_MAX) {
+    if (r == NULL || r->buf == NULL || r->fp == NULL || rec == NULL || r->cap < (size_t)2 * TRACE_READER_LINE_MAX) {
         return fail(diag, CAN_LOG_DIAG_NONE, 0, 0, -EINVAL);
     }
     for (;;) {

@@ -42,7 +42,7 @@ int trace_stats_init(trace_stats *st, const dbc_db *db, const trace_stats_opts *
         msg_reset(&st->msgs[i]);
     }
     memset(st->std_index, 0xff, sizeof st->std_index); /* -1 */
-    for (size_t i = db->n_messages; i-- > 0;) {       /* the first of duplicate IDs wins, as in dbc_message_by_id */
+    for (size_t i = db->n_messages; i-- > 0;) {        /* the first of duplicate IDs wins, as in dbc_message_by_id */
         if (!db->messages[i].extended && db->messages[i].id < 2048u) {
             st->std_index[db->messages[i].id] = (int16_t)i;
         }
@@ -323,7 +323,7 @@ int64_t trace_stats_busoff_total_ns(const trace_stats *st, int64_t *longest_ns)
 const char *trace_stats_error_class_name(unsigned bit)
 {
     static const char *const names[TRACE_STATS_N_ERR_CLASSES] = {
-        "tx-timeout", "lost-arbitration", "controller", "protocol", "transceiver",
+        "tx-timeout", "lost-arbitration", "controller", "protocol",  "transceiver",
         "no-ack",     "bus-off",          "bus-error",  "restarted", "counters",
     };
     return bit < TRACE_STATS_N_ERR_CLASSES ? names[bit] : "?";

@@ -36,7 +36,7 @@
 #include "dbc/dbc.h"
 #include "dbc/e2e.h"
 
-#define TRACE_STATS_N_VERDICTS 4u    /* E2E_OK .. E2E_WRONG_SEQUENCE */
+#define TRACE_STATS_N_VERDICTS 4u     /* E2E_OK .. E2E_WRONG_SEQUENCE */
 #define TRACE_STATS_N_ERR_CLASSES 10u /* CAN_ERR_TX_TIMEOUT (bit 0) .. CAN_ERR_CNT (bit 9) */
 #define TRACE_STATS_WINDOW_BINS 100u  /* of 1 ms: the 100 ms bus-load window */
 #define TRACE_STATS_NO_TIME INT64_MIN /* a *_ns field not set yet */
@@ -67,7 +67,7 @@ typedef struct {
 typedef struct {
     const dbc_db *db;
     trace_stats_opts opts;
-    trace_stats_msg *msgs;  /* db->n_messages, in catalog order */
+    trace_stats_msg *msgs;   /* db->n_messages, in catalog order */
     int16_t std_index[2048]; /* 11-bit ID -> message index, -1 none */
     uint64_t frames;         /* every record: data, RTR and error frames */
     uint64_t unknown_frames; /* data/RTR frames whose ID is not in the DBC */
@@ -80,10 +80,10 @@ typedef struct {
     int64_t first_ns, last_ns; /* of the whole trace */
     uint64_t busy_ns;          /* summed worst-case bus time */
     uint64_t bin_busy[TRACE_STATS_WINDOW_BINS];
-    int64_t bin;          /* 1 ms bin of the latest frame, counted from first_ns */
-    uint64_t window_ns;   /* busy time in bins bin-99 .. bin */
-    uint64_t worst_ns;    /* the largest window_ns seen */
-    int64_t worst_bin;    /* last bin of that window */
+    int64_t bin;        /* 1 ms bin of the latest frame, counted from first_ns */
+    uint64_t window_ns; /* busy time in bins bin-99 .. bin */
+    uint64_t worst_ns;  /* the largest window_ns seen */
+    int64_t worst_bin;  /* last bin of that window */
 } trace_stats;
 
 /** Set up for db (kept by reference: it must outlive st). Allocates the per-message
