@@ -9,6 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/cli_config.h"
+#include "dbc/e2e.h"
 #include "inspect/trace_reader.h"
 
 #define READ_BUF (1u << 20)
@@ -92,5 +94,31 @@ int cli_parse_seconds(const char *prog, const char *opt, const char *arg, double
         return -EINVAL;
     }
     *out = v;
+    return 0;
+}
+
+int cli_trace_options(const char *prog, int argc, char **argv, const struct option *longopts, void (*usage)(FILE *out),
+                      cli_trace_opt_fn take, void *args, cli_trace_common *common)
+{
+    int c;
+    optind = 0;
+    while ((c = getopt_long(argc, argv, ":h", longopts, NULL)) != -1) {
+        if (c == 'h') {
+            usage(stdout);
+            return 1;
+        }
+        if (c == CLI_TRACE_OPT_DBC) {
+            common->dbc_path = optarg;
+        } else if (c == CLI_TRACE_OPT_MAX_DELTA) {
+            if (cli_parse_long(prog, "e2e-max-delta", optarg, 1, E2E_MAX_DELTA_LIMIT, &common->e2e_max_delta) != 0) {
+                return 2;
+            }
+        } else if (c == '?' || c == ':') {
+            cli_option_error(prog, c, argv, longopts);
+            return 2;
+        } else if (take(args, c, optarg) != 0) {
+            return 2;
+        }
+    }
     return 0;
 }

@@ -54,6 +54,12 @@ static void usage(FILE *out)
             "--duration, 1 bus failure, 2 bad usage.\n");
 }
 
+typedef struct {
+    cli_trace_common common;
+    const char *iface;
+    double interval, duration;
+} monitor_args;
+
 static volatile sig_atomic_t stop_requested;
 
 static void on_signal(int sig)
@@ -230,61 +236,44 @@ static int pump(monitor *mo, can_socket *s, int64_t until_ns, bool keys)
     }
 }
 
-enum { OPT_IFACE = 256, OPT_DBC, OPT_INTERVAL, OPT_DURATION, OPT_MAX_DELTA };
+enum { OPT_IFACE = CLI_TRACE_OPT_OWN, OPT_INTERVAL, OPT_DURATION };
 
 static const struct option monitor_options[] = {
-    {"help", no_argument, NULL, 'h'},
+    CLI_TRACE_OPTIONS,
+    CLI_TRACE_E2E_OPTION,
     {"iface", required_argument, NULL, OPT_IFACE},
-    {"dbc", required_argument, NULL, OPT_DBC},
     {"interval", required_argument, NULL, OPT_INTERVAL},
     {"duration", required_argument, NULL, OPT_DURATION},
-    {"e2e-max-delta", required_argument, NULL, OPT_MAX_DELTA},
     {NULL, 0, NULL, 0},
 };
 
-typedef struct {
-    const char *iface, *dbc_path;
-    double interval, duration;
-    long max_delta;
-} monitor_args;
+static int monitor_option(void *args, int c, const char *arg)
+{
+    monitor_args *a = args;
+    switch (c) {
+    case OPT_IFACE:
+        a->iface = arg;
+        return 0;
+    case OPT_INTERVAL:
+        if (cli_parse_seconds(PROG, "interval", arg, &a->interval) != 0) {
+            return -EINVAL;
+        }
+        if (a->interval < 0.05 || a->interval > 60.0) {
+            fprintf(stderr, PROG ": --interval '%s': expected 0.05..60 s\n", arg);
+            return -EINVAL;
+        }
+        return 0;
+    default: /* OPT_DURATION */
+        return cli_parse_seconds(PROG, "duration", arg, &a->duration);
+    }
+}
 
 /* 0 to go on, 1 after --help, 2 on bad usage (printed). */
 static int parse_args(int argc, char **argv, monitor_args *a)
 {
-    int c;
-    optind = 0;
-    while ((c = getopt_long(argc, argv, ":h", monitor_options, NULL)) != -1) {
-        int rc = 0;
-        switch (c) {
-        case 'h':
-            usage(stdout);
-            return 1;
-        case OPT_IFACE:
-            a->iface = optarg;
-            break;
-        case OPT_DBC:
-            a->dbc_path = optarg;
-            break;
-        case OPT_INTERVAL:
-            rc = cli_parse_seconds(PROG, "interval", optarg, &a->interval);
-            if (rc == 0 && (a->interval < 0.05 || a->interval > 60.0)) {
-                fprintf(stderr, PROG ": --interval '%s': expected 0.05..60 s\n", optarg);
-                rc = -EINVAL;
-            }
-            break;
-        case OPT_DURATION:
-            rc = cli_parse_seconds(PROG, "duration", optarg, &a->duration);
-            break;
-        case OPT_MAX_DELTA:
-            rc = cli_parse_long(PROG, "e2e-max-delta", optarg, 1, E2E_MAX_DELTA_LIMIT, &a->max_delta);
-            break;
-        default:
-            cli_option_error(PROG, c, argv, monitor_options);
-            return 2;
-        }
-        if (rc != 0) {
-            return 2;
-        }
+    const int rc = cli_trace_options(PROG, argc, argv, monitor_options, usage, monitor_option, a, &a->common);
+    if (rc != 0) {
+        return rc;
     }
     if (optind < argc) {
         fprintf(stderr, PROG ": unexpected argument '%s'\n", argv[optind]);
@@ -386,18 +375,18 @@ static int run(monitor *mo, const monitor_args *a)
 
 int cmd_monitor(int argc, char **argv)
 {
-    monitor_args a = {.max_delta = 1};
+    monitor_args a = {.common.e2e_max_delta = 1};
     const int parsed = parse_args(argc, argv, &a);
     if (parsed != 0) {
         return parsed == 1 ? 0 : 2;
     }
     dbc_db db;
-    if (cli_load_dbc(PROG, a.dbc_path, &db) < 0) {
+    if (cli_load_dbc(PROG, a.common.dbc_path, &db) < 0) {
         return 2;
     }
     monitor mo;
     int rc = 1;
-    if (monitor_init(&mo, &db, (uint8_t)a.max_delta) != 0) {
+    if (monitor_init(&mo, &db, (uint8_t)a.common.e2e_max_delta) != 0) {
         fprintf(stderr, PROG ": out of memory\n");
     } else {
         mo.tty = isatty(STDOUT_FILENO) != 0;

@@ -52,18 +52,19 @@ static void usage(FILE *out)
 }
 
 typedef struct {
+    cli_trace_common common;
+    const char *trace, *signals, *out;
+    double from, to;
+    bool have_to;
+    long width, height;
+} plot_args;
+
+typedef struct {
     const dbc_message *msg;
     const dbc_signal *sig;
     size_t panel;
     decim_series ser;
 } plot_signal;
-
-typedef struct {
-    const char *dbc_path, *trace, *signals, *out;
-    double from, to;
-    bool have_to;
-    long width, height;
-} plot_args;
 
 typedef struct {
     const plot_args *a;
@@ -348,11 +349,10 @@ static int render(const plot *p)
     return 0;
 }
 
-enum { OPT_DBC = 256, OPT_SIGNALS, OPT_FROM, OPT_TO, OPT_OUT, OPT_SIZE };
+enum { OPT_SIGNALS = CLI_TRACE_OPT_OWN, OPT_FROM, OPT_TO, OPT_OUT, OPT_SIZE };
 
 static const struct option plot_options[] = {
-    {"help", no_argument, NULL, 'h'},
-    {"dbc", required_argument, NULL, OPT_DBC},
+    CLI_TRACE_OPTIONS,
     {"signals", required_argument, NULL, OPT_SIGNALS},
     {"from", required_argument, NULL, OPT_FROM},
     {"to", required_argument, NULL, OPT_TO},
@@ -402,45 +402,31 @@ static int check_args(int argc, char **argv, plot_args *a)
     return 0;
 }
 
+static int plot_option(void *args, int c, const char *arg)
+{
+    plot_args *a = args;
+    switch (c) {
+    case OPT_SIGNALS:
+        a->signals = arg;
+        return 0;
+    case OPT_FROM:
+        return cli_parse_seconds(PROG, "from", arg, &a->from);
+    case OPT_TO:
+        a->have_to = true;
+        return cli_parse_seconds(PROG, "to", arg, &a->to);
+    case OPT_OUT:
+        a->out = arg;
+        return 0;
+    default: /* OPT_SIZE */
+        return parse_size(arg, a);
+    }
+}
+
 /* 0 to go on, 1 after --help, 2 on bad usage (printed). */
 static int parse_args(int argc, char **argv, plot_args *a)
 {
-    int c;
-    optind = 0;
-    while ((c = getopt_long(argc, argv, ":h", plot_options, NULL)) != -1) {
-        int rc = 0;
-        switch (c) {
-        case 'h':
-            usage(stdout);
-            return 1;
-        case OPT_DBC:
-            a->dbc_path = optarg;
-            break;
-        case OPT_SIGNALS:
-            a->signals = optarg;
-            break;
-        case OPT_FROM:
-            rc = cli_parse_seconds(PROG, "from", optarg, &a->from);
-            break;
-        case OPT_TO:
-            rc = cli_parse_seconds(PROG, "to", optarg, &a->to);
-            a->have_to = true;
-            break;
-        case OPT_OUT:
-            a->out = optarg;
-            break;
-        case OPT_SIZE:
-            rc = parse_size(optarg, a);
-            break;
-        default:
-            cli_option_error(PROG, c, argv, plot_options);
-            return 2;
-        }
-        if (rc != 0) {
-            return 2;
-        }
-    }
-    return check_args(argc, argv, a);
+    const int rc = cli_trace_options(PROG, argc, argv, plot_options, usage, plot_option, a, &a->common);
+    return rc != 0 ? rc : check_args(argc, argv, a);
 }
 
 /* Read, decimate and render. Exit status. */
@@ -473,7 +459,7 @@ int cmd_plot(int argc, char **argv)
         return parsed == 1 ? 0 : 2;
     }
     dbc_db db;
-    if (cli_load_dbc(PROG, a.dbc_path, &db) < 0) {
+    if (cli_load_dbc(PROG, a.common.dbc_path, &db) < 0) {
         return 2;
     }
     static plot p;

@@ -43,6 +43,13 @@ static void usage(FILE *out)
             "good, 1 I/O failure, 2 bad usage or any bad line (the figures cover the good lines).\n");
 }
 
+typedef struct {
+    cli_trace_common common;
+    const char *trace;
+    bool json;
+    long bitrate, data_bitrate;
+} stats_args;
+
 static int add_record(void *ctx, const can_log_record *rec, int64_t t_ns)
 {
     if (trace_stats_add(ctx, t_ns, &rec->msg) != 0) {
@@ -246,57 +253,37 @@ static void print_table(const trace_stats *st, const char *name)
     table_bus(st);
 }
 
-enum { OPT_DBC = 256, OPT_JSON, OPT_BITRATE, OPT_DATA_BITRATE, OPT_MAX_DELTA };
+enum { OPT_JSON = CLI_TRACE_OPT_OWN, OPT_BITRATE, OPT_DATA_BITRATE };
 
 static const struct option stats_options[] = {
-    {"help", no_argument, NULL, 'h'},
-    {"dbc", required_argument, NULL, OPT_DBC},
+    CLI_TRACE_OPTIONS,
+    CLI_TRACE_E2E_OPTION,
     {"json", no_argument, NULL, OPT_JSON},
     {"bitrate", required_argument, NULL, OPT_BITRATE},
     {"data-bitrate", required_argument, NULL, OPT_DATA_BITRATE},
-    {"e2e-max-delta", required_argument, NULL, OPT_MAX_DELTA},
     {NULL, 0, NULL, 0},
 };
 
-typedef struct {
-    const char *dbc_path, *trace;
-    bool json;
-    long bitrate, data_bitrate, max_delta;
-} stats_args;
+static int stats_option(void *args, int c, const char *arg)
+{
+    stats_args *a = args;
+    switch (c) {
+    case OPT_JSON:
+        a->json = true;
+        return 0;
+    case OPT_BITRATE:
+        return cli_parse_long(PROG, "bitrate", arg, 1000, 10000000, &a->bitrate);
+    default: /* OPT_DATA_BITRATE */
+        return cli_parse_long(PROG, "data-bitrate", arg, 1000, 20000000, &a->data_bitrate);
+    }
+}
 
 /* 0 to go on, 1 after --help, 2 on bad usage (printed). */
 static int parse_args(int argc, char **argv, stats_args *a)
 {
-    int c;
-    optind = 0;
-    while ((c = getopt_long(argc, argv, ":h", stats_options, NULL)) != -1) {
-        int rc = 0;
-        switch (c) {
-        case 'h':
-            usage(stdout);
-            return 1;
-        case OPT_DBC:
-            a->dbc_path = optarg;
-            break;
-        case OPT_JSON:
-            a->json = true;
-            break;
-        case OPT_BITRATE:
-            rc = cli_parse_long(PROG, "bitrate", optarg, 1000, 10000000, &a->bitrate);
-            break;
-        case OPT_DATA_BITRATE:
-            rc = cli_parse_long(PROG, "data-bitrate", optarg, 1000, 20000000, &a->data_bitrate);
-            break;
-        case OPT_MAX_DELTA:
-            rc = cli_parse_long(PROG, "e2e-max-delta", optarg, 1, E2E_MAX_DELTA_LIMIT, &a->max_delta);
-            break;
-        default:
-            cli_option_error(PROG, c, argv, stats_options);
-            return 2;
-        }
-        if (rc != 0) {
-            return 2;
-        }
+    const int rc = cli_trace_options(PROG, argc, argv, stats_options, usage, stats_option, a, &a->common);
+    if (rc != 0) {
+        return rc;
     }
     if (optind + 1 < argc) {
         fprintf(stderr, PROG ": more than one TRACE ('%s', '%s')\n", argv[optind], argv[optind + 1]);
@@ -308,18 +295,18 @@ static int parse_args(int argc, char **argv, stats_args *a)
 
 int cmd_stats(int argc, char **argv)
 {
-    stats_args a = {.bitrate = 500000, .data_bitrate = 0, .max_delta = 1};
+    stats_args a = {.common.e2e_max_delta = 1, .bitrate = 500000};
     const int parsed = parse_args(argc, argv, &a);
     if (parsed != 0) {
         return parsed == 1 ? 0 : 2;
     }
     dbc_db db;
-    if (cli_load_dbc(PROG, a.dbc_path, &db) < 0) {
+    if (cli_load_dbc(PROG, a.common.dbc_path, &db) < 0) {
         return 2;
     }
     const trace_stats_opts o = {.bitrate = (uint32_t)a.bitrate,
                                 .data_bitrate = (uint32_t)(a.data_bitrate > 0 ? a.data_bitrate : a.bitrate),
-                                .e2e_max_delta = (uint8_t)a.max_delta};
+                                .e2e_max_delta = (uint8_t)a.common.e2e_max_delta};
     trace_stats st;
     if (trace_stats_init(&st, &db, &o) != 0) {
         fprintf(stderr, PROG ": out of memory\n");

@@ -10,13 +10,10 @@
 
 void trace_reader_init(trace_reader *r, FILE *fp, char *buf, size_t cap)
 {
+    memset(r, 0, sizeof *r);
     r->fp = fp;
     r->buf = buf;
     r->cap = cap;
-    r->pos = 0;
-    r->end = 0;
-    r->line = 0;
-    r->eof = false;
 }
 
 /* Move the unread bytes to the front and read more. 0, or -EIO. */
