@@ -30,6 +30,8 @@
 #include "inspect/trace_stats.h"
 
 #define PROG "drillhil monitor"
+#define RATE_WINDOW_NS 2000000000LL
+#define RATE_SNAPS 48u /* > RATE_WINDOW_NS / the shortest --interval (50 ms) */
 
 static void usage(FILE *out)
 {
@@ -38,7 +40,7 @@ static void usage(FILE *out)
             "                        [--e2e-max-delta N]\n"
             "\n"
             "A live view of the bus: one row per DBC message with its latest decoded signals, its\n"
-            "rate over the last interval, the jitter (standard deviation of its periods since the\n"
+            "rate over the last 2 s, the jitter (standard deviation of its periods since the\n"
             "start) and its E2E state (last verdict, faults so far); then unknown IDs, error frames\n"
             "and the controller state. Read-only: nothing is ever sent.\n"
             "\n"
@@ -71,13 +73,15 @@ static void on_signal(int sig)
 typedef struct {
     const dbc_db *db;
     trace_stats st;
-    can_msg *last;        /* latest frame per message */
-    uint64_t *prev_count; /* count at the previous refresh */
-    double *rate;         /* frames/s over the last interval */
-    uint64_t prev_unknown;
-    double unknown_rate;
+    can_msg *last; /* latest frame per message */
+    /* Counts at the last RATE_SNAPS refreshes (ring), n_messages + 1 each (the last: unknown
+     * IDs), for rates over RATE_WINDOW_NS whatever the interval. */
+    uint64_t *snap_count;
+    int64_t snap_t[RATE_SNAPS];
+    size_t snap_next, n_snaps;
+    double *rate; /* frames/s over the window; rate[n_messages]: unknown IDs */
     can_socket_bus_state bus_state;
-    int64_t start_ns, prev_refresh_ns;
+    int64_t start_ns;
     bool tty;
     unsigned width;
 } monitor;
@@ -146,18 +150,31 @@ static void message_row(const monitor *mo, size_t i, char *line, size_t size)
     }
 }
 
-/* Rates over the interval since the previous refresh. */
+/* Record the counts of this refresh; rates against the oldest refresh within the window. */
 static void update_rates(monitor *mo, int64_t now)
 {
-    const double dt = (double)(now - mo->prev_refresh_ns) * 1e-9;
-    for (size_t i = 0; i < mo->db->n_messages; i++) {
-        const uint64_t c = mo->st.msgs[i].count;
-        mo->rate[i] = dt > 0 ? (double)(c - mo->prev_count[i]) / dt : 0.0;
-        mo->prev_count[i] = c;
+    const size_t n = mo->db->n_messages;
+    uint64_t *snap = &mo->snap_count[mo->snap_next * (n + 1u)];
+    for (size_t i = 0; i < n; i++) {
+        snap[i] = mo->st.msgs[i].count;
     }
-    mo->unknown_rate = dt > 0 ? (double)(mo->st.unknown_frames - mo->prev_unknown) / dt : 0.0;
-    mo->prev_unknown = mo->st.unknown_frames;
-    mo->prev_refresh_ns = now;
+    snap[n] = mo->st.unknown_frames;
+    mo->snap_t[mo->snap_next] = now;
+    mo->snap_next = (mo->snap_next + 1u) % RATE_SNAPS;
+    if (mo->n_snaps < RATE_SNAPS) {
+        mo->n_snaps++;
+    }
+    /* the oldest within the window, but at least the previous refresh (a long --interval) */
+    size_t old = (mo->snap_next + RATE_SNAPS - mo->n_snaps) % RATE_SNAPS;
+    const size_t prev = (mo->snap_next + RATE_SNAPS - (mo->n_snaps > 1 ? 2u : 1u)) % RATE_SNAPS;
+    while (old != prev && now - mo->snap_t[old] > RATE_WINDOW_NS) {
+        old = (old + 1u) % RATE_SNAPS;
+    }
+    const uint64_t *base = &mo->snap_count[old * (n + 1u)];
+    const double dt = (double)(now - mo->snap_t[old]) * 1e-9;
+    for (size_t i = 0; i <= n; i++) {
+        mo->rate[i] = dt > 0 ? (double)(snap[i] - base[i]) / dt : 0.0;
+    }
 }
 
 /* One line: on a terminal cut to its width and cleared to its end. */
@@ -191,7 +208,7 @@ static void draw(monitor *mo, const char *iface)
     snprintf(line, sizeof line,
              "unknown IDs: %" PRIu64 " frames (%.1f/s)  error frames: %" PRIu64 " (bus-off %" PRIu64
              ")  controller: %s",
-             mo->st.unknown_frames, mo->unknown_rate, mo->st.error_frames, mo->st.err_class[6],
+             mo->st.unknown_frames, mo->rate[mo->db->n_messages], mo->st.error_frames, mo->st.err_class[6],
              can_socket_bus_state_name(mo->bus_state));
     put_line(mo, line);
     if (mo->tty) {
@@ -294,16 +311,16 @@ static int monitor_init(monitor *mo, const dbc_db *db, uint8_t max_delta)
         return -ENOMEM;
     }
     mo->last = calloc(db->n_messages + 1u, sizeof *mo->last);
-    mo->prev_count = calloc(db->n_messages + 1u, sizeof *mo->prev_count);
+    mo->snap_count = calloc((size_t)RATE_SNAPS * (db->n_messages + 1u), sizeof *mo->snap_count);
     mo->rate = calloc(db->n_messages + 1u, sizeof *mo->rate);
-    return mo->last != NULL && mo->prev_count != NULL && mo->rate != NULL ? 0 : -ENOMEM;
+    return mo->last != NULL && mo->snap_count != NULL && mo->rate != NULL ? 0 : -ENOMEM;
 }
 
 static void monitor_free(monitor *mo)
 {
     trace_stats_free(&mo->st);
     free(mo->last);
-    free(mo->prev_count);
+    free(mo->snap_count);
     free(mo->rate);
 }
 
@@ -360,7 +377,7 @@ static int run(monitor *mo, const monitor_args *a)
         fputs("\x1b[2J\x1b[?25l", stdout); /* clear, hide the cursor */
     }
     mo->start_ns = now_ns();
-    mo->prev_refresh_ns = mo->start_ns;
+    update_rates(mo, mo->start_ns); /* the counts at the start: all 0 */
     const int rc = refresh_loop(mo, &s, a, keys);
     if (mo->tty) {
         fputs("\x1b[?25h", stdout);

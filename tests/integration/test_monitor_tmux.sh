@@ -44,7 +44,7 @@ for _ in $(seq 100); do grep -q '^drive-fw: law=' "$tmp/fw.txt" && break; sleep 
 pids+=($!)
 
 tmux -f /dev/null new-session -d -x 220 -y 24 \
-    "$BUILD/drillhil monitor --iface $IFACE --dbc dbc/drillstring.dbc --interval 0.5; echo \$? > $tmp/exit"
+    "$BUILD/drillhil monitor --iface $IFACE --dbc dbc/drillstring.dbc --interval 0.25; echo \$? > $tmp/exit"
 periodic="TD_CMD TD_FB TD_POS BIT_STATE AXIAL_STATE EMU_STATUS"
 rate() { awk -v m="$1" '$2 == m { print $3 }' "$tmp/screen"; }
 ok=0
