@@ -196,7 +196,7 @@ static void emit_point(void *ctx, double t_s, double v, bool gap_before)
 static int write_data(const plot *p, FILE *f)
 {
     for (size_t i = 0; i < p->n; i++) {
-        (void)decim_points(&p->s[i].ser, emit_point, f);
+        (void)decim_points(&p->s[i].ser, p->t_first_ns, emit_point, f);
         fputs("\n\n", f);
     }
     return fflush(f) != 0 || ferror(f) ? -EIO : 0;

@@ -88,7 +88,7 @@ int decim_add(decim_series *s, int64_t t_ns, double v)
     return 0;
 }
 
-size_t decim_points(const decim_series *s, decim_emit_fn emit, void *ctx)
+size_t decim_points(const decim_series *s, int64_t origin_ns, decim_emit_fn emit, void *ctx)
 {
     size_t n = 0;
     for (size_t i = 0; s != NULL && s->b != NULL && i < s->cap; i++) {
@@ -99,10 +99,10 @@ size_t decim_points(const decim_series *s, decim_emit_fn emit, void *ctx)
         const bool min_first = b->t_min_ns <= b->t_max_ns;
         const int64_t t1 = min_first ? b->t_min_ns : b->t_max_ns;
         const int64_t t2 = min_first ? b->t_max_ns : b->t_min_ns;
-        emit(ctx, (double)(t1 - s->t0_ns) * 1e-9, min_first ? b->v_min : b->v_max, b->gap_before);
+        emit(ctx, (double)(t1 - origin_ns) * 1e-9, min_first ? b->v_min : b->v_max, b->gap_before);
         n++;
         if (b->n > 1 && (t1 != t2 || b->v_min < b->v_max)) {
-            emit(ctx, (double)(t2 - s->t0_ns) * 1e-9, min_first ? b->v_max : b->v_min, false);
+            emit(ctx, (double)(t2 - origin_ns) * 1e-9, min_first ? b->v_max : b->v_min, false);
             n++;
         }
     }

@@ -46,11 +46,11 @@ void decim_free(decim_series *s);
  * buckets per doubling. */
 int decim_add(decim_series *s, int64_t t_ns, double v);
 
-/** One plotted point: time from t0 (s), value, and whether the line breaks before it. */
+/** One plotted point: time from the origin (s), value, and whether the line breaks before it. */
 typedef void (*decim_emit_fn)(void *ctx, double t_s, double v, bool gap_before);
 
-/** The points in time order: per bucket the min and the max in the order they occurred (one
- * point when they coincide). Returns the number of points. */
-size_t decim_points(const decim_series *s, decim_emit_fn emit, void *ctx);
+/** The points in time order, times from origin_ns: per bucket the min and the max in the order
+ * they occurred (one point when they coincide). Returns the number of points. */
+size_t decim_points(const decim_series *s, int64_t origin_ns, decim_emit_fn emit, void *ctx);
 
 #endif

@@ -99,7 +99,9 @@ n = panels(png, 800, 600)
 if n != 2 or "3 signals in 2 panels" not in out:
     fail(f"rpm + N.m: {n} panels in the picture, stdout {out!r}")
 png3 = os.path.join(tmp, "three.png")
-rc, out, err = plot("--signals", "BIT_Speed,TD_Torque,BIT_WOB", "--out", png3, "--from", "10", "--to", "150", trace)
+# a window far from the start: its samples must land in it (gnuplot refuses a panel whose
+# points all lie outside the x range)
+rc, out, err = plot("--signals", "BIT_Speed,TD_Torque,BIT_WOB", "--out", png3, "--from", "150", "--to", "190", trace)
 if rc != 0:
     fail(f"plot (3 units) exit {rc}: {err}")
 n3 = panels(png3, 1200, 900)  # the default: 1200 x 300 per panel

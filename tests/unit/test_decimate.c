@@ -54,7 +54,7 @@ static void test_spike_and_gap_survive(void **state)
     }
     assert_int_equal(s.samples, 100000 - 2004);
     points p = {.ordered = 1};
-    const size_t n = decim_points(&s, collect, &p);
+    const size_t n = decim_points(&s, 0, collect, &p);
     assert_int_equal(n, p.n);
     assert_true(n <= 2 * 2 * 100); /* at most two points per bucket, 2 x columns buckets */
     assert_true(n >= 100);
@@ -77,7 +77,7 @@ static void test_few_samples_unchanged(void **state)
         assert_int_equal(decim_add(&s, k * 10 * MS, (double)k), 0);
     }
     points p = {.ordered = 1};
-    assert_int_equal(decim_points(&s, collect, &p), 10); /* one point per sample */
+    assert_int_equal(decim_points(&s, 0, collect, &p), 10); /* one point per sample */
     assert_int_equal(p.gaps, 0);
     decim_free(&s);
     assert_int_equal(decim_init(&s, 0, 0, 0), -EINVAL);
