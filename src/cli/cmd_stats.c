@@ -151,7 +151,7 @@ static void print_json(const trace_stats *st)
     char b[40];
     double wstart;
     const double worst = trace_stats_bus_load_worst_pct(st, &wstart);
-    printf("{\n  \"frames\": %" PRIu64 ",\n  \"duration_s\": %s,\n", st->frames,
+    printf("{\n  \"frames\": %" PRIu64 ",\n  \"duration_s\": %s,\n  ", st->frames,
            ns_text(trace_stats_duration_ns(st), b, sizeof b));
     json_time_or_null("first_at", st->first_ns, ",\n  ");
     printf("\"bitrate\": %" PRIu32 ",\n  \"data_bitrate\": %" PRIu32 ",\n", st->opts.bitrate, st->opts.data_bitrate);
