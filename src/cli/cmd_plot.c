@@ -261,8 +261,9 @@ static size_t drop_empty(plot *p)
 
 static void write_script(const plot *p, FILE *g, const char *data, bool svg)
 {
-    fprintf(g, "set terminal %s size %ld,%ld noenhanced%s\nset output ", svg ? "svg" : "pngcairo", p->a->width,
-            p->a->height, svg ? " background rgb 'white'" : " font ',9'");
+    const long height = p->a->height > 0 ? p->a->height : 300 * (long)p->n_panels; /* the default */
+    fprintf(g, "set terminal %s size %ld,%ld noenhanced%s\nset output ", svg ? "svg" : "pngcairo", p->a->width, height,
+            svg ? " background rgb 'white'" : " font ',9'");
     put_quoted(g, p->a->out);
     fprintf(g, "\nset multiplot layout %zu,1 title ", p->n_panels);
     put_quoted(g, p->a->trace != NULL ? p->a->trace : "<stdin>");
@@ -443,10 +444,6 @@ static int plot_trace(plot *p)
     if (drop_empty(p) == 0) {
         fprintf(stderr, PROG ": nothing to plot\n");
         return 1;
-    }
-    plot_args *a = (plot_args *)p->a;
-    if (a->height == 0) {
-        a->height = 300 * (long)p->n_panels;
     }
     return render(p);
 }
