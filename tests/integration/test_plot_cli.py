@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """`drillhil plot` on a generated trace of 200 s (20000 frames per message, decimated to the
 pixel columns): the PNG has the requested size and one panel per unit (2 units -> 2 panels,
-3 -> 3, counted in the picture: the panels' black top and bottom borders), the same call
-with .svg writes an SVG, an unknown signal is refused (exit 2) with the closest names, and
+3 -> 3, counted in the picture: the panels' black top and bottom borders), .svg writes
+an SVG of the default size (1200 x 300 per panel), an unknown signal is refused (exit 2) with the closest names, and
 bad options exit 2. The PNG is decoded here with zlib (no imaging library)."""
 import math
 import os
@@ -92,25 +92,27 @@ def panels(path, want_w, want_h):
 
 
 png = os.path.join(tmp, "two.png")
-rc, out, err = plot("--signals", "BIT_Speed,TD_FB.TD_Speed,TD_Torque", "--out", png, "--size", "800x600", trace)
+rc, out, err = plot("--signals", "BIT_Speed,TD_FB.TD_Speed,TD_Torque", "--out", png, "--size", "500x400", trace)
 if rc != 0:
     fail(f"plot exit {rc}: {err}")
-n = panels(png, 800, 600)
+n = panels(png, 500, 400)
 if n != 2 or "3 signals in 2 panels" not in out:
     fail(f"rpm + N.m: {n} panels in the picture, stdout {out!r}")
 png3 = os.path.join(tmp, "three.png")
 # a window far from the start: its samples must land in it (gnuplot refuses a panel whose
 # points all lie outside the x range)
-rc, out, err = plot("--signals", "BIT_Speed,TD_Torque,BIT_WOB", "--out", png3, "--from", "150", "--to", "190", trace)
+rc, out, err = plot("--signals", "BIT_Speed,TD_Torque,BIT_WOB", "--out", png3, "--from", "150", "--to", "190",
+                    "--size", "400x450", trace)
 if rc != 0:
     fail(f"plot (3 units) exit {rc}: {err}")
-n3 = panels(png3, 1200, 900)  # the default: 1200 x 300 per panel
+n3 = panels(png3, 400, 450)
 if n3 != 3:
     fail(f"rpm + N.m + N: {n3} panels")
 svg = os.path.join(tmp, "p.svg")
 rc, out, err = plot("--signals", "BIT_Speed", "--out", svg, trace)
-if rc != 0 or "<svg" not in open(svg).read(4096):
-    fail(f"svg: exit {rc} {err}")
+head = open(svg).read(4096)
+if rc != 0 or "<svg" not in head or 'width="1200"' not in head or 'height="300"' not in head:
+    fail(f"svg (default size 1200 x 300 per panel): exit {rc} {err} {head[:400]!r}")
 
 rc, out, err = plot("--signals", "BIT_Sped", "--out", os.path.join(tmp, "x.png"), trace)
 if rc != 2 or "unknown signal 'BIT_Sped'; closest: BIT_STATE.BIT_Speed" not in err:
@@ -128,4 +130,4 @@ for args, what in ((["--signals", "BIT_Speed", "--out", "x.jpg"], "--out"), (["-
 rc, out, err = subprocess.run([DRILLHIL, "plot", "--help"], capture_output=True, text=True).returncode, "", ""
 if rc != 0:
     fail("--help")
-print(f"PASS plot: 800x600 PNG with 2 panels (rpm, N.m), 1200x900 with 3, SVG, unknown names refused")
+print("PASS plot: 500x400 PNG with 2 panels (rpm, N.m), 400x450 with 3, SVG of the default size, unknown names refused")
