@@ -27,6 +27,7 @@ typedef struct dfw_opt {
 
 static const char *const law_choices[] = {"pi", "softtorque", "ztorque", NULL};
 static const char *const zt_choices[] = {"estimate", "torque-sub", NULL};
+static const char *const setpoint_choices[] = {"cli", "bus", NULL};
 /* --string NAME: the rows of config/wells.h, in enum dfw_string order */
 static const char *const string_choices[] = {"5in-dp", "field-2dof", "well-b", NULL};
 static const well_data *const string_wells[] = {&well_5in_dp, &well_field_2dof, &well_b};
@@ -69,6 +70,9 @@ static const dfw_opt opts[] = {
     CHOICE("law", law, law_choices, "LAW", "pi | softtorque | ztorque (required)"),
     NUM("speed-rpm", speed_rpm, "N", "rpm", -327.67, 327.67, 0,
         "[rpm] top-drive speed setpoint (required), within TD_SpeedCmd's +-327.67"),
+    CHOICE("setpoint", setpoint_bus, setpoint_choices, "SRC",
+           "cli | bus: follow the driller's setpoint in TD_SETPOINT (--speed-rpm until the first frame; "
+           "default cli: --speed-rpm throughout)"),
     FLAG("lockstep", lockstep, "wait for each TD_FB and answer it with exactly one TD_CMD (default: realtime)"),
     TEXT("dbc", dbc, "FILE",
          "message catalog (default dbc/drillstring.dbc, else <exe>/../share/drillhil/drillstring.dbc)"),

@@ -33,6 +33,7 @@ typedef struct dfw_opts {
     enum fw_zt_source zt_source;
     enum dfw_string string;
     double speed_rpm;
+    int setpoint_bus; /* 0 cli: --speed-rpm throughout; 1 bus: follow TD_SETPOINT once one arrived */
     bool lockstep, quiet;
     /* tuning inputs (SI units); meaningful when the matching given[] is set,
      * else taken from the preset */

@@ -34,7 +34,8 @@ static int need_message(const dbc_db *db, const char *name, const dbc_message **
     return 0;
 }
 
-int hal_can_open(hal_can *h, const char *iface, const dbc_db *db, uint8_t max_delta, const char **missing)
+int hal_can_open(hal_can *h, const char *iface, const dbc_db *db, uint8_t max_delta, bool with_setpoint,
+                 const char **missing)
 {
     const char *dummy = NULL;
     if (missing == NULL) {
@@ -78,10 +79,21 @@ int hal_can_open(hal_can *h, const char *iface, const dbc_db *db, uint8_t max_de
     h->max_delta = max_delta;
     e2e_rx_init(&h->rx);
 
-    const can_filter_rule only_fb = {.id = h->fb->id, .mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG};
+    can_filter_rule rules[2] = {{.id = h->fb->id, .mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG}};
+    if (with_setpoint) {
+        h->setpoint = dbc_message_by_name(db, "TD_SETPOINT");
+        if (h->setpoint == NULL || h->setpoint->extended) {
+            *missing = "TD_SETPOINT";
+            return -ENOMSG;
+        }
+        if (need_signal(h->setpoint, "TD_SetpointRpm", &h->setpoint_rpm, missing) != 0) {
+            return -ENOMSG;
+        }
+        rules[1] = (can_filter_rule){.id = h->setpoint->id, .mask = rules[0].mask};
+    }
     can_socket_opts o = can_socket_default_opts();
-    o.filters = &only_fb;
-    o.n_filters = 1;
+    o.filters = rules;
+    o.n_filters = with_setpoint ? 2u : 1u;
     o.set_filters = true;
     /* Bus-off ends the run; controller state changes are received and ignored
      * (vcan never produces either; a bench can0 may). */
@@ -137,7 +149,15 @@ int hal_can_recv_fb(hal_can *h, hal_feedback *fb, int64_t timeout_us)
         }
         return 0;
     }
-    /* The kernel filter passes only the TD_FB identifier. */
+    /* The kernel filter passes only the TD_FB identifier, and TD_SETPOINT when asked for. */
+    if (h->setpoint != NULL && m.id == h->setpoint->id && (m.flags & CAN_MSG_RTR) == 0) {
+        double rpm;
+        if (dbc_signal_decode(h->setpoint_rpm, m.data, m.len, &rpm) == 0 && isfinite(rpm)) {
+            h->last_setpoint_rpm = rpm;
+            h->have_setpoint = true;
+        }
+        return 2;
+    }
     memset(fb, 0, sizeof *fb);
     h->rx_frames++;
     if (m.len != 8u || (m.flags & (CAN_MSG_FD | CAN_MSG_RTR | CAN_MSG_EXT)) != 0) {

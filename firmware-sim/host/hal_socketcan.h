@@ -7,7 +7,8 @@
  *     the DBC engine, alive counter +1 modulo 16 per frame, CRC by e2e_protect,
  *     send without blocking longer than a bounded wait;
  *   - the TD_FB "receive mailbox": a socket filtered to TD_FB only, each frame
- *     checked for length, E2E (CRC, repeated or jumping counter) and decoded.
+ *     checked for length, E2E (CRC, repeated or jumping counter) and decoded;
+ *   - optionally the TD_SETPOINT mailbox (the driller's setpoint, --setpoint bus).
  * The periodic timer is the shared clock module (src/sim/clock.h).
  *
  * The caller owns a hal_can; hal_can_open() resolves every message and signal
@@ -63,8 +64,12 @@ typedef struct hal_can {
     const dbc_message *cmd, *fb;
     const dbc_signal *cmd_mode, *cmd_torque, *cmd_speed;
     const dbc_signal *fb_status, *fb_speed, *fb_torque;
-    double mode_torque; /* raw TD_CmdMode value named TORQUE in the DBC */
-    uint8_t tx_counter; /* counter of the next TD_CMD */
+    const dbc_message *setpoint;    /* TD_SETPOINT, when asked for; NULL otherwise */
+    const dbc_signal *setpoint_rpm; /* its TD_SetpointRpm */
+    double last_setpoint_rpm;       /* the newest one received */
+    bool have_setpoint;             /* a TD_SETPOINT arrived */
+    double mode_torque;             /* raw TD_CmdMode value named TORQUE in the DBC */
+    uint8_t tx_counter;             /* counter of the next TD_CMD */
     uint8_t max_delta;
     e2e_rx_state rx;
     uint64_t tx_frames;    /* TD_CMD sent */
@@ -75,12 +80,14 @@ typedef struct hal_can {
 
 /*
  * Resolve TD_CMD / TD_FB in db (which must outlive h) and open iface with a
- * filter for TD_FB and bus-off/controller error frames only. max_delta is the
+ * filter for TD_FB and bus-off/controller error frames only (with_setpoint: and
+ * TD_SETPOINT, which the DBC must then have, -ENOMSG otherwise). max_delta is the
  * largest TD_FB counter step accepted (1..14, see e2e_check). On -ENOMSG,
  * *missing (if not NULL) names the missing or unsuitable item. Returns 0 or
  * an error code listed above; on error nothing stays open.
  */
-int hal_can_open(hal_can *h, const char *iface, const dbc_db *db, uint8_t max_delta, const char **missing);
+int hal_can_open(hal_can *h, const char *iface, const dbc_db *db, uint8_t max_delta, bool with_setpoint,
+                 const char **missing);
 
 /*
  * Send one TD_CMD in TORQUE mode: TD_TorqueCmd = torque_nm, TD_SpeedCmd =
@@ -95,7 +102,8 @@ int hal_can_send_cmd(hal_can *h, double torque_nm, double speed_ref_rad_s);
  * filled (verdict, and the values when OK) for a TD_FB, 0 when the time ran
  * out, a signal interrupted the wait or the frame was a harmless error frame
  * (the caller re-checks its own deadline), or a negative code (-ENETUNREACH
- * on bus-off).
+ * on bus-off), or 2 for a TD_SETPOINT taken into last_setpoint_rpm (a frame
+ * too short for its signal is ignored; the caller goes on waiting).
  */
 int hal_can_recv_fb(hal_can *h, hal_feedback *fb, int64_t timeout_us);
 

@@ -104,7 +104,8 @@ static int dfw_period(dfw_run *r, const hal_feedback *fb, const char *fault)
     r->m.feedback_fault = fault != NULL;
     bool was_safe = fw_in_safe_state(&r->fw);
     fw_output out;
-    double cmd = fw_step(&r->fw, &r->m, &(fw_setpoints){.speed_rad_s = r->opt.speed_rpm / UNITS_RPM_PER_RAD_S}, &out);
+    const double rpm = r->opt.setpoint_bus && r->can.have_setpoint ? r->can.last_setpoint_rpm : r->opt.speed_rpm;
+    double cmd = fw_step(&r->fw, &r->m, &(fw_setpoints){.speed_rad_s = rpm / UNITS_RPM_PER_RAD_S}, &out);
     if (!was_safe && fw_in_safe_state(&r->fw)) {
         r->safe_entries++;
         r->good_streak = 0;
@@ -144,6 +145,9 @@ static int recv_fb(dfw_run *r, hal_feedback *fb)
     while (!stop_requested) {
         const int64_t left_us = clk_rx_left_us(&r->clock);
         rc = hal_can_recv_fb(&r->can, fb, left_us);
+        if (rc == 2) {
+            continue; /* a TD_SETPOINT: taken, the TD_FB is still to come */
+        }
         if (rc != 0 || left_us <= 0) {
             break;
         }
@@ -357,9 +361,10 @@ static int run(dfw_run *r, dbc_db *db)
     }
 
     const char *missing = NULL;
-    rc = hal_can_open(&r->can, r->opt.iface, db, (uint8_t)r->opt.max_delta, &missing);
+    rc = hal_can_open(&r->can, r->opt.iface, db, (uint8_t)r->opt.max_delta, r->opt.setpoint_bus == 1, &missing);
     if (rc == -ENOMSG) {
-        fprintf(stderr, "drive-fw: --dbc %s: no usable %s (needs 8-byte E2E TD_CMD/TD_FB)\n", path, missing);
+        fprintf(stderr, "drive-fw: --dbc %s: no usable %s (needs 8-byte E2E TD_CMD/TD_FB%s)\n", path, missing,
+                r->opt.setpoint_bus ? " and TD_SETPOINT for --setpoint bus" : "");
         return 2;
     }
     if (rc < 0) {

@@ -65,6 +65,11 @@ static const config_key loop_keys[] = {
         "Bit depth reported in AXIAL_STATE; 0 = the string length (pipe + BHA)."),
     DBL("loop.string_weight", "N", string_weight_n, 0.0, 1e8,
         "Buoyed string weight: HOOK_Load = string_weight - WOB (the torsional models have no axial state)."),
+    ENUM("loop.setpoint_tx", setpoint_tx, yes_no,
+         "yes: send the driller's speed setpoint (loop.setpoint_rpm) in TD_SETPOINT every 100 ms and on change, "
+         "for a controller that follows it (drive-fw --setpoint bus); no: TD_SETPOINT is not sent."),
+    DBL("loop.setpoint_rpm", "rpm", setpoint_rpm, -327.67, 327.67,
+        "The driller's speed setpoint carried by TD_SETPOINT (drillhil test's events change it during a run)."),
     ENUM("iomap.e2e_check", e2e_check, yes_no,
          "Check CRC and counter of E2E-protected command messages (DrillhilE2E attribute)."),
     INT("iomap.e2e_max_delta", "", e2e_max_delta, 1, E2E_MAX_DELTA_LIMIT,
@@ -125,6 +130,12 @@ int hil_config_register(config *cfg, hil_config *hc)
 void hil_iomap_config(const hil_config *hc, iomap_config *out)
 {
     *out = hc->iomap;
+    if (hc->setpoint_tx == 0 && out->binding[IOMAP_SETPOINT][0] == '\0') {
+        snprintf(out->binding[IOMAP_SETPOINT], IOMAP_BINDING_MAX, "-");
+        if (out->binding[IOMAP_SETPOINT_SEQ][0] == '\0') {
+            snprintf(out->binding[IOMAP_SETPOINT_SEQ], IOMAP_BINDING_MAX, "-");
+        }
+    }
     out->e2e_check = hc->e2e_check == 1;
     out->e2e_max_delta = (uint8_t)hc->e2e_max_delta;
 }
@@ -157,6 +168,8 @@ int hil_loop_config(const hil_config *hc, const sim_config *sc, double period_s,
         .wob_n = sc->wob_n,
         .depth_m = hc->depth_m > 0.0 ? hc->depth_m : pp->pipe_length + pp->bha_length,
         .string_weight_n = hc->string_weight_n,
+        .friction_scale = sc->friction_scale,
+        .setpoint_rpm = hc->setpoint_rpm,
         .speed_loop = sc->drive,
     };
     return 0;

@@ -38,7 +38,9 @@ typedef struct {
     int noise_seed;
     double depth_m; /* 0 = pipe + BHA length */
     double string_weight_n;
-    int e2e_check; /* 0 no, 1 yes */
+    int setpoint_tx;     /* 0 no, 1 yes: TD_SETPOINT on the bus */
+    double setpoint_rpm; /* the driller's setpoint it carries */
+    int e2e_check;       /* 0 no, 1 yes */
     int e2e_max_delta;
     iomap_config iomap;
     /* the [iomap] key table is built at registration, one binding and one scale key per port */
@@ -56,7 +58,11 @@ int hil_config_register(config *cfg, hil_config *hc);
 /** The [loop] key table (for documentation); the [iomap] keys are in hc after registration. */
 const config_key *hil_loop_keys(size_t *n);
 
-/** The I/O map configuration: the [iomap] bindings with the E2E keys applied. */
+/**
+ * The I/O map configuration: the [iomap] bindings with the E2E keys applied. The setpoint
+ * port (TD_SETPOINT) stays unbound unless loop.setpoint_tx = yes or iomap.setpoint names a
+ * signal: a run that does not ask for it sends the frames it always sent.
+ */
 void hil_iomap_config(const hil_config *hc, iomap_config *out);
 
 /**

@@ -35,6 +35,8 @@ static const port_info ports[IOMAP_PORT_COUNT] = {
     [IOMAP_CTRL_FRICTION] = {"ctrl_friction_scale", "EMU_CTRL.EMU_FrictionScale", Q_NONE, false},
     [IOMAP_CTRL_INJECT] = {"ctrl_fault_inject", "EMU_CTRL.EMU_FaultInject", Q_NONE, false},
     [IOMAP_CTRL_SEQ] = {"ctrl_seq", "EMU_CTRL.EMU_CtrlSeq", Q_NONE, false},
+    [IOMAP_SETPOINT] = {"setpoint", "TD_SETPOINT.TD_SetpointRpm", Q_ANGULAR_SPEED, false},
+    [IOMAP_SETPOINT_SEQ] = {"setpoint_seq", "TD_SETPOINT.TD_SetpointSeq", Q_NONE, false},
     [IOMAP_FB_STATUS] = {"fb_status", "TD_FB.TD_FbStatus", Q_NONE, false},
     [IOMAP_FB_SPEED] = {"fb_speed", "TD_FB.TD_Speed", Q_ANGULAR_SPEED, true},
     [IOMAP_FB_TORQUE] = {"fb_torque", "TD_FB.TD_Torque", Q_TORQUE, false},
@@ -223,7 +225,8 @@ static int add_tx(iomap *m, const dbc_message *tx_msg, double period_s, char *ms
         snprintf(msg, msg_len, "iomap: E2E-protected message %s must have DLC 8", tx_msg->name);
         return -EINVAL;
     }
-    m->tx[m->n_tx++] = (iomap_tx){tx_msg, every, 0};
+    const bool on_change = tx_msg == m->port[IOMAP_SETPOINT].msg;
+    m->tx[m->n_tx++] = (iomap_tx){tx_msg, every, 0, on_change, NAN};
     return 0;
 }
 
@@ -262,7 +265,7 @@ int iomap_init(iomap *m, const dbc_db *db, const iomap_config *cfg, double perio
         return -EINVAL;
     }
     m->fb_msg = m->port[IOMAP_FB_SPEED].msg;
-    for (int p = IOMAP_FB_STATUS; p < (int)IOMAP_PORT_COUNT; p++) {
+    for (int p = IOMAP_FIRST_OUTPUT; p < (int)IOMAP_PORT_COUNT; p++) {
         const dbc_message *om = m->port[p].msg;
         if (om == m->cmd_msg || (om != NULL && om == m->ctrl_msg)) {
             snprintf(msg, msg_len, "iomap.%s: output bound to input message %s", ports[p].name, om->name);
@@ -334,6 +337,14 @@ bool iomap_decode_command(iomap *m, const can_msg *frame, loop_command *cmd, e2e
     return isfinite(cmd->torque_nm) && isfinite(cmd->speed_rad_s);
 }
 
+/* A control value: NaN (keep) when unbound or above its signal's maximum (the "keep" code). */
+static double read_keep(const iomap *m, iomap_port p, const can_msg *frame)
+{
+    const iomap_binding *b = &m->port[p];
+    const double v = read_port(m, p, frame, NAN);
+    return b->sig != NULL && v * b->to_dbc > b->sig->max ? (double)NAN : v;
+}
+
 bool iomap_decode_control(iomap *m, const can_msg *frame, loop_control *ctrl)
 {
     if (m->ctrl_msg == NULL || frame->len < m->ctrl_msg->dlc) {
@@ -354,14 +365,16 @@ bool iomap_decode_control(iomap *m, const can_msg *frame, loop_control *ctrl)
     }
     ctrl->request = (loop_request)request;
     ctrl->fault_inject = (loop_fault_inject)inject;
-    ctrl->wob_n = read_port(m, IOMAP_CTRL_WOB, frame, NAN);
-    ctrl->friction_scale = read_port(m, IOMAP_CTRL_FRICTION, frame, NAN);
+    ctrl->wob_n = read_keep(m, IOMAP_CTRL_WOB, frame);
+    ctrl->friction_scale = read_keep(m, IOMAP_CTRL_FRICTION, frame);
     return true;
 }
 
 static double port_value(iomap_port p, const loop_report *r)
 {
     switch (p) {
+    case IOMAP_SETPOINT:
+        return plant_rad_s(r->setpoint_rpm);
     case IOMAP_FB_STATUS:
         return (double)r->fb_status;
     case IOMAP_FB_SPEED:
@@ -398,6 +411,7 @@ static double port_value(iomap_port p, const loop_report *r)
         return (double)r->overruns;
     case IOMAP_STATUS_RX_REJECTED:
         return (double)r->rx_rejected;
+    case IOMAP_SETPOINT_SEQ: /* the frame counter: encode_message's */
     case IOMAP_CMD_MODE:
     case IOMAP_CMD_TORQUE:
     case IOMAP_CMD_SPEED:
@@ -417,13 +431,16 @@ static void encode_message(iomap *m, iomap_tx *tx, const loop_report *r, can_msg
     *frame = (can_msg){.id = tx->msg->id,
                        .len = (uint8_t)tx->msg->dlc,
                        .flags = tx->msg->extended ? (uint8_t)CAN_MSG_EXT : (uint8_t)0};
-    for (int p = IOMAP_FB_STATUS; p < (int)IOMAP_PORT_COUNT; p++) {
+    if (tx->on_change) {
+        tx->counter = (uint8_t)(tx->counter + 1u); /* TD_SetpointSeq: modulo 256 */
+    }
+    for (int p = IOMAP_FIRST_OUTPUT; p < (int)IOMAP_PORT_COUNT; p++) {
         const iomap_binding *b = &m->port[p];
         if (b->msg != tx->msg) {
             continue;
         }
-        if (dbc_signal_encode(b->sig, port_value((iomap_port)p, r) * b->to_dbc, frame->data, frame->len) ==
-            DBC_SATURATED) {
+        const double v = p == IOMAP_SETPOINT_SEQ ? (double)tx->counter : port_value((iomap_port)p, r);
+        if (dbc_signal_encode(b->sig, v * b->to_dbc, frame->data, frame->len) == DBC_SATURATED) {
             m->saturated++;
         }
     }
@@ -446,9 +463,12 @@ size_t iomap_encode_due(iomap *m, const loop_report *report, can_msg *out, size_
     size_t n = 0;
     for (size_t i = 0; i < m->n_tx && n < max; i++) {
         iomap_tx *tx = &m->tx[i];
-        if (report->tick % tx->every_periods != 0) {
+        const bool changed = tx->on_change &&
+            (isnan(tx->last_setpoint_rpm) || fabs(report->setpoint_rpm - tx->last_setpoint_rpm) > 0.0);
+        if (report->tick % tx->every_periods != 0 && !changed) {
             continue;
         }
+        tx->last_setpoint_rpm = report->setpoint_rpm;
         if (tx->msg == m->fb_msg && report->fault_inject == LOOP_INJECT_DROP_FB) {
             continue;
         }

@@ -42,7 +42,10 @@ typedef enum {
     IOMAP_CTRL_FRICTION,
     IOMAP_CTRL_INJECT,
     IOMAP_CTRL_SEQ,
-    /* outputs */
+    /* outputs; the setpoint first: in lockstep a controller that follows it has it
+     * before the feedback that makes it answer */
+    IOMAP_SETPOINT,
+    IOMAP_SETPOINT_SEQ, /* the setpoint message's own frame counter */
     IOMAP_FB_STATUS,
     IOMAP_FB_SPEED,
     IOMAP_FB_TORQUE,
@@ -64,6 +67,7 @@ typedef enum {
     IOMAP_PORT_COUNT
 } iomap_port;
 
+#define IOMAP_FIRST_OUTPUT IOMAP_SETPOINT
 #define IOMAP_BINDING_MAX 96u
 #define IOMAP_MAX_TX_MESSAGES 16u
 
@@ -85,6 +89,8 @@ typedef struct {
     const dbc_message *msg;
     unsigned every_periods;
     uint8_t counter;
+    bool on_change; /* also sent in any period where the setpoint changed (TD_SETPOINT) */
+    double last_setpoint_rpm;
 } iomap_tx;
 
 typedef struct {
@@ -138,17 +144,18 @@ iomap_rx_kind iomap_classify(const iomap *m, const can_msg *frame);
 bool iomap_decode_command(iomap *m, const can_msg *frame, loop_command *cmd, e2e_verdict *verdict);
 
 /**
- * Decodes a control frame. False for a frame too short to hold its signals, a request or fault
- * injection outside its value table, or a repetition: a frame whose sequence number (ctrl_seq,
- * EMU_CtrlSeq) equals that of the last accepted one is not acted on twice (counted in
- * ctrl_repeats).
+ * Decodes a control frame. A WOB or friction value above its signal's maximum (the raw
+ * all-ones value, documented in the catalog as "keep") leaves that quantity as it is
+ * (NaN in *ctrl), so that a test tool can change one without resetting the other. False for a frame too short to hold
+ * its signals, a request or fault injection outside its value table, or a repetition: a frame whose sequence number
+ * (ctrl_seq, EMU_CtrlSeq) equals that of the last accepted one is not acted on twice (counted in ctrl_repeats).
  */
 bool iomap_decode_control(iomap *m, const can_msg *frame, loop_control *ctrl);
 
 /**
  * The frames due after report (every message at tick 0, then on its
- * schedule of answered periods), E2E-protected where the DBC says so, fault injection applied to the
- * feedback message. Writes at most max frames; returns how many.
+ * schedule of answered periods; the setpoint message also when the setpoint changed), E2E-protected where the DBC says
+ * so, fault injection applied to the feedback message. Writes at most max frames; returns how many.
  */
 size_t iomap_encode_due(iomap *m, const loop_report *report, can_msg *out, size_t max);
 

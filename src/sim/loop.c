@@ -67,6 +67,8 @@ static const loop_report *make_report(loop *l, double torque_motor_nm)
     r->depth_m = l->cfg.depth_m;
     r->hook_load_n = l->cfg.string_weight_n > l->wob_n ? l->cfg.string_weight_n - l->wob_n : 0.0;
     r->torque_motor_nm = torque_motor_nm;
+    r->friction_scale = l->friction_scale;
+    r->setpoint_rpm = l->setpoint_rpm;
     r->rx_commands = l->rx_commands;
     r->rx_rejected = l->rx_rejected;
     r->overruns = l->overruns;
@@ -76,10 +78,16 @@ static const loop_report *make_report(loop *l, double torque_motor_nm)
 int loop_init(loop *l, const loop_config *cfg, plant *p, ssi *meter)
 {
     if (cfg->steps_per_period == 0 || !(cfg->dt_s > 0.0) || cfg->cmd_timeout_periods == 0 || !(cfg->wob_n >= 0.0) ||
-        !isfinite(cfg->wob_n) || p == NULL || meter == NULL) {
+        !isfinite(cfg->wob_n) || !(cfg->friction_scale >= 0.0) || !isfinite(cfg->friction_scale) ||
+        !isfinite(cfg->setpoint_rpm) || p == NULL || meter == NULL) {
         return -EINVAL;
     }
-    *l = (loop){.cfg = *cfg, .plant = p, .ssi = meter, .wob_n = cfg->wob_n, .friction_scale = 1.0};
+    *l = (loop){.cfg = *cfg,
+                .plant = p,
+                .ssi = meter,
+                .wob_n = cfg->wob_n,
+                .friction_scale = cfg->friction_scale,
+                .setpoint_rpm = cfg->setpoint_rpm};
     if (chan_init(&l->actuator, cfg->actuator_delay_periods, 0.0, 0.0, 0) < 0 ||
         chan_init(&l->speed_sensor, cfg->sensor_delay_periods, cfg->speed_noise_rad_s, cfg->speed_quantum_rad_s,
                   cfg->noise_seed) < 0 ||
@@ -128,6 +136,19 @@ void loop_control_received(loop *l, const loop_control *ctrl)
 {
     l->control = *ctrl;
     l->have_control = true;
+}
+
+void loop_set_operating_point(loop *l, double wob_n, double friction_scale, double setpoint_rpm)
+{
+    if (isfinite(wob_n) && wob_n >= 0.0) {
+        l->wob_n = wob_n;
+    }
+    if (isfinite(friction_scale) && friction_scale >= 0.0) {
+        l->friction_scale = friction_scale;
+    }
+    if (isfinite(setpoint_rpm)) {
+        l->setpoint_rpm = setpoint_rpm;
+    }
 }
 
 void loop_overruns(loop *l, unsigned n)

@@ -88,6 +88,8 @@ typedef struct {
     double wob_n;           /* initial weight on bit */
     double depth_m;         /* bit depth reported in AXIAL_STATE (torsional models: fixed) */
     double string_weight_n; /* buoyed string weight: hook load = weight - WOB */
+    double friction_scale;  /* initial bit friction multiplier (bit.friction_scale), >= 0 */
+    double setpoint_rpm;    /* initial driller's setpoint reported for TD_SETPOINT */
     /* The emulated VFD's inner speed loop for SPEED mode and the BRAKE fail-safe:
      * kp, ki, torque_max_nm are used; source, speed_rpm and ramp_s are set by the loop. */
     drive_params speed_loop;
@@ -128,6 +130,8 @@ typedef struct {
     double depth_m;
     double hook_load_n;
     double torque_motor_nm; /* applied to the plant this period */
+    double friction_scale;  /* bit friction multiplier in force */
+    double setpoint_rpm;    /* the driller's speed setpoint (TD_SETPOINT) */
     uint64_t rx_commands;   /* TD_CMD frames seen */
     uint64_t rx_rejected;   /* of those, rejected by E2E */
     uint64_t overruns;
@@ -153,6 +157,7 @@ typedef struct {
     unsigned periods_without_valid;
     double wob_n;
     double friction_scale;
+    double setpoint_rpm;
     loop_fault_inject fault_inject;
     uint64_t period;
     uint64_t tick;
@@ -213,6 +218,13 @@ void loop_command_received(loop *l, const loop_command *cmd, bool valid);
  * step nothing. wob_n / friction_scale apply when finite and >= 0.
  */
 void loop_control_received(loop *l, const loop_control *ctrl);
+
+/**
+ * A test script changes the operating point between periods (drillhil test's events):
+ * wob_n and friction_scale apply from the next period when finite and >= 0 (NaN = keep),
+ * setpoint_rpm when finite (NaN = keep; it is only reported, in TD_SETPOINT).
+ */
+void loop_set_operating_point(loop *l, double wob_n, double friction_scale, double setpoint_rpm);
 
 /** The clock driver missed n deadlines. */
 void loop_overruns(loop *l, unsigned n);

@@ -95,10 +95,10 @@ double ssi_value(const ssi *s)
         return 0.0;
     }
     const double mean = ssi_mean(s);
-    if (!(mean > 0.0)) {
-        return 0.0;
-    }
     const double wmax = s->ring[s->qmax[s->max_head]];
     const double wmin = s->ring[s->qmin[s->min_head]];
+    if (!(mean >= SSI_MEAN_MIN_RAD_S)) {
+        return fmax(SSI_SEVERE, (wmax - wmin) / (2.0 * SSI_MEAN_MIN_RAD_S));
+    }
     return (wmax - wmin) / (2.0 * mean);
 }

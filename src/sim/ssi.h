@@ -3,10 +3,13 @@
  *
  *     SSI = (w_max - w_min) / (2 w_mean)   over the last n = round(window / dt) bit speeds.
  *
- * 0 until the window is full. When the window mean is <= 0 (a bit held still for the whole
- * window, or turning backwards on average) the ratio has no meaning and ssi_value returns 0;
- * ssi_mean() lets the caller tell that case apart. Full stick-slip (speed from 0 to 2x the
- * mean) gives about 1.
+ * 0 until the window is full. Full stick-slip (speed from 0 to 2x the mean) gives about 1.
+ * When the window mean is below SSI_MEAN_MIN_RAD_S (a bit held still for the whole window,
+ * one that barely turns, or one turning backwards on average) the ratio would read 0 for the
+ * worst case (stuck throughout: max = min) or explode (seed-lab once printed 1.3e8): the
+ * division is guarded by the floor, (max - min) / (2 SSI_MEAN_MIN_RAD_S), and the value is
+ * at least SSI_SEVERE, so that a stuck bit reads as severe stick-slip, never as smooth
+ * drilling. ssi_mean() lets the caller tell that case apart.
  *
  * Memory is the caller's (no allocation at all): ssi_capacity() samples of double for the ring
  * and of size_t for each of the two monotonic deques (running max and min, O(1) amortised,
@@ -19,6 +22,11 @@
 
 #include <stddef.h>
 #include <stdint.h>
+
+/** Window mean below which the bit counts as not turning [rad/s] (0.0955 rpm). */
+#define SSI_MEAN_MIN_RAD_S 0.01
+/** The SSI of a bit that did not turn over the window: severe (twice full stick-slip). */
+#define SSI_SEVERE 2.0
 
 typedef struct ssi {
     size_t n;            /* window length in samples */
@@ -41,7 +49,7 @@ void ssi_reset(ssi *s);
 /** Adds one bit speed [rad/s]. */
 void ssi_push(ssi *s, double omega_bit);
 
-/** SSI of the current window (0 while not full or when the mean is <= 0). */
+/** SSI of the current window (0 while not full; at least SSI_SEVERE when the bit did not turn). */
 double ssi_value(const ssi *s);
 
 /** Mean bit speed of the window [rad/s] (of the samples so far while not full). */

@@ -44,6 +44,7 @@ CATALOG = {
                        "TD_SpeedCmd": "rpm"}),
     0x181: ("TD_FB", {"TD_FbCRC": "", "TD_FbCounter": "", "TD_FbStatus": "", "TD_Speed": "rpm",
                       "TD_Torque": "N.m"}),
+    0x103: ("TD_SETPOINT", {"TD_SetpointRpm": "rpm", "TD_SetpointSeq": ""}),
     0x182: ("TD_POS", {"TD_Angle": "rad", "TD_Revolutions": "rev"}),
     0x201: ("BIT_STATE", {"BIT_Speed": "rpm", "BIT_Torque": "N.m", "BIT_Stuck": "", "BIT_SSI": "-"}),
     0x202: ("AXIAL_STATE", {"BIT_WOB": "N", "BIT_ROP": "m/h", "BIT_Depth": "m", "HOOK_Load": "N"}),

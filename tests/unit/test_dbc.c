@@ -70,6 +70,7 @@ static void test_catalog_content(void **state)
     } want[] = {
         {"TD_CMD", 0x101, "DRIVE", 10, true, {"TD_CmdCRC", "TD_CmdCounter", "TD_CmdMode", "TD_TorqueCmd", "TD_SpeedCmd"}},
         {"TD_FB", 0x181, "EMU", 10, true, {"TD_FbCRC", "TD_FbCounter", "TD_FbStatus", "TD_Speed", "TD_Torque"}},
+        {"TD_SETPOINT", 0x103, "EMU", 100, false, {"TD_SetpointRpm", "TD_SetpointSeq"}},
         {"TD_POS", 0x182, "EMU", 10, false, {"TD_Angle", "TD_Revolutions"}},
         {"BIT_STATE", 0x201, "EMU", 10, false, {"BIT_Speed", "BIT_Torque", "BIT_Stuck", "BIT_SSI"}},
         {"AXIAL_STATE", 0x202, "EMU", 10, false, {"BIT_WOB", "BIT_ROP", "BIT_Depth", "HOOK_Load"}},
@@ -350,7 +351,7 @@ static void test_catalog_signal_index(void **state)
     load_ok(&db, CATALOG);
     const dbc_message *fb = dbc_message_by_name(&db, "TD_FB");
     assert_int_equal(dbc_signal_index(&db, &db.messages[0].signals[0]), 0);
-    assert_int_equal(dbc_signal_index(&db, dbc_signal_by_name(fb, "TD_Speed")), 5 + 3);
+    assert_int_equal(dbc_signal_index(&db, dbc_signal_by_name(fb, "TD_Speed")), 5 + 2 + 3);
     assert_int_equal(dbc_signal_index(&db, NULL), -EINVAL);
     assert_int_equal(dbc_signal_index(NULL, &db.messages[0].signals[0]), -EINVAL);
     dbc_db mixed;

@@ -152,7 +152,7 @@ static void test_default_bindings(void **state)
         assert_int_equal(iomap_port_from_name(iomap_port_name((iomap_port)p)), p);
     }
     assert_int_equal(iomap_port_from_name("no_such_port"), -1);
-    assert_int_equal(m->n_tx, 5); /* TD_FB TD_POS BIT_STATE AXIAL_STATE EMU_STATUS */
+    assert_int_equal(m->n_tx, 6); /* TD_SETPOINT TD_FB TD_POS BIT_STATE AXIAL_STATE EMU_STATUS */
     /* units: rpm <-> rad/s, N.m as is */
     assert_true(fabs(m->port[IOMAP_FB_SPEED].to_dbc - 30.0 / PI) < 1e-15);
     assert_true(m->port[IOMAP_FB_TORQUE].to_dbc == 1.0);
@@ -175,7 +175,7 @@ static void test_schedule(void **state)
         const loop_report r = report_at(tick);
         const size_t n = iomap_encode_due(&fx->map, &r, out, IOMAP_MAX_TX_MESSAGES);
         const bool status_due = tick % 10 == 0;
-        assert_int_equal(n, status_due ? 5 : 4);
+        assert_int_equal(n, status_due ? 6 : 4); /* EMU_STATUS and TD_SETPOINT every 100 ms */
         assert_true(has(out, n, TD_FB));
         assert_true(has(out, n, 0x182));
         assert_true(has(out, n, 0x201));
@@ -346,6 +346,45 @@ static void test_decode_control(void **state)
     assert_int_equal(fx->map.ctrl_repeats, 2);
 }
 
+/* The catalog's "keep" codes: all-ones WOB or friction leaves that quantity alone (issue 10). */
+static void test_control_keep_values(void **state)
+{
+    fixture *fx = *state;
+    loop_control c;
+    can_msg f = emu_ctrl_seq(LOOP_REQ_NOP, 0, 255, 90000, 3); /* friction: keep */
+    assert_true(iomap_decode_control(&fx->map, &f, &c));
+    assert_true(isnan(c.friction_scale));
+    assert_true(c.wob_n == 90000.0);
+    f = emu_ctrl_seq(LOOP_REQ_NOP, 0, 254, 0xFFFFFu, 4); /* WOB: keep; 2.54 is the largest scale */
+    assert_true(iomap_decode_control(&fx->map, &f, &c));
+    assert_true(isnan(c.wob_n));
+    assert_true(fabs(c.friction_scale - 2.54) < 1e-12);
+}
+
+/* TD_SETPOINT: every 100 ms, and at once when the setpoint changes; its counter +1 per frame. */
+static void test_setpoint_on_change(void **state)
+{
+    fixture *fx = *state;
+    can_msg out[IOMAP_MAX_TX_MESSAGES];
+    unsigned sent = 0;
+    for (uint64_t tick = 0; tick <= 25; tick++) {
+        loop_report r = report_at(tick);
+        r.setpoint_rpm = tick < 13 ? 60.0 : -12.34;
+        const size_t n = iomap_encode_due(&fx->map, &r, out, IOMAP_MAX_TX_MESSAGES);
+        const bool due = has(out, n, 0x103);
+        assert_true(due == (tick % 10 == 0 || tick == 13));
+        const can_msg *sp = due ? find(out, n, 0x103) : NULL;
+        assert_true(n == 0 || out[0].id == 0x103 || sp == NULL); /* first: before TD_FB */
+        if (sp != NULL) {
+            sent++;
+            const int16_t raw = (int16_t)(sp->data[0] | sp->data[1] << 8);
+            assert_int_equal(raw, tick < 13 ? 6000 : -1234);
+            assert_int_equal(sp->data[2], sent);
+        }
+    }
+    assert_int_equal(sent, 4); /* ticks 0, 10, 13, 20 */
+}
+
 static void test_saturation_counted(void **state)
 {
     fixture *fx = *state;
@@ -417,7 +456,7 @@ static void test_frontend_frames_and_filters(void **state)
     can_msg out[FE_MAX_FRAMES];
     loop_report r = report_at(0);
     size_t n = frontend_frames_due(&fe, &r, out, FE_MAX_FRAMES);
-    assert_int_equal(n, 5); /* tick 0: every message, EMU_STATUS included */
+    assert_int_equal(n, 6); /* tick 0: every message, EMU_STATUS and TD_SETPOINT included */
     assert_true(has(out, n, EMU_STATUS));
     r = report_at(1);
     n = frontend_frames_due(&fe, &r, out, FE_MAX_FRAMES);
@@ -566,6 +605,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_decode_command, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_decode_command_unchecked, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_decode_control, setup_catalog, teardown),
+        cmocka_unit_test_setup_teardown(test_control_keep_values, setup_catalog, teardown),
+        cmocka_unit_test_setup_teardown(test_setpoint_on_change, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_saturation_counted, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_frontend_events, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_frontend_frames_and_filters, setup_catalog, teardown),

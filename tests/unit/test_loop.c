@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "config/hil.h"
 #include "config/preset.h"
 #include "sim/frontend.h"
 #include "sim/loop.h"
@@ -39,6 +40,7 @@ static loop_config base_config(const sim_config *sc)
         .cmd_timeout_periods = 3,
         .failsafe = LOOP_FAILSAFE_COAST,
         .wob_n = sc->wob_n,
+        .friction_scale = 1.0,
         .depth_m = 1000.0,
         .string_weight_n = 500e3,
         .speed_loop = sc->drive,
@@ -420,6 +422,44 @@ static void test_pause_start_stop_reset(void **state)
     fixture_free(fx);
 }
 
+/* bit.friction_scale from the configuration reaches the plant (issue 10, item 6: it was
+ * ignored, only EMU_CTRL changed it); a script changes the operating point between periods. */
+static void edit_friction_2(loop_config *c)
+{
+    c->friction_scale = 2.0;
+}
+
+static void test_friction_scale_from_config(void **state)
+{
+    (void)state;
+    sim_config sc;
+    hil_config hc;
+    loop_config lc;
+    char msg[200];
+    assert_int_equal(preset_apply("field-2dof", &sc), 0);
+    sc.friction_scale = 2.0;
+    hil_config_default(&hc);
+    assert_int_equal(hil_loop_config(&hc, &sc, STEPS * sc.dt_s, &lc, msg, sizeof msg), 0);
+    assert_true(lc.friction_scale == 2.0);
+    const loop_config two = config_of(edit_friction_2);
+    fixture *a = fixture_new(NULL);
+    fixture *b = fixture_new(&two);
+    double wa = 0.0, wb = 0.0;
+    for (int i = 0; i < 300; i++) {
+        torque(a, 30e3, true);
+        torque(b, 30e3, true);
+        wa = loop_period(&a->l)->bit_speed_rad_s;
+        wb = loop_period(&b->l)->bit_speed_rad_s;
+    }
+    assert_true(loop_last_report(&b->l)->friction_scale == 2.0);
+    assert_true(fabs(wa - wb) > 1e-3); /* the doubled friction holds the bit back */
+    loop_set_operating_point(&a->l, NAN, 0.5, 80.0);
+    const loop_report *r = loop_period(&a->l);
+    assert_true(r->friction_scale == 0.5 && r->setpoint_rpm == 80.0 && r->wob_n == a->sc.wob_n);
+    fixture_free(a);
+    fixture_free(b);
+}
+
 static void test_control_knobs(void **state)
 {
     (void)state;
@@ -674,6 +714,7 @@ int main(void)
         cmocka_unit_test(test_wait_for_start),
         cmocka_unit_test(test_pause_start_stop_reset),
         cmocka_unit_test(test_control_knobs),
+        cmocka_unit_test(test_friction_scale_from_config),
         cmocka_unit_test(test_actuator_delay),
         cmocka_unit_test(test_sensor_delay),
         cmocka_unit_test(test_noise_seeded),

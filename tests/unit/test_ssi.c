@@ -42,7 +42,32 @@ static void test_zero_until_full_and_mean_rules(void **state)
         ssi_push(&s, -1.0 - i);
     }
     assert_true(ssi_mean(&s) < 0.0);
-    assert_true(ssi_value(&s) < 1e-300);   /* mean <= 0: defined as 0 */
+    /* turning backwards on average: the range 9 rad/s over the guarded mean */
+    assert_true(fabs(ssi_value(&s) - 9.0 / (2.0 * SSI_MEAN_MIN_RAD_S)) < 1e-9);
+}
+
+/* A bit stuck for the whole window is the worst case: severe, not smooth (issue 10, item 6). */
+static void test_stuck_whole_window_is_severe(void **state)
+{
+    (void)state;
+    ssi s;
+    assert_int_equal(ssi_init(&s, 1.0, 0.1, ring, qa, qb, CAP), 0);
+    for (int i = 0; i < 10; i++) {
+        ssi_push(&s, 0.0);
+    }
+    assert_true(fabs(ssi_value(&s) - SSI_SEVERE) < 1e-12);
+    /* near-zero mean with a tiny creep: the division is guarded, the value stays bounded */
+    ssi_reset(&s);
+    for (int i = 0; i < 10; i++) {
+        ssi_push(&s, i == 9 ? 1e-7 : 1e-9);
+    }
+    assert_true(fabs(ssi_value(&s) - SSI_SEVERE) < 1e-12);
+    /* just above the floor the plain ratio applies */
+    ssi_reset(&s);
+    for (int i = 0; i < 10; i++) {
+        ssi_push(&s, i % 2 ? 0.03 : 0.01);
+    }
+    assert_true(fabs(ssi_value(&s) - 0.02 / (2.0 * 0.02)) < 1e-12);
 }
 
 /* Random sequence: the deques give the same max/min as a full scan of the window. */
@@ -78,6 +103,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_init_errors),
         cmocka_unit_test(test_zero_until_full_and_mean_rules),
+        cmocka_unit_test(test_stuck_whole_window_is_severe),
         cmocka_unit_test(test_against_brute_force),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
