@@ -19,6 +19,8 @@ int cmd_config(int argc, char **argv);
 int cmd_decode(int argc, char **argv);
 /** `drillhil protocol`: the message catalog of a DBC as Markdown (docs/protocol.md). */
 int cmd_protocol(int argc, char **argv);
+/** `drillhil test`: controller test scenarios with verdicts (docs/testing.md). */
+int cmd_test(int argc, char **argv);
 /** `drillhil run`: the HIL emulator on a SocketCAN interface. */
 int cmd_run(int argc, char **argv);
 

@@ -18,6 +18,7 @@ static const struct subcommand subcommands[] = {
     {"decode", cmd_decode, "decode a candump -L log (file or stdin) through a DBC"},
     {"presets", cmd_presets, "list the built-in presets"},
     {"config", cmd_config, "list the configuration keys"},
+    {"test", cmd_test, "run controller test scenarios, verdicts for CI"},
     {"protocol", cmd_protocol, "print the message catalog of a DBC as Markdown"},
 };
 

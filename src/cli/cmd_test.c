@@ -1,0 +1,392 @@
+/*
+ * cmd_test.c - `drillhil test`: controller test scenarios with verdicts (docs/testing.md).
+ *
+ * Every scenario is read and checked first (sim/scenario.h; a bad one stops everything
+ * with FILE:LINE: message, exit 2); then each runs in turn: the rig set up as `drillhil
+ * run` sets it up (sim/rig.h), the controller started (cli/test_proc.h), the run on the bus
+ * (cli/test_bench.h), the controller stopped, the checks evaluated on the recorded run
+ * (sim/verdict.h) and reported (one line per check, cli/test_report.h for the files).
+ */
+#include <errno.h>
+#include <getopt.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cli/cli_config.h"
+#include "cli/commands.h"
+#include "cli/test_bench.h"
+#include "cli/test_proc.h"
+#include "cli/test_report.h"
+#include "dbc/catalog.h"
+#include "sim/rig.h"
+#include "sim/scenario.h"
+#include "sim/verdict.h"
+
+#define PROG "drillhil test"
+#define MAX_SCENARIOS 256
+#define READY_TIMEOUT_S 30.0
+#define STALL_S 20.0
+
+static volatile sig_atomic_t stop_requested;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_requested = 1;
+}
+
+typedef struct {
+    const char *iface;
+    const char *controller; /* --controller: overrides every scenario's */
+    const char *junit;
+    const char *out;
+    const char *dbc;
+} test_options;
+
+/* One scenario with the configuration it runs with. */
+typedef struct {
+    scenario scn;
+    sim_config sc;
+    hil_config hc;
+    config cfg;
+} test_case;
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: drillhil test [--iface IFACE] [--controller CMD] [--junit FILE] [--out DIR] [--dbc FILE]\n"
+            "                     SCENARIO.ini...\n\n"
+            "Runs controller test scenarios against the emulator on a CAN interface and gives a verdict\n"
+            "per check (docs/testing.md). For each scenario: the rig is set up, the controller started\n"
+            "(its command line split into words, no shell; {iface}, {rpm}, {dbc} substituted), the\n"
+            "scenario run with its events, the controller stopped (SIGTERM, SIGKILL after 2 s) and the\n"
+            "checks evaluated on the recorded run. Prints PASS|FAIL SCENARIO/CHECK value=V limit=L per\n"
+            "check, then: scenarios: N passed, M failed.\n\n"
+            "  --iface IFACE     CAN interface (default vcan0)\n"
+            "  --controller CMD  controller command line for every scenario (overrides [scenario]\n"
+            "                    controller); without any, an external controller is waited for\n"
+            "  --junit FILE      JUnit XML: a testsuite per scenario, a testcase per check\n"
+            "  --out DIR         per scenario DIR/NAME/trace.log (candump -L), trace.csv, plot.png,\n"
+            "                    controller.log; DIR/report.md with the verdict table\n"
+            "  --dbc FILE        message catalog (default dbc/drillstring.dbc, or the installed one)\n\n"
+            "Every scenario is checked before anything runs: a bad one is reported as FILE:LINE.\n"
+            "Exit status: 0 every check passed, 1 a check failed or a controller could not be started\n"
+            "or died (ERROR line), 2 bad usage or a bad scenario.\n");
+}
+
+enum { OPT_IFACE = 256, OPT_CONTROLLER, OPT_JUNIT, OPT_OUT, OPT_DBC };
+
+static const struct option long_options[] = {
+    {"help", no_argument, NULL, 'h'},
+    {"iface", required_argument, NULL, OPT_IFACE},
+    {"controller", required_argument, NULL, OPT_CONTROLLER},
+    {"junit", required_argument, NULL, OPT_JUNIT},
+    {"out", required_argument, NULL, OPT_OUT},
+    {"dbc", required_argument, NULL, OPT_DBC},
+    {NULL, 0, NULL, 0},
+};
+
+/* 0 parsed, 1 --help printed, -EINVAL after a message. */
+static int parse_options(int argc, char **argv, test_options *o)
+{
+    static char catalog[600];
+    *o = (test_options){.iface = "vcan0", .dbc = dbc_default_catalog(catalog, sizeof catalog)};
+    int c;
+    optind = 0;
+    while ((c = getopt_long(argc, argv, "+:h", long_options, NULL)) != -1) {
+        switch (c) {
+        case 'h':
+            usage(stdout);
+            return 1;
+        case OPT_IFACE:
+            o->iface = optarg;
+            break;
+        case OPT_CONTROLLER:
+            o->controller = optarg;
+            break;
+        case OPT_JUNIT:
+            o->junit = optarg;
+            break;
+        case OPT_OUT:
+            o->out = optarg;
+            break;
+        case OPT_DBC:
+            o->dbc = optarg;
+            break;
+        default:
+            cli_option_error(PROG, c, argv, long_options);
+            return -EINVAL;
+        }
+    }
+    if (optind >= argc) {
+        fprintf(stderr, PROG ": no scenario given (see --help)\n");
+        return -EINVAL;
+    }
+    if (argc - optind > MAX_SCENARIOS) {
+        fprintf(stderr, PROG ": more than %d scenarios\n", MAX_SCENARIOS);
+        return -EINVAL;
+    }
+    return 0;
+}
+
+/* The [scenario] keys that are configuration: the setpoint goes on the bus in every test. */
+static int scenario_config(test_case *t, char *msg, size_t len)
+{
+    char rpm[32], origin[CONFIG_ORIGIN_MAX];
+    snprintf(rpm, sizeof rpm, "%.17g", t->scn.setpoint_rpm);
+    snprintf(origin, sizeof origin, "%s: [scenario] setpoint_rpm", t->scn.path);
+    if (config_set(&t->cfg, "loop.setpoint_tx", "yes", origin, msg, len) < 0 ||
+        config_set(&t->cfg, "loop.setpoint_rpm", rpm, origin, msg, len) < 0) {
+        return -EINVAL;
+    }
+    return 0;
+}
+
+/* Reads, configures and trial-opens one scenario; prints FILE:LINE: message on a problem. */
+static int prepare(test_case *t, const char *path, const test_options *o)
+{
+    scn_diag d;
+    char msg[600];
+    if (scn_load(&t->scn, path, &d) < 0) {
+        fprintf(stderr, "%s\n", scn_diag_format(&d, msg, sizeof msg));
+        return -EINVAL;
+    }
+    if (preset_apply(t->scn.preset, &t->sc) < 0) {
+        fprintf(stderr, "%s: [scenario] preset = %s: unknown preset (see drillhil presets)\n", path, t->scn.preset);
+        return -EINVAL;
+    }
+    hil_config_default(&t->hc);
+    config_init(&t->cfg);
+    if (sim_config_register(&t->cfg, &t->sc) < 0 || hil_config_register(&t->cfg, &t->hc) < 0 ||
+        scenario_config(t, msg, sizeof msg) < 0) {
+        fprintf(stderr, "%s: %s\n", path, msg);
+        return -EINVAL;
+    }
+    if (scn_resolve(&t->scn, &t->cfg, &t->sc, &d) < 0) {
+        fprintf(stderr, "%s\n", scn_diag_format(&d, msg, sizeof msg));
+        return -EINVAL;
+    }
+    static rig trial;
+    const int rc = rig_open(&trial, &t->sc, &t->hc, o->dbc, msg, sizeof msg);
+    rig_close(&trial);
+    if (rc < 0) {
+        fprintf(stderr, "%s: %s\n", path, msg);
+        return -EINVAL;
+    }
+    return 0;
+}
+
+static double wall_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+/* DIR/NAME (created) and its files; without --out the controller log goes to a temporary file. */
+typedef struct {
+    char dir[SCN_PATH_MAX + SCN_NAME_MAX + 2];
+    char trace[SCN_PATH_MAX + SCN_NAME_MAX + 32];
+    char ctl_log[SCN_PATH_MAX + SCN_NAME_MAX + 32];
+    bool temp_log;
+} run_files;
+
+static int make_files(const test_options *o, const scenario *s, run_files *rf, char *err, size_t len)
+{
+    memset(rf, 0, sizeof *rf);
+    if (o->out == NULL) {
+        const char *tmp = getenv("TMPDIR");
+        snprintf(rf->ctl_log, sizeof rf->ctl_log, "%s/drillhil-test-XXXXXX", tmp != NULL ? tmp : "/tmp");
+        const int fd = mkstemp(rf->ctl_log);
+        if (fd < 0) {
+            snprintf(err, len, "%s: %s", rf->ctl_log, strerror(errno));
+            return -errno;
+        }
+        close(fd);
+        rf->temp_log = true;
+        return 0;
+    }
+    snprintf(rf->dir, sizeof rf->dir, "%s/%s", o->out, s->name);
+    if ((mkdir(o->out, 0755) < 0 && errno != EEXIST) || (mkdir(rf->dir, 0755) < 0 && errno != EEXIST)) {
+        snprintf(err, len, "--out %s: %s", rf->dir, strerror(errno));
+        return -errno;
+    }
+    snprintf(rf->trace, sizeof rf->trace, "%s/trace.log", rf->dir);
+    snprintf(rf->ctl_log, sizeof rf->ctl_log, "%s/controller.log", rf->dir);
+    return 0;
+}
+
+/* Starts the controller (if any) and waits for its ready line. */
+static int start_controller(const test_case *t, const test_options *o, const run_files *rf, pid_t *pid, char *err,
+                            size_t len)
+{
+    *pid = 0;
+    const char *cmd = o->controller != NULL ? o->controller : t->scn.controller;
+    if (cmd[0] == '\0') {
+        return 0;
+    }
+    char rpm[32];
+    snprintf(rpm, sizeof rpm, "%g", t->scn.setpoint_rpm);
+    const tp_subst subst[] = {{"iface", o->iface}, {"rpm", rpm}, {"dbc", o->dbc}};
+    int rc = tp_spawn_line(cmd, subst, 3, rf->ctl_log, pid, err, len);
+    if (rc == 0 && t->scn.ready[0] != '\0' &&
+        (rc = tp_wait_ready(*pid, rf->ctl_log, t->scn.ready, READY_TIMEOUT_S, err, len)) < 0) {
+        int status;
+        (void)tp_stop(*pid, &status, err + strlen(err), 0);
+        *pid = 0;
+    }
+    return rc;
+}
+
+/* The run itself between the rig and its records; fills o->error / o->why. */
+static void run_one(test_case *t, const test_options *o, const run_files *rf, rig *rg, vrd_record *rec, tr_outcome *out)
+{
+    FILE *trace = rf->trace[0] != '\0' ? fopen(rf->trace, "w") : NULL;
+    pid_t pid = 0;
+    int rc = rf->trace[0] != '\0' && trace == NULL ? -errno : 0;
+    if (rc < 0) {
+        snprintf(out->why, sizeof out->why, "%s: %s", rf->trace, strerror(-rc));
+    } else {
+        rc = start_controller(t, o, rf, &pid, out->why, sizeof out->why);
+    }
+    if (rc == 0) {
+        tb_run run = {&t->scn, rg, o->iface, trace, rec, pid, STALL_S, &stop_requested, 0};
+        rc = tb_run_scenario(&run, out->why, sizeof out->why);
+        pid = run.controller_pid;
+    }
+    if (pid > 0) {
+        int status;
+        char why[300];
+        const int src = tp_stop(pid, &status, why, sizeof why);
+        if (rc == 0 && src < 0) {
+            snprintf(out->why, sizeof out->why, "%s", why);
+            rc = src;
+        }
+    }
+    if (trace != NULL) {
+        fclose(trace);
+    }
+    out->error = rc < 0;
+}
+
+static void print_verdicts(const tr_outcome *o)
+{
+    const scenario *s = o->scn;
+    if (o->error) {
+        printf("ERROR %s: %s\n", s->name, o->why);
+        return;
+    }
+    for (size_t i = 0; i < s->n_checks; i++) {
+        char v[32], l[32];
+        printf("%s %s/%s value=%s limit=%s\n", o->res[i].pass ? "PASS" : "FAIL", s->name, s->checks[i].name,
+               tr_num(o->res[i].value, v, sizeof v), tr_num(o->res[i].limit, l, sizeof l));
+    }
+    fflush(stdout);
+}
+
+/* The files of --out for one scenario; a failure to write them is an error of the run. */
+static void write_files(const run_files *rf, const vrd_record *rec, tr_outcome *out)
+{
+    if (rf->dir[0] == '\0') {
+        return;
+    }
+    char csv[sizeof rf->dir + 16];
+    snprintf(csv, sizeof csv, "%s/trace.csv", rf->dir);
+    char why[300];
+    if (tr_write_csv(csv, rec, why, sizeof why) < 0 || tr_write_plot(rf->dir, out, why, sizeof why) < 0) {
+        fprintf(stderr, PROG ": %s: %s\n", out->scn->name, why);
+        if (!out->error) {
+            out->error = true;
+            snprintf(out->why, sizeof out->why, "%s", why);
+        }
+    }
+}
+
+static void test_scenario(test_case *t, const test_options *o, tr_outcome *out)
+{
+    static rig rg;
+    vrd_record rec = {0};
+    run_files rf;
+    char msg[512];
+    const double t0 = wall_s();
+    *out = (tr_outcome){.scn = &t->scn};
+    int rc = make_files(o, &t->scn, &rf, out->why, sizeof out->why);
+    if (rc == 0 && (rc = rig_open(&rg, &t->sc, &t->hc, o->dbc, msg, sizeof msg)) < 0) {
+        snprintf(out->why, sizeof out->why, "%s", msg);
+    }
+    if (rc == 0 && (rc = vrd_init(&rec, tb_capacity(t->scn.duration_s, rg.map.period_s), rg.map.period_s)) < 0) {
+        snprintf(out->why, sizeof out->why, "out of memory for the record");
+    }
+    if (rc == 0) {
+        run_one(t, o, &rf, &rg, &rec, out);
+    }
+    out->error |= rc < 0;
+    out->wall_s = wall_s() - t0;
+    for (size_t i = 0; !out->error && i < t->scn.n_checks; i++) {
+        out->res[i] = vrd_evaluate(&t->scn.checks[i], &rec);
+    }
+    write_files(&rf, &rec, out);
+    print_verdicts(out);
+    if (rf.temp_log) {
+        unlink(rf.ctl_log);
+    }
+    vrd_free(&rec);
+    rig_close(&rg);
+}
+
+static int report(const test_options *o, const tr_outcome *out, size_t n)
+{
+    size_t passed = 0;
+    for (size_t k = 0; k < n; k++) {
+        passed += tr_passed(&out[k]) ? 1u : 0u;
+    }
+    printf("scenarios: %zu passed, %zu failed\n", passed, n - passed);
+    char why[300];
+    int rc = 0;
+    if (o->junit != NULL && tr_write_junit(o->junit, out, n, why, sizeof why) < 0) {
+        fprintf(stderr, PROG ": --junit %s\n", why);
+        rc = 1;
+    }
+    if (o->out != NULL && tr_write_report(o->out, out, n, why, sizeof why) < 0) {
+        fprintf(stderr, PROG ": --out %s\n", why);
+        rc = 1;
+    }
+    return passed == n ? rc : 1;
+}
+
+int cmd_test(int argc, char **argv)
+{
+    test_options o;
+    const int prc = parse_options(argc, argv, &o);
+    if (prc != 0) {
+        return prc > 0 ? 0 : 2;
+    }
+    const size_t n = (size_t)(argc - optind);
+    test_case *cases = calloc(n, sizeof *cases);
+    tr_outcome *out = calloc(n, sizeof *out);
+    int rc = cases == NULL || out == NULL ? 1 : 0;
+    for (size_t k = 0; rc == 0 && k < n; k++) {
+        rc = prepare(&cases[k], argv[optind + (int)k], &o) < 0 ? 2 : 0;
+    }
+    if (rc == 0) {
+        struct sigaction sa = {.sa_handler = on_signal};
+        sigemptyset(&sa.sa_mask);
+        sigaction(SIGINT, &sa, NULL);
+        sigaction(SIGTERM, &sa, NULL);
+        for (size_t k = 0; k < n; k++) {
+            out[k] = (tr_outcome){.scn = &cases[k].scn, .error = true, .why = "not run: interrupted"};
+        }
+        for (size_t k = 0; k < n && !stop_requested; k++) {
+            test_scenario(&cases[k], &o, &out[k]);
+        }
+        rc = report(&o, out, n);
+    }
+    free(cases);
+    free(out);
+    return rc;
+}

@@ -1,0 +1,54 @@
+/*
+ * test_bench.h - one scenario run on the bus (prefix tb_): the rig (sim/rig.h, set up as
+ * `drillhil run` sets it up) behind a SocketCAN socket, the scenario's events applied at
+ * their simulated time, every period recorded for the checks (sim/verdict.h) and every frame
+ * on the bus written to a candump -L trace.
+ *
+ * Clocks: lockstep (each TD_CMD advances one period; trace stamps are simulated time, so the
+ * same scenario and controller give the same bytes) and realtime (deadlines every period,
+ * sim/clock.h; stamps are simulated time too). The start beacon (lockstep): until the first
+ * TD_CMD arrives the time-0 frames are repeated, byte for byte and not traced, every 100 ms
+ * of wall time, simulated time standing still, so that a controller started late (or a
+ * physical one switched on later) finds the emulator and the trace does not change.
+ *
+ * Events, at the period boundary where simulated time reaches `at`:
+ *   set          bit.wob / bit.friction_scale, stepped or ramped linearly over `ramp` s;
+ *   setpoint_rpm the driller's setpoint (TD_SETPOINT);
+ *   silence S    no frame sent for S s (received ones are still taken);
+ *   drop P       each TD_FB dropped with probability P (a seeded generator: reproducible)
+ *                until the next fault event;
+ *   corrupt N    the next N TD_FB sent with a wrong CRC.
+ *
+ * Errors (negative, err filled): the socket's, -ETIMEDOUT no TD_CMD for stall_s of wall time,
+ * -ECHILD the controller (controller_pid > 0) exited during the run, -EINTR stop requested.
+ */
+#ifndef DRILLHIL_CLI_TEST_BENCH_H
+#define DRILLHIL_CLI_TEST_BENCH_H
+
+#include <signal.h>
+#include <stdio.h>
+#include <sys/types.h>
+
+#include "sim/rig.h"
+#include "sim/scenario.h"
+#include "sim/verdict.h"
+
+typedef struct {
+    const scenario *scn;
+    rig *rig;
+    const char *iface;
+    FILE *trace;                   /* candump -L lines; NULL = none */
+    vrd_record *rec;               /* set up for the run's periods */
+    pid_t controller_pid;          /* watched during the run; 0 = none (an external controller) */
+    double stall_s;                /* longest wall-clock wait for a frame once running */
+    volatile sig_atomic_t *stop;   /* set by a signal handler: the run ends with -EINTR */
+    unsigned long long tx_dropped; /* frames the socket could not send */
+} tb_run;
+
+/** Samples a run of duration_s at period_s records at most (time 0 included). */
+size_t tb_capacity(double duration_s, double period_s);
+
+/** Runs r->scn to its duration. 0 or negative with err. */
+int tb_run_scenario(tb_run *r, char *err, size_t err_len);
+
+#endif

@@ -1,0 +1,221 @@
+/* test_proc.c - see test_proc.h. */
+#define _GNU_SOURCE /* pipe2 */
+#include "cli/test_proc.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#define POLL_NS 20000000L
+#define STOP_GRACE_S 2.0
+
+static void nap(void)
+{
+    const struct timespec ts = {0, POLL_NS};
+    nanosleep(&ts, NULL);
+}
+
+/* Appends s (n bytes) to the buffer; false when it does not fit. */
+static bool put(char *buf, size_t len, size_t *used, const char *s, size_t n)
+{
+    if (*used + n >= len) {
+        return false;
+    }
+    memcpy(buf + *used, s, n);
+    *used += n;
+    return true;
+}
+
+/* One character of a word, or a whole substitution when "{key}" starts at *p. */
+static bool put_char(const char **p, const tp_subst *subst, size_t n_subst, char *buf, size_t len, size_t *used)
+{
+    if (**p == '{') {
+        for (size_t i = 0; i < n_subst; i++) {
+            const size_t k = strlen(subst[i].key);
+            if (strncmp(*p + 1, subst[i].key, k) == 0 && (*p)[k + 1u] == '}') {
+                *p += k + 2u;
+                return put(buf, len, used, subst[i].value, strlen(subst[i].value));
+            }
+        }
+    }
+    return put(buf, len, used, (*p)++, 1u);
+}
+
+int tp_split(const char *line, const tp_subst *subst, size_t n_subst, char *buf, size_t buf_len,
+             char *argv[TP_MAX_WORDS + 1u])
+{
+    size_t used = 0;
+    int n = 0;
+    const char *p = line;
+    for (;;) {
+        p += strspn(p, " \t\n");
+        if (*p == '\0') {
+            break;
+        }
+        if ((size_t)n == TP_MAX_WORDS) {
+            return -EINVAL;
+        }
+        argv[n++] = buf + used;
+        char quote = '\0';
+        while (*p != '\0' && (quote != '\0' || strchr(" \t\n", *p) == NULL)) {
+            if (quote == '\0' && (*p == '\'' || *p == '"')) {
+                quote = *p++;
+            } else if (*p == quote) {
+                quote = '\0';
+                p++;
+            } else if (!put_char(&p, subst, n_subst, buf, buf_len, &used)) {
+                return -EINVAL;
+            }
+        }
+        if (quote != '\0' || !put(buf, buf_len, &used, "", 1u)) {
+            return -EINVAL;
+        }
+    }
+    argv[n] = NULL;
+    return n > 0 ? n : -EINVAL;
+}
+
+/* The child: output to the log, then exec; on failure its errno goes up the pipe. */
+static void child(char *const argv[], const char *log_path, int report_fd)
+{
+    const int fd = open(log_path != NULL ? log_path : "/dev/null", O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+        dup2(fd, STDOUT_FILENO);
+        dup2(fd, STDERR_FILENO);
+        close(fd);
+    }
+    execvp(argv[0], argv);
+    const int e = errno;
+    (void)!write(report_fd, &e, sizeof e);
+    _exit(127);
+}
+
+int tp_spawn(char *const argv[], const char *log_path, pid_t *pid, char *err, size_t err_len)
+{
+    int fds[2];
+    if (pipe2(fds, O_CLOEXEC) < 0) {
+        snprintf(err, err_len, "pipe: %s", strerror(errno));
+        return -errno;
+    }
+    fflush(NULL);
+    const pid_t p = fork();
+    if (p < 0) {
+        const int e = errno;
+        close(fds[0]);
+        close(fds[1]);
+        snprintf(err, err_len, "fork: %s", strerror(e));
+        return -e;
+    }
+    if (p == 0) {
+        close(fds[0]);
+        child(argv, log_path, fds[1]);
+    }
+    close(fds[1]);
+    int e = 0;
+    const ssize_t got = read(fds[0], &e, sizeof e); /* 0 bytes: the exec closed the pipe */
+    close(fds[0]);
+    if (got == (ssize_t)sizeof e) {
+        waitpid(p, NULL, 0);
+        snprintf(err, err_len, "cannot start '%s': %s", argv[0], strerror(e));
+        return -e;
+    }
+    *pid = p;
+    return 0;
+}
+
+int tp_spawn_line(const char *line, const tp_subst *subst, size_t n_subst, const char *log_path, pid_t *pid, char *err,
+                  size_t err_len)
+{
+    static char buf[TP_LINE_MAX];
+    char *argv[TP_MAX_WORDS + 1u];
+    if (tp_split(line, subst, n_subst, buf, sizeof buf, argv) < 0) {
+        snprintf(err, err_len, "controller '%s': empty, too long or an unmatched quote", line);
+        return -EINVAL;
+    }
+    return tp_spawn(argv, log_path, pid, err, err_len);
+}
+
+int tp_exited(pid_t pid, int *status)
+{
+    return waitpid(pid, status, WNOHANG) == pid;
+}
+
+static void describe_exit(int status, char *buf, size_t len)
+{
+    if (WIFSIGNALED(status)) {
+        snprintf(buf, len, "killed by signal %d", WTERMSIG(status));
+    } else {
+        snprintf(buf, len, "exit status %d", WEXITSTATUS(status));
+    }
+}
+
+static bool log_has(const char *path, const char *text)
+{
+    static char buf[1 << 16];
+    FILE *f = fopen(path, "r");
+    if (f == NULL) {
+        return false;
+    }
+    const size_t n = fread(buf, 1, sizeof buf - 1u, f);
+    fclose(f);
+    buf[n] = '\0';
+    return strstr(buf, text) != NULL;
+}
+
+int tp_wait_ready(pid_t pid, const char *log_path, const char *text, double timeout_s, char *err, size_t err_len)
+{
+    const long polls = (long)(timeout_s * 1e9 / (double)POLL_NS);
+    for (long i = 0; i <= polls; i++) {
+        if (log_has(log_path, text)) {
+            return 0;
+        }
+        int status;
+        if (tp_exited(pid, &status)) {
+            char how[64];
+            describe_exit(status, how, sizeof how);
+            snprintf(err, err_len, "controller exited before it was ready (%s)", how);
+            return -ECHILD;
+        }
+        nap();
+    }
+    snprintf(err, err_len, "controller printed no line with '%s' within %g s", text, timeout_s);
+    return -ETIMEDOUT;
+}
+
+int tp_stop(pid_t pid, int *status, char *err, size_t err_len)
+{
+    if (tp_exited(pid, status)) {
+        char how[64];
+        describe_exit(*status, how, sizeof how);
+        snprintf(err, err_len, "controller died during the run (%s)", how);
+        return -ECHILD;
+    }
+    kill(pid, SIGTERM);
+    for (long i = 0; i < (long)(STOP_GRACE_S * 1e9 / (double)POLL_NS); i++) {
+        if (tp_exited(pid, status)) {
+            return 0;
+        }
+        nap();
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, status, 0);
+    return 0;
+}
+
+int tp_wait(pid_t pid, const char *what, char *err, size_t err_len)
+{
+    int status = 0;
+    if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        char how[64];
+        describe_exit(status, how, sizeof how);
+        snprintf(err, err_len, "%s failed (%s)", what, how);
+        return -ECHILD;
+    }
+    return 0;
+}

@@ -1,0 +1,592 @@
+/* scenario.c - see scenario.h. */
+#include "sim/scenario.h"
+
+#include <errno.h>
+#include <ini.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define EPS_S 1e-9 /* times are compared on the period grid: a tolerance for rounding only */
+
+static const char *const clock_choices[] = {"lockstep", "realtime", NULL};
+static const char *const signal_choices[] = {"bit_rpm", "top_rpm", "torque_motor", "torque_string", "torque_bit",
+                                             "wob",     "ssi",     "stuck",        "state",         NULL};
+static const char *const faults_choices[] = {"none", NULL};
+
+/* clang-format off: it would turn the braced row in each macro into a block */
+#define KEY(type, strukt, name, field, size, lo, hi, flags, choices, unit) \
+    { \
+        name, type, unit, offsetof(strukt, field), size, lo, hi, flags, choices, "" \
+    }
+/* clang-format on */
+#define S_TEXT(name, field) KEY(CONFIG_STRING, scenario, name, field, sizeof(((scenario *)0)->field), 0, 0, 0, NULL, "")
+#define E_NUM(name, field, lo, hi, flags, unit) KEY(CONFIG_DOUBLE, scn_event, name, field, 0, lo, hi, flags, NULL, unit)
+#define C_NUM(name, field, lo, hi, unit) KEY(CONFIG_DOUBLE, scn_check, name, field, 0, lo, hi, 0, NULL, unit)
+#define C_TEXT(name, field) KEY(CONFIG_STRING, scn_check, name, field, SCN_NAME_MAX, 0, 0, 0, NULL, "")
+#define DAY_S 86400.0
+#define RPM_MAX 327.67
+#define BIG 1e12
+
+static const config_key scenario_keys[] = {
+    S_TEXT("name", name),
+    S_TEXT("description", description),
+    S_TEXT("preset", preset),
+    KEY(CONFIG_DOUBLE, scenario, "duration", duration_s, 0, 0.0, DAY_S, CONFIG_MIN_OPEN, NULL, "s"),
+    KEY(CONFIG_ENUM, scenario, "clock", clock, 0, 0, 0, 0, clock_choices, ""),
+    KEY(CONFIG_DOUBLE, scenario, "setpoint_rpm", setpoint_rpm, 0, -RPM_MAX, RPM_MAX, 0, NULL, "rpm"),
+    S_TEXT("controller", controller),
+    S_TEXT("ready", ready),
+};
+
+/* The first key is `at`, then `ramp`; the rest are the actions, in scn_action order from SET. */
+static const config_key event_keys[] = {
+    E_NUM("at", at_s, 0.0, DAY_S, 0, "s"),
+    E_NUM("ramp", ramp_s, 0.0, DAY_S, 0, "s"),
+    KEY(CONFIG_STRING, scn_event, "set", set, SCN_TEXT_MAX, 0, 0, 0, NULL, ""),
+    E_NUM("setpoint_rpm", setpoint_rpm, -RPM_MAX, RPM_MAX, 0, "rpm"),
+    E_NUM("silence", silence_s, 0.0, DAY_S, CONFIG_MIN_OPEN, "s"),
+    E_NUM("drop", drop_p, 0.0, 1.0, 0, ""),
+    KEY(CONFIG_INT, scn_event, "corrupt", corrupt_n, 0, 1, 1e6, 0, NULL, ""),
+};
+#define EVENT_AT 0u
+#define EVENT_RAMP 1u
+#define EVENT_FIRST_ACTION 2u
+
+/* The first keys are signal and window, then settle_max; the rest are the criteria, in
+ * scn_criterion order from MAX. */
+static const config_key check_keys[] = {
+    KEY(CONFIG_ENUM, scn_check, "signal", signal, 0, 0, 0, 0, signal_choices, ""),
+    C_TEXT("window", window),
+    C_NUM("settle_max", settle_max, 0.0, DAY_S, "s"),
+    C_NUM("max", max, -BIG, BIG, ""),
+    C_NUM("min", min, -BIG, BIG, ""),
+    C_NUM("mean_max", mean_max, -BIG, BIG, ""),
+    C_NUM("mean_min", mean_min, -BIG, BIG, ""),
+    C_NUM("ssi_max", ssi_max, 0.0, BIG, ""),
+    C_NUM("stuck_time_max", stuck_time_max, 0.0, DAY_S, "s"),
+    C_TEXT("settle", settle),
+    KEY(CONFIG_ENUM, scn_check, "faults", faults, 0, 0, 0, 0, faults_choices, ""),
+    C_NUM("overruns_max", overruns_max, 0.0, BIG, ""),
+};
+#define CHECK_SIGNAL 0u
+#define CHECK_WINDOW 1u
+#define CHECK_SETTLE_MAX 2u
+#define CHECK_FIRST_CRIT 3u
+#define N_KEYS(t) (sizeof(t) / sizeof((t)[0]))
+
+static const char *const quantity_keys[] = {"bit.wob", "bit.friction_scale"};
+
+const char *scn_signal_name(scn_signal s)
+{
+    return (unsigned)s < SCN_SIG_COUNT ? signal_choices[s] : "?";
+}
+
+const char *scn_criterion_name(scn_criterion c)
+{
+    return c >= SCN_CRIT_MAX && c <= SCN_CRIT_OVERRUNS_MAX ? check_keys[CHECK_FIRST_CRIT + (unsigned)c - 1u].name : "?";
+}
+
+const char *scn_quantity_key(scn_quantity q)
+{
+    return (unsigned)q < N_KEYS(quantity_keys) ? quantity_keys[q] : "?";
+}
+
+static int fail(scn_diag *d, int line, int rc, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+static int fail(scn_diag *d, int line, int rc, const char *fmt, ...)
+{
+    d->line = line;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(d->msg, sizeof d->msg, fmt, ap);
+    va_end(ap);
+    return rc;
+}
+
+typedef struct {
+    scenario *s;
+    scn_diag *d;
+    FILE *f;
+    int line;         /* counted by the reader: Debian's libinih passes no line to handlers */
+    int section_line; /* the line of the newest [section] header */
+    int rc;
+} scn_reader;
+
+static char *read_line(char *str, int num, void *stream)
+{
+    scn_reader *x = stream;
+    char *r = fgets(str, num, x->f);
+    if (r != NULL) {
+        x->line++;
+        const char *p = str + strspn(str, " \t");
+        if (*p == '[') {
+            x->section_line = x->line;
+        }
+    }
+    return r;
+}
+
+static long key_index(const config_key *keys, size_t n, const char *name)
+{
+    for (size_t i = 0; i < n; i++) {
+        if (strcmp(keys[i].name, name) == 0) {
+            return (long)i;
+        }
+    }
+    return -1;
+}
+
+static void key_list(const config_key *keys, size_t n, char *buf, size_t len)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (size_t i = 0; i < n && used < len; i++) {
+        const int w = snprintf(buf + used, len - used, "%s%s", i > 0 ? ", " : "", keys[i].name);
+        used += w > 0 ? (size_t)w : 0;
+    }
+}
+
+/* One fixed key into target; returns its index, or a negative code with the diagnostic. */
+static long fixed_key(scn_reader *x, const char *section, const config_key *keys, size_t n, void *target,
+                      const char *name, const char *value)
+{
+    const long i = key_index(keys, n, name);
+    if (i < 0) {
+        char list[300];
+        key_list(keys, n, list, sizeof list);
+        return fail(x->d, x->line, -EINVAL, "unknown key '%s' in [%s] (keys: %s)", name, section, list);
+    }
+    char why[200];
+    const int rc = config_parse(&keys[i], target, value, why, sizeof why);
+    if (rc < 0) {
+        return fail(x->d, x->line, rc, "%s: %s", name, why);
+    }
+    return i;
+}
+
+/* The named item of a [event.NAME] / [check.NAME] section, created on its first key. */
+static void *named_item(scn_reader *x, const char *kind, const char *name, void *items, size_t size, size_t *n,
+                        size_t max)
+{
+    char *base = items;
+    for (size_t i = 0; i < *n; i++) {
+        if (strcmp(base + i * size, name) == 0) {
+            return base + i * size;
+        }
+    }
+    if (name[0] == '\0' || strlen(name) >= SCN_NAME_MAX) {
+        x->rc = fail(x->d, x->line, -EINVAL, "[%s.NAME]: a name of 1..%u characters is needed", kind,
+                     SCN_NAME_MAX - 1u);
+        return NULL;
+    }
+    if (*n == max) {
+        x->rc = fail(x->d, x->line, -ENOSPC, "more than %zu [%s.*] sections", max, kind);
+        return NULL;
+    }
+    char *item = base + (*n)++ * size;
+    memset(item, 0, size);
+    snprintf(item, SCN_NAME_MAX, "%s", name);
+    return item;
+}
+
+static int on_event_key(scn_reader *x, const char *section, const char *name, const char *value)
+{
+    scenario *s = x->s;
+    scn_event *e = named_item(x, "event", section + 6, s->events, sizeof s->events[0], &s->n_events, SCN_MAX_EVENTS);
+    if (e == NULL) {
+        return x->rc;
+    }
+    if (e->line == 0) {
+        e->line = x->section_line;
+    }
+    const long i = fixed_key(x, section, event_keys, N_KEYS(event_keys), e, name, value);
+    if (i < 0) {
+        return (int)i;
+    }
+    if ((e->given & (1u << i)) != 0) {
+        return fail(x->d, x->line, -EINVAL, "%s given twice in [%s]", name, section);
+    }
+    e->given |= 1u << i;
+    if ((unsigned)i == EVENT_FIRST_ACTION) {
+        e->set_line = x->line;
+    }
+    return 0;
+}
+
+static int on_check_key(scn_reader *x, const char *section, const char *name, const char *value)
+{
+    scenario *s = x->s;
+    scn_check *c = named_item(x, "check", section + 6, s->checks, sizeof s->checks[0], &s->n_checks, SCN_MAX_CHECKS);
+    if (c == NULL) {
+        return x->rc;
+    }
+    if (c->line == 0) {
+        c->line = x->section_line;
+    }
+    const long i = fixed_key(x, section, check_keys, N_KEYS(check_keys), c, name, value);
+    if (i < 0) {
+        return (int)i;
+    }
+    if ((c->given & (1u << i)) != 0) {
+        return fail(x->d, x->line, -EINVAL, "%s given twice in [%s]", name, section);
+    }
+    c->given |= 1u << i;
+    return 0;
+}
+
+static int on_config_line(scn_reader *x, const char *section, const char *name, const char *value)
+{
+    scenario *s = x->s;
+    if (s->n_lines == SCN_MAX_LINES) {
+        return fail(x->d, x->line, -ENOSPC, "more than %u configuration lines", SCN_MAX_LINES);
+    }
+    scn_line *l = &s->lines[s->n_lines];
+    const int n = snprintf(l->key, sizeof l->key, "%s.%s", section, name);
+    if (n < 0 || (size_t)n >= sizeof l->key || strlen(value) >= sizeof l->value) {
+        return fail(x->d, x->line, -EINVAL, "%s.%s: too long", section, name);
+    }
+    snprintf(l->value, sizeof l->value, "%s", value);
+    l->line = x->line;
+    s->n_lines++;
+    return 0;
+}
+
+/* description and controller may run over several lines: an indented line continues the
+ * text (Debian's libinih reads lines of at most 200 characters). True when name is one of
+ * them and already has text: the line is appended after a blank. */
+static bool append_line(scn_reader *x, const char *name, const char *value, int *rc)
+{
+    scenario *s = x->s;
+    char *text = strcmp(name, "description") == 0 ? s->description
+        : strcmp(name, "controller") == 0         ? s->controller
+                                                  : NULL;
+    if (text == NULL || text[0] == '\0') {
+        return false;
+    }
+    const size_t used = strlen(text);
+    const int n = snprintf(text + used, SCN_TEXT_MAX - used, " %s", value);
+    *rc = n < 0 || (size_t)n >= SCN_TEXT_MAX - used
+        ? fail(x->d, x->line, -ERANGE, "%s: longer than %u characters", name, SCN_TEXT_MAX - 1u)
+        : 0;
+    return true;
+}
+
+static int on_key(void *user, const char *section, const char *name, const char *value)
+{
+    scn_reader *x = user;
+    if (x->rc < 0) {
+        return 0;
+    }
+    int rc;
+    if (strcmp(section, "scenario") == 0 && append_line(x, name, value, &rc)) {
+        /* a continuation line of a long text (libinih passes it as the same key again) */
+    } else if (strcmp(section, "scenario") == 0) {
+        const long i = fixed_key(x, section, scenario_keys, N_KEYS(scenario_keys), x->s, name, value);
+        rc = i < 0 ? (int)i : 0;
+        x->s->have_duration |= i >= 0 && strcmp(name, "duration") == 0;
+    } else if (strncmp(section, "event.", 6) == 0) {
+        rc = on_event_key(x, section, name, value);
+    } else if (strncmp(section, "check.", 6) == 0) {
+        rc = on_check_key(x, section, name, value);
+    } else if (section[0] == '\0') {
+        rc = fail(x->d, x->line, -EINVAL, "key '%s' outside any [section]", name);
+    } else {
+        rc = on_config_line(x, section, name, value);
+    }
+    x->rc = rc;
+    return rc < 0 ? 0 : 1;
+}
+
+static unsigned popcount(unsigned v)
+{
+    unsigned n = 0;
+    for (; v != 0; v &= v - 1u) {
+        n++;
+    }
+    return n;
+}
+
+/* The one bit of mask set in given, as an index from first; -1 for none, -2 for several. */
+static int one_of(unsigned given, unsigned first, size_t n)
+{
+    const unsigned mask = ((1u << n) - 1u) & ~((1u << first) - 1u);
+    const unsigned g = given & mask;
+    if (popcount(g) != 1u) {
+        return g == 0 ? -1 : -2;
+    }
+    int i = 0;
+    while ((g & (1u << i)) == 0) {
+        i++;
+    }
+    return i - (int)first;
+}
+
+static int check_event(scn_event *e, scn_diag *d)
+{
+    const int a = one_of(e->given, EVENT_FIRST_ACTION, N_KEYS(event_keys));
+    if (a < 0) {
+        return fail(d, e->line, -EINVAL, "[event.%s]: %s action (set, setpoint_rpm, silence, drop or corrupt)", e->name,
+                    a == -1 ? "needs one" : "has more than one");
+    }
+    if ((e->given & (1u << EVENT_AT)) == 0) {
+        return fail(d, e->line, -EINVAL, "[event.%s]: at = S is required", e->name);
+    }
+    e->action = (scn_action)(a + (int)SCN_ACT_SET);
+    if ((e->given & (1u << EVENT_RAMP)) != 0 && e->action != SCN_ACT_SET) {
+        return fail(d, e->line, -EINVAL, "[event.%s]: ramp goes with set only", e->name);
+    }
+    const double values[] = {0.0, e->setpoint_rpm, e->silence_s, e->drop_p, (double)e->corrupt_n};
+    e->value = values[a];
+    return 0;
+}
+
+/* "A:B" into two numbers; false when it is not two finite numbers. */
+static bool parse_pair(const char *text, double *a, double *b)
+{
+    char *end;
+    *a = strtod(text, &end);
+    if (end == text || *end != ':') {
+        return false;
+    }
+    const char *rest = end + 1;
+    *b = strtod(rest, &end);
+    return end != rest && *end == '\0' && isfinite(*a) && isfinite(*b);
+}
+
+/* Which signals a criterion admits when one is given, and the one it reads when omitted. */
+static int check_signal(scn_check *c, scn_diag *d)
+{
+    scn_signal only = SCN_SIG_COUNT;
+    switch (c->crit) {
+    case SCN_CRIT_SSI_MAX:
+        if (c->have_signal && c->signal != SCN_SIG_SSI && c->signal != SCN_SIG_BIT_RPM) {
+            return fail(d, c->line, -EINVAL, "[check.%s]: ssi_max reads the SSI of bit_rpm: signal ssi or bit_rpm",
+                        c->name);
+        }
+        c->signal = SCN_SIG_SSI;
+        return 0;
+    case SCN_CRIT_STUCK_TIME_MAX:
+        only = SCN_SIG_STUCK;
+        break;
+    case SCN_CRIT_FAULTS:
+        only = SCN_SIG_STATE;
+        break;
+    case SCN_CRIT_OVERRUNS_MAX:
+        if (c->have_signal) {
+            return fail(d, c->line, -EINVAL, "[check.%s]: overruns_max takes no signal", c->name);
+        }
+        return 0;
+    case SCN_CRIT_NONE:
+    case SCN_CRIT_MAX:
+    case SCN_CRIT_MIN:
+    case SCN_CRIT_MEAN_MAX:
+    case SCN_CRIT_MEAN_MIN:
+    case SCN_CRIT_SETTLE:
+        if (!c->have_signal) {
+            return fail(d, c->line, -EINVAL, "[check.%s]: %s needs signal = NAME", c->name,
+                        scn_criterion_name(c->crit));
+        }
+        return 0;
+    }
+    if (c->have_signal && c->signal != only) {
+        return fail(d, c->line, -EINVAL, "[check.%s]: %s reads signal %s", c->name, scn_criterion_name(c->crit),
+                    scn_signal_name(only));
+    }
+    c->signal = only;
+    return 0;
+}
+
+static int check_check(scn_check *c, scn_diag *d)
+{
+    const int k = one_of(c->given, CHECK_FIRST_CRIT, N_KEYS(check_keys));
+    if (k < 0) {
+        return fail(d, c->line, -EINVAL,
+                    "[check.%s]: %s criterion (max, min, mean_max, mean_min, ssi_max, "
+                    "stuck_time_max, settle, faults, overruns_max)",
+                    c->name, k == -1 ? "needs one" : "has more than one");
+    }
+    c->crit = (scn_criterion)(k + (int)SCN_CRIT_MAX);
+    c->have_signal = (c->given & (1u << CHECK_SIGNAL)) != 0;
+    const bool settle_max = (c->given & (1u << CHECK_SETTLE_MAX)) != 0;
+    if (settle_max != (c->crit == SCN_CRIT_SETTLE)) {
+        return fail(d, c->line, -EINVAL, "[check.%s]: settle = TARGET:TOL and settle_max = S go together", c->name);
+    }
+    if (c->crit == SCN_CRIT_SETTLE && (!parse_pair(c->settle, &c->target, &c->tol) || !(c->tol > 0.0))) {
+        return fail(d, c->line, -EINVAL, "[check.%s]: settle = '%s': expected TARGET:TOL with TOL > 0", c->name,
+                    c->settle);
+    }
+    if (c->window[0] != '\0' && (!parse_pair(c->window, &c->t0_s, &c->t1_s) || c->t0_s < 0.0 || c->t1_s <= c->t0_s)) {
+        return fail(d, c->line, -EINVAL, "[check.%s]: window = '%s': expected T0:T1 with 0 <= T0 < T1 (s)", c->name,
+                    c->window);
+    }
+    const double limits[] = {c->max,        c->min, c->mean_max,    c->mean_min, c->ssi_max, c->stuck_time_max,
+                             c->settle_max, 0.0,    c->overruns_max};
+    c->limit = limits[k];
+    return check_signal(c, d);
+}
+
+static const char *base_name(const char *path, char *buf, size_t len)
+{
+    const char *slash = strrchr(path, '/');
+    snprintf(buf, len, "%.*s", (int)(len - 1u), slash != NULL ? slash + 1 : path);
+    char *dot = strrchr(buf, '.');
+    if (dot != NULL && strcmp(dot, ".ini") == 0) {
+        *dot = '\0';
+    }
+    return buf;
+}
+
+static int check_all(scenario *s, scn_diag *d)
+{
+    if (!s->have_duration) {
+        return fail(d, 0, -EINVAL, "[scenario] duration = S is required");
+    }
+    if (s->name[0] == '\0') {
+        base_name(s->path, s->name, sizeof s->name);
+    }
+    for (size_t i = 0; i < s->n_events; i++) {
+        const int rc = check_event(&s->events[i], d);
+        if (rc < 0) {
+            return rc;
+        }
+    }
+    for (size_t i = 0; i < s->n_checks; i++) {
+        const int rc = check_check(&s->checks[i], d);
+        if (rc < 0) {
+            return rc;
+        }
+    }
+    return 0;
+}
+
+int scn_load(scenario *s, const char *path, scn_diag *d)
+{
+    memset(s, 0, sizeof *s);
+    memset(d, 0, sizeof *d);
+    snprintf(s->path, sizeof s->path, "%s", path);
+    snprintf(s->preset, sizeof s->preset, "field-wave");
+    snprintf(d->file, sizeof d->file, "%s", path);
+    FILE *f = fopen(path, "r");
+    if (f == NULL) {
+        return fail(d, 0, -EIO, "cannot open: %s", strerror(errno));
+    }
+    scn_reader x = {s, d, f, 0, 0, 0};
+    const int line = ini_parse_stream(read_line, &x, on_key, &x);
+    const int read_error = ferror(f);
+    fclose(f);
+    if (x.rc < 0) {
+        return x.rc;
+    }
+    if (line < 0 || read_error) {
+        return fail(d, 0, -EIO, "cannot read");
+    }
+    if (line > 0) {
+        return fail(d, line, -EINVAL, "syntax error (expected [section] or key = value)");
+    }
+    return check_all(s, d);
+}
+
+static bool section_known(const config *cfg, const char *key)
+{
+    const size_t len = strcspn(key, ".") + 1u;
+    for (size_t i = 0; i < config_key_count(cfg); i++) {
+        if (strncmp(config_key_at(cfg, i)->name, key, len) == 0) {
+            return true;
+        }
+    }
+    return false;
+}
+
+static int apply_lines(const scenario *s, config *cfg, scn_diag *d)
+{
+    for (size_t i = 0; i < s->n_lines; i++) {
+        const scn_line *l = &s->lines[i];
+        if (!section_known(cfg, l->key)) {
+            return fail(d, l->line, -EINVAL,
+                        "unknown section [%.*s] (scenario, event.NAME, check.NAME or a "
+                        "configuration section: drillhil config)",
+                        (int)strcspn(l->key, "."), l->key);
+        }
+        char origin[CONFIG_ORIGIN_MAX], msg[400];
+        const int n = snprintf(origin, sizeof origin, "%s:%d", s->path, l->line);
+        const int rc = config_set(cfg, l->key, l->value, origin, msg, sizeof msg);
+        if (rc < 0) {
+            const size_t skip = n > 0 && (size_t)n + 2u <= strlen(msg) ? (size_t)n + 2u : 0u;
+            return fail(d, l->line, rc, "%s", msg + skip);
+        }
+    }
+    return 0;
+}
+
+/* A set event's key (one that can change during a run) and its value through the key's own parser. */
+static int resolve_set(scn_event *e, const config *cfg, const sim_config *sc, scn_diag *d)
+{
+    const char *eq = strchr(e->set, '=');
+    const size_t klen = eq != NULL ? (size_t)(eq - e->set) : 0u;
+    for (size_t q = 0; q < N_KEYS(quantity_keys); q++) {
+        if (klen == strlen(quantity_keys[q]) && strncmp(e->set, quantity_keys[q], klen) == 0) {
+            const config_key *k = config_find(cfg, quantity_keys[q]);
+            sim_config scratch = *sc;
+            char why[200];
+            const int rc = k != NULL ? config_parse(k, &scratch, eq + 1, why, sizeof why) : -ENOENT;
+            if (rc < 0) {
+                return fail(d, e->set_line, rc, "set = %s: %s", e->set, k != NULL ? why : "no such key");
+            }
+            e->qty = (scn_quantity)q;
+            e->value = q == SCN_QTY_WOB ? scratch.wob_n : scratch.friction_scale;
+            return 0;
+        }
+    }
+    return fail(d, e->set_line, -EINVAL,
+                "set = '%s': expected section.key=value with a key that can change during a "
+                "run: bit.wob or bit.friction_scale",
+                e->set);
+}
+
+int scn_resolve(scenario *s, config *cfg, sim_config *sc, scn_diag *d)
+{
+    memset(d, 0, sizeof *d);
+    snprintf(d->file, sizeof d->file, "%s", s->path);
+    int rc = apply_lines(s, cfg, d);
+    if (rc < 0) {
+        return rc;
+    }
+    char msg[400];
+    if ((rc = sim_config_check(cfg, sc, msg, sizeof msg)) < 0) {
+        return fail(d, 0, rc, "%s", msg);
+    }
+    const double end = s->duration_s;
+    for (size_t i = 0; i < s->n_events; i++) {
+        scn_event *e = &s->events[i];
+        if (e->at_s > end + EPS_S) {
+            return fail(d, e->line, -EINVAL, "[event.%s]: at = %g s is after the end of the run (duration %g s)",
+                        e->name, e->at_s, end);
+        }
+        if (e->action == SCN_ACT_SET && (rc = resolve_set(e, cfg, sc, d)) < 0) {
+            return rc;
+        }
+    }
+    for (size_t i = 0; i < s->n_checks; i++) {
+        scn_check *c = &s->checks[i];
+        if (c->window[0] == '\0') {
+            c->t0_s = 0.0;
+            c->t1_s = end;
+        } else if (c->t1_s > end + EPS_S) {
+            return fail(d, c->line, -EINVAL, "[check.%s]: window %s ends after the run (duration %g s)", c->name,
+                        c->window, end);
+        }
+    }
+    return 0;
+}
+
+const char *scn_diag_format(const scn_diag *d, char *buf, size_t len)
+{
+    if (d->line > 0) {
+        snprintf(buf, len, "%s:%d: %s", d->file, d->line, d->msg);
+    } else {
+        snprintf(buf, len, "%s: %s", d->file, d->msg);
+    }
+    return buf;
+}

@@ -1,0 +1,171 @@
+/*
+ * scenario.h - controller test scenarios as INI files (prefix scn_), read with libinih like
+ * every configuration; `drillhil test` runs them (docs/testing.md has the format).
+ *
+ *     [scenario]   name, description, preset, duration (s), clock (lockstep|realtime),
+ *                  setpoint_rpm, controller (a command line, no shell), ready (TEXT)
+ *     [event.NAME] at (s) and one action: set = section.key=value (with ramp = s),
+ *                  setpoint_rpm = N, silence = S, drop = P, corrupt = N
+ *     [check.NAME] signal, window = T0:T1, and one criterion: max, min, mean_max, mean_min,
+ *                  ssi_max, stuck_time_max, settle = TARGET:TOL with settle_max, faults = none,
+ *                  overruns_max
+ *     [any other section]  configuration keys (drillhil config), applied over the preset.
+ *
+ * The fixed keys are configuration keys themselves (config/config.h tables targeting the
+ * structs below), so their values are parsed and range-checked by the one engine.
+ *
+ *     scenario s;  scn_diag d;
+ *     scn_load(&s, path, &d);                      syntax, fixed keys, one action/criterion each
+ *     preset_apply(s.preset, &sc); ...register sc, hc into cfg...
+ *     scn_resolve(&s, &cfg, &sc, &d);              configuration lines, set keys, times
+ *
+ * Errors (negative, d filled with the file, the line and one line of text; scn_diag_format
+ * writes "FILE:LINE: message"): -EIO the file cannot be read, -EINVAL syntax, an unknown key or
+ * section, two actions or criteria, none, a signal that does not fit the criterion, an event
+ * after the end, a window outside the run; -ERANGE a value out of range; -ENOSPC more events,
+ * checks or configuration lines than the limits below.
+ */
+#ifndef DRILLHIL_SIM_SCENARIO_H
+#define DRILLHIL_SIM_SCENARIO_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "config/config.h"
+#include "config/preset.h"
+
+#define SCN_NAME_MAX 64u
+#define SCN_TEXT_MAX 512u
+#define SCN_PATH_MAX 256u
+#define SCN_MAX_EVENTS 32u
+#define SCN_MAX_CHECKS 32u
+#define SCN_MAX_LINES 64u /* configuration lines */
+
+typedef enum { SCN_CLOCK_LOCKSTEP = 0, SCN_CLOCK_REALTIME = 1 } scn_clock;
+
+/* The trace columns a check may read (the CSV of a run, in this order). */
+typedef enum {
+    SCN_SIG_BIT_RPM = 0,
+    SCN_SIG_TOP_RPM,
+    SCN_SIG_TORQUE_MOTOR,
+    SCN_SIG_TORQUE_STRING,
+    SCN_SIG_TORQUE_BIT,
+    SCN_SIG_WOB,
+    SCN_SIG_SSI,
+    SCN_SIG_STUCK,
+    SCN_SIG_STATE,
+    SCN_SIG_COUNT
+} scn_signal;
+
+typedef enum {
+    SCN_ACT_NONE = 0,
+    SCN_ACT_SET,
+    SCN_ACT_SETPOINT,
+    SCN_ACT_SILENCE,
+    SCN_ACT_DROP,
+    SCN_ACT_CORRUPT
+} scn_action;
+
+/* The quantities a `set` event may change during a run, and their configuration keys. */
+typedef enum { SCN_QTY_WOB = 0, SCN_QTY_FRICTION_SCALE } scn_quantity;
+
+typedef enum {
+    SCN_CRIT_NONE = 0,
+    SCN_CRIT_MAX,
+    SCN_CRIT_MIN,
+    SCN_CRIT_MEAN_MAX,
+    SCN_CRIT_MEAN_MIN,
+    SCN_CRIT_SSI_MAX,
+    SCN_CRIT_STUCK_TIME_MAX,
+    SCN_CRIT_SETTLE,
+    SCN_CRIT_FAULTS,
+    SCN_CRIT_OVERRUNS_MAX
+} scn_criterion;
+
+typedef struct {
+    char name[SCN_NAME_MAX];
+    int line; /* of its section header */
+    double at_s;
+    scn_action action;
+    /* the fields as the keys fill them; scn_load/scn_resolve derive action and value */
+    char set[SCN_TEXT_MAX]; /* "section.key=value" */
+    double ramp_s;          /* set: 0 = a step */
+    double setpoint_rpm, silence_s, drop_p;
+    int corrupt_n;
+    int set_line;     /* line of the set key, for scn_resolve's messages */
+    scn_quantity qty; /* set: what changes (scn_resolve) */
+    double value;     /* set: the target value in SI units; drop: P; silence: S; corrupt: N */
+    unsigned given;   /* bit mask of the action keys seen */
+} scn_event;
+
+typedef struct {
+    char name[SCN_NAME_MAX];
+    int line;
+    scn_signal signal;
+    bool have_signal;
+    char window[SCN_NAME_MAX]; /* "T0:T1" as written; "" = the whole run */
+    double t0_s, t1_s;         /* resolved: the whole run when window is "" */
+    scn_criterion crit;
+    double limit;
+    char settle[SCN_NAME_MAX]; /* "TARGET:TOL" */
+    double target, tol;
+    int faults; /* 0 = none (the only choice) */
+    double max, min, mean_max, mean_min, ssi_max, stuck_time_max, settle_max, overruns_max;
+    unsigned given; /* bit mask of the criterion keys seen */
+} scn_check;
+
+typedef struct {
+    char key[SCN_NAME_MAX]; /* section.key */
+    char value[SCN_TEXT_MAX];
+    int line;
+} scn_line;
+
+typedef struct {
+    char path[SCN_PATH_MAX];
+    char name[SCN_NAME_MAX]; /* "" in the file: the file's base name without .ini */
+    char description[SCN_TEXT_MAX];
+    char preset[SCN_NAME_MAX]; /* default field-wave */
+    double duration_s;
+    int clock; /* scn_clock */
+    double setpoint_rpm;
+    char controller[SCN_TEXT_MAX]; /* "" = none: an external controller */
+    char ready[SCN_NAME_MAX];      /* "" = do not wait for a line */
+    bool have_duration;
+    scn_line lines[SCN_MAX_LINES];
+    size_t n_lines;
+    scn_event events[SCN_MAX_EVENTS];
+    size_t n_events;
+    scn_check checks[SCN_MAX_CHECKS];
+    size_t n_checks;
+} scenario;
+
+typedef struct {
+    char file[SCN_PATH_MAX];
+    int line; /* 0 = the file as a whole */
+    char msg[400];
+} scn_diag;
+
+/** Column name of a signal ("bit_rpm"); "?" out of range. */
+const char *scn_signal_name(scn_signal s);
+
+/** Criterion key ("ssi_max", "settle", "faults"). */
+const char *scn_criterion_name(scn_criterion c);
+
+/** Configuration key a set event changes ("bit.wob"). */
+const char *scn_quantity_key(scn_quantity q);
+
+/** Reads and checks path (see above). 0 or negative with d filled. */
+int scn_load(scenario *s, const char *path, scn_diag *d);
+
+/**
+ * Applies the configuration lines to cfg (which writes sc; each key's origin becomes
+ * "FILE:LINE"), then checks what needs the configuration: the set events' keys and values,
+ * event times and check windows against the duration. sc must hold the scenario's preset.
+ * 0 or negative with d filled.
+ */
+int scn_resolve(scenario *s, config *cfg, sim_config *sc, scn_diag *d);
+
+/** "FILE:LINE: message" (or "FILE: message") into buf; returns buf. */
+const char *scn_diag_format(const scn_diag *d, char *buf, size_t len);
+
+#endif
