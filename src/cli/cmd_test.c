@@ -32,12 +32,11 @@
 #define READY_TIMEOUT_S 30.0
 #define STALL_S 20.0
 
-static volatile sig_atomic_t stop_requested;
+static volatile sig_atomic_t stop_signal; /* the signal that asked to stop; 0 = none */
 
 static void on_signal(int sig)
 {
-    (void)sig;
-    stop_requested = 1;
+    stop_signal = sig;
 }
 
 typedef struct {
@@ -99,26 +98,13 @@ static int parse_options(int argc, char **argv, test_options *o)
     int c;
     optind = 0;
     while ((c = getopt_long(argc, argv, "+:h", long_options, NULL)) != -1) {
-        switch (c) {
-        case 'h':
+        const char **value[] = {&o->iface, &o->controller, &o->junit, &o->out, &o->dbc}; /* OPT_* order */
+        if (c >= OPT_IFACE && c <= OPT_DBC) {
+            *value[c - OPT_IFACE] = optarg;
+        } else if (c == 'h') {
             usage(stdout);
             return 1;
-        case OPT_IFACE:
-            o->iface = optarg;
-            break;
-        case OPT_CONTROLLER:
-            o->controller = optarg;
-            break;
-        case OPT_JUNIT:
-            o->junit = optarg;
-            break;
-        case OPT_OUT:
-            o->out = optarg;
-            break;
-        case OPT_DBC:
-            o->dbc = optarg;
-            break;
-        default:
+        } else {
             cli_option_error(PROG, c, argv, long_options);
             return -EINVAL;
         }
@@ -255,7 +241,7 @@ static void run_one(test_case *t, const test_options *o, const run_files *rf, ri
         rc = start_controller(t, o, rf, &pid, out->why, sizeof out->why);
     }
     if (rc == 0) {
-        tb_run run = {&t->scn, rg, o->iface, trace, rec, pid, STALL_S, &stop_requested, 0};
+        tb_run run = {&t->scn, rg, o->iface, trace, rec, pid, STALL_S, &stop_signal, 0};
         rc = tb_run_scenario(&run, out->why, sizeof out->why);
         pid = run.controller_pid;
     }
@@ -381,7 +367,7 @@ int cmd_test(int argc, char **argv)
         for (size_t k = 0; k < n; k++) {
             out[k] = (tr_outcome){.scn = &cases[k].scn, .error = true, .why = "not run: interrupted"};
         }
-        for (size_t k = 0; k < n && !stop_requested; k++) {
+        for (size_t k = 0; k < n && !stop_signal; k++) {
             test_scenario(&cases[k], &o, &out[k]);
         }
         rc = report(&o, out, n);

@@ -19,7 +19,7 @@
 
 #define EPS_S 1e-9
 #define BEACON_NS 100000000LL   /* the start beacon's repeat, wall time */
-#define RX_SLICE_NS 100000000LL /* longest receive before the stop flag and the controller are looked at */
+#define RX_SLICE_NS 200000000LL /* longest receive before the stop flag and the controller are looked at */
 #define LOCKSTEP_SEND_WAIT_US 200000
 #define REALTIME_SEND_WAIT_US 500
 #define MAX_RX_PER_DEADLINE 256u
@@ -223,8 +223,8 @@ static int handle_frame(bench *b, const can_msg *f, char *err, size_t err_len)
 /* Between receives: the stop flag and the controller. */
 static int still_going(const bench *b, char *err, size_t err_len)
 {
-    if (*b->run->stop) {
-        snprintf(err, err_len, "interrupted");
+    if (*b->run->stop != 0) {
+        snprintf(err, err_len, "interrupted (signal %d)", (int)*b->run->stop);
         return -EINTR;
     }
     int status;

@@ -41,7 +41,7 @@ typedef struct {
     vrd_record *rec;               /* set up for the run's periods */
     pid_t controller_pid;          /* watched during the run; 0 = none (an external controller) */
     double stall_s;                /* longest wall-clock wait for a frame once running */
-    volatile sig_atomic_t *stop;   /* set by a signal handler: the run ends with -EINTR */
+    volatile sig_atomic_t *stop;   /* a signal number set by a handler: the run ends with -EINTR */
     unsigned long long tx_dropped; /* frames the socket could not send */
 } tb_run;
 

@@ -51,24 +51,14 @@ static int close_out(const char *path, FILE *f, char *err, size_t err_len)
 /* Text as XML attribute or element content. */
 static void xml(FILE *f, const char *s)
 {
+    static const char special[] = "<>&\"";
+    static const char *const entity[] = {"&lt;", "&gt;", "&amp;", "&quot;"};
     for (; *s != '\0'; s++) {
-        switch (*s) {
-        case '<':
-            fputs("&lt;", f);
-            break;
-        case '>':
-            fputs("&gt;", f);
-            break;
-        case '&':
-            fputs("&amp;", f);
-            break;
-        case '"':
-            fputs("&quot;", f);
-            break;
-        default:
-            if ((unsigned char)*s >= 0x20u || *s == '\t') {
-                fputc(*s, f);
-            }
+        const char *k = strchr(special, *s);
+        if (k != NULL) {
+            fputs(entity[k - special], f);
+        } else if ((unsigned char)*s >= 0x20u || *s == '\t') {
+            fputc(*s, f); /* other control characters are not allowed in XML 1.0 */
         }
     }
 }

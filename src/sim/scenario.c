@@ -166,74 +166,87 @@ static long fixed_key(scn_reader *x, const char *section, const config_key *keys
     return i;
 }
 
-/* The named item of a [event.NAME] / [check.NAME] section, created on its first key. */
-static void *named_item(scn_reader *x, const char *kind, const char *name, void *items, size_t size, size_t *n,
-                        size_t max)
+/* What [event.NAME] and [check.NAME] sections have in common: named items of a fixed array,
+ * each with its section's line and a bit mask of the keys seen. */
+typedef struct {
+    const char *kind; /* "event", "check" */
+    size_t size, line_off, given_off, max;
+    const config_key *keys;
+    size_t n_keys;
+} item_kind;
+
+static const item_kind event_kind = {
+    "event",        sizeof(scn_event), offsetof(scn_event, line), offsetof(scn_event, given),
+    SCN_MAX_EVENTS, event_keys,        N_KEYS(event_keys)};
+static const item_kind check_kind = {
+    "check",        sizeof(scn_check), offsetof(scn_check, line), offsetof(scn_check, given),
+    SCN_MAX_CHECKS, check_keys,        N_KEYS(check_keys)};
+
+/* The item named by the section (created on its first key), or NULL with x->rc set. */
+static char *named_item(scn_reader *x, const item_kind *k, const char *name, char *items, size_t *n)
 {
-    char *base = items;
     for (size_t i = 0; i < *n; i++) {
-        if (strcmp(base + i * size, name) == 0) {
-            return base + i * size;
+        if (strcmp(items + i * k->size, name) == 0) {
+            return items + i * k->size;
         }
     }
     if (name[0] == '\0' || strlen(name) >= SCN_NAME_MAX) {
-        x->rc = fail(x->d, x->line, -EINVAL, "[%s.NAME]: a name of 1..%u characters is needed", kind,
+        x->rc = fail(x->d, x->line, -EINVAL, "[%s.NAME]: a name of 1..%u characters is needed", k->kind,
                      SCN_NAME_MAX - 1u);
         return NULL;
     }
-    if (*n == max) {
-        x->rc = fail(x->d, x->line, -ENOSPC, "more than %zu [%s.*] sections", max, kind);
+    if (*n == k->max) {
+        x->rc = fail(x->d, x->line, -ENOSPC, "more than %zu [%s.*] sections", k->max, k->kind);
         return NULL;
     }
-    char *item = base + (*n)++ * size;
-    memset(item, 0, size);
+    char *item = items + (*n)++ * k->size;
+    memset(item, 0, k->size);
     snprintf(item, SCN_NAME_MAX, "%s", name);
+    int line = x->section_line;
+    memcpy(item + k->line_off, &line, sizeof line);
     return item;
+}
+
+/* One key of an item's section: parsed into the item, seen once only. Its index, or negative. */
+static long item_key(scn_reader *x, const item_kind *k, char *items, size_t *n, const char *section, const char *name,
+                     const char *value, char **out)
+{
+    char *item = named_item(x, k, section + strlen(k->kind) + 1u, items, n);
+    *out = item;
+    if (item == NULL) {
+        return x->rc;
+    }
+    const long i = fixed_key(x, section, k->keys, k->n_keys, item, name, value);
+    if (i < 0) {
+        return i;
+    }
+    unsigned given;
+    memcpy(&given, item + k->given_off, sizeof given);
+    if ((given & (1u << i)) != 0) {
+        return fail(x->d, x->line, -EINVAL, "%s given twice in [%s]", name, section);
+    }
+    given |= 1u << i;
+    memcpy(item + k->given_off, &given, sizeof given);
+    return i;
 }
 
 static int on_event_key(scn_reader *x, const char *section, const char *name, const char *value)
 {
     scenario *s = x->s;
-    scn_event *e = named_item(x, "event", section + 6, s->events, sizeof s->events[0], &s->n_events, SCN_MAX_EVENTS);
-    if (e == NULL) {
-        return x->rc;
+    char *item;
+    const long i = item_key(x, &event_kind, (char *)s->events, &s->n_events, section, name, value, &item);
+    if (i == (long)EVENT_FIRST_ACTION) {
+        ((scn_event *)(void *)item)->set_line = x->line;
     }
-    if (e->line == 0) {
-        e->line = x->section_line;
-    }
-    const long i = fixed_key(x, section, event_keys, N_KEYS(event_keys), e, name, value);
-    if (i < 0) {
-        return (int)i;
-    }
-    if ((e->given & (1u << i)) != 0) {
-        return fail(x->d, x->line, -EINVAL, "%s given twice in [%s]", name, section);
-    }
-    e->given |= 1u << i;
-    if ((unsigned)i == EVENT_FIRST_ACTION) {
-        e->set_line = x->line;
-    }
-    return 0;
+    return i < 0 ? (int)i : 0;
 }
 
 static int on_check_key(scn_reader *x, const char *section, const char *name, const char *value)
 {
     scenario *s = x->s;
-    scn_check *c = named_item(x, "check", section + 6, s->checks, sizeof s->checks[0], &s->n_checks, SCN_MAX_CHECKS);
-    if (c == NULL) {
-        return x->rc;
-    }
-    if (c->line == 0) {
-        c->line = x->section_line;
-    }
-    const long i = fixed_key(x, section, check_keys, N_KEYS(check_keys), c, name, value);
-    if (i < 0) {
-        return (int)i;
-    }
-    if ((c->given & (1u << i)) != 0) {
-        return fail(x->d, x->line, -EINVAL, "%s given twice in [%s]", name, section);
-    }
-    c->given |= 1u << i;
-    return 0;
+    char *item;
+    const long i = item_key(x, &check_kind, (char *)s->checks, &s->n_checks, section, name, value, &item);
+    return i < 0 ? (int)i : 0;
 }
 
 static int on_config_line(scn_reader *x, const char *section, const char *name, const char *value)

@@ -10,6 +10,12 @@
 
 #define EDGE_S 1e-9 /* window ends are inclusive: sample times carry rounding only */
 
+/* A duration on the nanosecond grid: 3 x 0.1 s compares equal to a limit of 0.3 s. */
+static double whole_ns(double s)
+{
+    return round(s * 1e9) / 1e9;
+}
+
 int vrd_init(vrd_record *r, size_t cap, double period_s)
 {
     memset(r, 0, sizeof *r);
@@ -98,7 +104,7 @@ static double longest_run(const double *x, size_t a, size_t b, double period_s)
         cur = x[i] > 0.5 ? cur + 1u : 0u;
         best = cur > best ? cur : best;
     }
-    return (double)best * period_s;
+    return whole_ns((double)best * period_s);
 }
 
 static double settle_time(const vrd_record *r, const scn_check *c, const double *x, size_t a, size_t b)
@@ -108,7 +114,7 @@ static double settle_time(const vrd_record *r, const scn_check *c, const double 
     }
     for (size_t i = b + 1u; i-- > a;) {
         if (fabs(x[i] - c->target) > c->tol) {
-            return r->t[i + 1u] - c->t0_s; /* the first sample of the final stay inside */
+            return whole_ns(r->t[i + 1u] - c->t0_s); /* the first sample of the final stay inside */
         }
     }
     return 0.0;

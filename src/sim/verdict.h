@@ -16,6 +16,7 @@
  *   faults = none        the number of samples in the FAULT state; pass when 0
  *   overruns_max         the overruns counted during the window; pass when <= the limit
  *
+ * Durations are rounded to whole nanoseconds (so that 3 periods of 0.1 s meet a limit of 0.3 s).
  * A window with no sample fails with the value NaN. Memory: vrd_init allocates the columns
  * (the set-up, before the run); vrd_push does not allocate.
  *

@@ -1,0 +1,258 @@
+/* test_scenario.c - scenario files (sim/scenario.h): what is read, each refusal with its line;
+ * the checks (sim/verdict.h) on hand-made signals, the edges of a window included. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "config/hil.h"
+#include "config/preset.h"
+#include "sim/scenario.h"
+#include "sim/verdict.h"
+
+static char path[256];
+
+static void write_file(const char *text)
+{
+    const char *tmp = getenv("TMPDIR");
+    snprintf(path, sizeof path, "%s/scenario-XXXXXX.ini", tmp != NULL ? tmp : "/tmp");
+    const int fd = mkstemps(path, 4);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+typedef struct {
+    scenario s;
+    sim_config sc;
+    hil_config hc;
+    config cfg;
+    scn_diag d;
+} fixture;
+
+/* Loads and resolves text; the return code of the first step that refused it. */
+static int load(fixture *fx, const char *text)
+{
+    write_file(text);
+    int rc = scn_load(&fx->s, path, &fx->d);
+    if (rc == 0) {
+        assert_int_equal(preset_apply(fx->s.preset, &fx->sc), 0);
+        hil_config_default(&fx->hc);
+        config_init(&fx->cfg);
+        assert_int_equal(sim_config_register(&fx->cfg, &fx->sc), 0);
+        assert_int_equal(hil_config_register(&fx->cfg, &fx->hc), 0);
+        rc = scn_resolve(&fx->s, &fx->cfg, &fx->sc, &fx->d);
+    }
+    unlink(path);
+    return rc;
+}
+
+#define HEAD "[scenario]\nduration = 10\n" /* lines 1, 2 */
+
+static void test_reads_everything(void **state)
+{
+    (void)state;
+    fixture *fx = calloc(1, sizeof *fx);
+    assert_non_null(fx);
+    const char *text = HEAD "setpoint_rpm = 80\ndescription = first line\n    second line\n"
+                            "controller = drive-fw --iface {iface}\nready = law=\n"
+                            "[bit]\nwob = 90000\n[loop]\ncmd_timeout = 20\n"
+                            "[event.harder]\nat = 2\nset = bit.friction_scale=1.5\nramp = 3\n"
+                            "[event.rpm]\nat = 4\nsetpoint_rpm = 100\n"
+                            "[event.quiet]\nat = 5\nsilence = 0.5\n"
+                            "[event.lossy]\nat = 6\ndrop = 0.25\n"
+                            "[event.bad]\nat = 7\ncorrupt = 3\n"
+                            "[check.ssi]\nwindow = 5:10\nssi_max = 0.5\n"
+                            "[check.settle]\nsignal = top_rpm\nsettle = 100:5\nsettle_max = 2\nwindow = 4:10\n"
+                            "[check.f]\nfaults = none\n[check.o]\novverruns_max = 1\n";
+    assert_int_equal(load(fx, text), -EINVAL); /* the typo: an unknown key of [check.o] */
+    assert_int_equal(fx->d.line, 39);
+    assert_non_null(strstr(fx->d.msg, "unknown key 'ovverruns_max' in [check.o]"));
+    char fixed[2048];
+    const char *typo = strstr(text, "ovverruns_max");
+    snprintf(fixed, sizeof fixed, "%.*so%s", (int)(typo - text), text, typo + 2);
+    const int rc_fixed = load(fx, fixed);
+    if (rc_fixed != 0) {
+        char m[800];
+        fail_msg("%s", scn_diag_format(&fx->d, m, sizeof m));
+    }
+    const scenario *s = &fx->s;
+    assert_true(strncmp(s->name, "scenario-", 9) == 0); /* named after its file */
+    assert_string_equal(s->description, "first line second line");
+    assert_string_equal(s->controller, "drive-fw --iface {iface}");
+    assert_true(s->setpoint_rpm == 80.0 && s->duration_s == 10.0 && fx->sc.wob_n == 90000.0);
+    assert_int_equal(fx->hc.cmd_timeout_periods, 20);
+    assert_string_equal(config_origin(&fx->cfg, "bit.wob"), strcat(strcpy(fixed, path), ":9"));
+    assert_int_equal(s->n_events, 5);
+    assert_int_equal(s->events[0].action, SCN_ACT_SET);
+    assert_int_equal(s->events[0].qty, SCN_QTY_FRICTION_SCALE);
+    assert_true(s->events[0].value == 1.5 && s->events[0].ramp_s == 3.0);
+    assert_true(s->events[1].action == SCN_ACT_SETPOINT && s->events[1].value == 100.0);
+    assert_true(s->events[2].action == SCN_ACT_SILENCE && s->events[2].value == 0.5);
+    assert_true(s->events[3].action == SCN_ACT_DROP && s->events[3].value == 0.25);
+    assert_true(s->events[4].action == SCN_ACT_CORRUPT && s->events[4].value == 3.0);
+    assert_int_equal(s->n_checks, 4);
+    assert_true(s->checks[0].crit == SCN_CRIT_SSI_MAX && s->checks[0].signal == SCN_SIG_SSI);
+    assert_true(s->checks[1].crit == SCN_CRIT_SETTLE && s->checks[1].target == 100.0 && s->checks[1].tol == 5.0);
+    assert_true(s->checks[1].limit == 2.0 && s->checks[1].t0_s == 4.0);
+    assert_true(s->checks[2].crit == SCN_CRIT_FAULTS && s->checks[2].t0_s == 0.0 && s->checks[2].t1_s == 10.0);
+    assert_true(s->checks[3].crit == SCN_CRIT_OVERRUNS_MAX && s->checks[3].limit == 1.0);
+    free(fx);
+}
+
+/* Every refusal, with the line it names and a piece of its message. */
+static void test_refusals(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *text;
+        int rc, line;
+        const char *msg;
+    } bad[] = {
+        {"[scenario]\nname = x\n", -EINVAL, 0, "duration = S is required"},
+        {HEAD "colour = red\n", -EINVAL, 3, "unknown key 'colour' in [scenario]"},
+        {HEAD "duration = -1\n", -ERANGE, 3, "duration: -1 is out of range"},
+        {HEAD "clock = fast\n", -EINVAL, 3, "clock"},
+        {HEAD "[nosuch]\nkey = 1\n", -EINVAL, 4, "unknown section [nosuch]"},
+        {HEAD "[bit]\nnosuch = 1\n", -ENOENT, 4, "unknown key 'bit.nosuch'"},
+        {HEAD "[bit]\nwob = -5\n", -ERANGE, 4, "bit.wob: -5 is out of range"},
+        {HEAD "this is not ini\n", -EINVAL, 3, "syntax error"},
+        {HEAD "[event.e]\nat = 1\n", -EINVAL, 3, "[event.e]: needs one action"},
+        {HEAD "[event.e]\nat = 1\nsilence = 1\ndrop = 0.5\n", -EINVAL, 3, "has more than one"},
+        {HEAD "[event.e]\nsilence = 1\n", -EINVAL, 3, "at = S is required"},
+        {HEAD "[event.e]\nat = 11\nsilence = 1\n", -EINVAL, 3, "after the end of the run"},
+        {HEAD "[event.e]\nat = 1\ndrop = 1.5\n", -ERANGE, 5, "drop: 1.5 is out of range"},
+        {HEAD "[event.e]\nat = 1\nset = plant.damping=3\n", -EINVAL, 5, "can change during a run"},
+        {HEAD "[event.e]\nat = 1\nset = bit.wob=heavy\n", -EINVAL, 5, "'heavy' is not a number"},
+        {HEAD "[event.e]\nat = 1\nsilence = 1\nramp = 2\n", -EINVAL, 3, "ramp goes with set only"},
+        {HEAD "[event.e]\nat = 1\nat = 2\ncorrupt = 1\n", -EINVAL, 5, "at given twice"},
+        {HEAD "[event.]\nat = 1\n", -EINVAL, 4, "a name of"},
+        {HEAD "[check.c]\nsignal = bit_rpm\n", -EINVAL, 3, "needs one criterion"},
+        {HEAD "[check.c]\nsignal = bit_rpm\nmax = 1\nmin = 0\n", -EINVAL, 3, "more than one criterion"},
+        {HEAD "[check.c]\nmax = 1\n", -EINVAL, 3, "max needs signal"},
+        {HEAD "[check.c]\nsignal = rpm\nmax = 1\n", -EINVAL, 4, "signal"},
+        {HEAD "[check.c]\nsignal = wob\nssi_max = 1\n", -EINVAL, 3, "ssi_max reads the SSI"},
+        {HEAD "[check.c]\nsignal = wob\nstuck_time_max = 1\n", -EINVAL, 3, "reads signal stuck"},
+        {HEAD "[check.c]\nsignal = wob\nfaults = none\n", -EINVAL, 3, "reads signal state"},
+        {HEAD "[check.c]\nfaults = some\n", -EINVAL, 4, "faults"},
+        {HEAD "[check.c]\nsignal = wob\novverruns_max = 1\n", -EINVAL, 5, "unknown key"},
+        {HEAD "[check.c]\nsignal = wob\noverruns_max = 1\n", -EINVAL, 3, "takes no signal"},
+        {HEAD "[check.c]\nsignal = wob\nsettle = 1:2\n", -EINVAL, 3, "go together"},
+        {HEAD "[check.c]\nsignal = wob\nsettle = 1\nsettle_max = 2\n", -EINVAL, 3, "expected TARGET:TOL"},
+        {HEAD "[check.c]\nsignal = wob\nsettle = 1:0\nsettle_max = 2\n", -EINVAL, 3, "TOL > 0"},
+        {HEAD "[check.c]\nsignal = wob\nwindow = 5:4\nmax = 1\n", -EINVAL, 3, "0 <= T0 < T1"},
+        {HEAD "[check.c]\nsignal = wob\nwindow = 2:11\nmax = 1\n", -EINVAL, 3, "ends after the run"},
+        {HEAD "[check.c]\nsignal = wob\nwindow = a:b\nmax = 1\n", -EINVAL, 3, "expected T0:T1"},
+    };
+    fixture *fx = calloc(1, sizeof *fx);
+    assert_non_null(fx);
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        const int rc = load(fx, bad[i].text);
+        char msg[800];
+        scn_diag_format(&fx->d, msg, sizeof msg);
+        if (rc != bad[i].rc || fx->d.line != bad[i].line || strstr(fx->d.msg, bad[i].msg) == NULL) {
+            fail_msg("case %zu: rc %d line %d: %s", i, rc, fx->d.line, msg);
+        }
+        char want[300];
+        snprintf(want, sizeof want, bad[i].line > 0 ? "%s:%d: " : "%s: ", path, bad[i].line);
+        assert_true(strncmp(msg, want, strlen(want)) == 0);
+    }
+    assert_int_equal(scn_load(&fx->s, "/nonexistent/x.ini", &fx->d), -EIO);
+    free(fx);
+}
+
+/* A hand-made record: 0.1 s period, times 0, 0.1, ... 1.0 (11 samples). */
+static void record(vrd_record *r, const double *x, const double *state, scn_signal sig)
+{
+    assert_int_equal(vrd_init(r, 11, 0.1), 0);
+    for (int i = 0; i <= 10; i++) {
+        double v[SCN_SIG_COUNT] = {0};
+        v[sig] = x[i];
+        v[SCN_SIG_STATE] = state != NULL ? state[i] : 2.0;
+        assert_int_equal(vrd_push(r, 0.1 * i, v, (double)(i / 4)), 0);
+    }
+    double extra[SCN_SIG_COUNT] = {0};
+    assert_int_equal(vrd_push(r, 2.0, extra, 0.0), -ENOSPC);
+}
+
+static vrd_result eval(const vrd_record *r, scn_criterion crit, scn_signal sig, double t0, double t1, double limit)
+{
+    scn_check c = {.crit = crit, .signal = sig, .t0_s = t0, .t1_s = t1, .limit = limit, .target = 5.0, .tol = 1.0};
+    return vrd_evaluate(&c, r);
+}
+
+static void test_criteria(void **state)
+{
+    (void)state;
+    vrd_record r;
+    /* samples:          0    .1   .2   .3   .4   .5   .6   .7   .8   .9   1.0 */
+    const double x[] = {9.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 5.0, 5.5, 4.5, 5.0};
+    record(&r, x, NULL, SCN_SIG_BIT_RPM);
+    /* window edges are inclusive: [0.1, 0.3] holds 1, 2, 3 */
+    vrd_result v = eval(&r, SCN_CRIT_MAX, SCN_SIG_BIT_RPM, 0.1, 0.3, 3.0);
+    assert_true(v.pass && v.value == 3.0 && v.limit == 3.0);
+    assert_false(eval(&r, SCN_CRIT_MAX, SCN_SIG_BIT_RPM, 0.0, 0.3, 3.0).pass); /* 9 at t = 0 */
+    v = eval(&r, SCN_CRIT_MIN, SCN_SIG_BIT_RPM, 0.1, 0.3, 1.0);
+    assert_true(v.pass && v.value == 1.0);
+    assert_false(eval(&r, SCN_CRIT_MIN, SCN_SIG_BIT_RPM, 0.1, 0.3, 1.5).pass);
+    v = eval(&r, SCN_CRIT_MEAN_MAX, SCN_SIG_BIT_RPM, 0.1, 0.3, 2.0);
+    assert_true(v.pass && fabs(v.value - 2.0) < 1e-12);
+    assert_false(eval(&r, SCN_CRIT_MEAN_MIN, SCN_SIG_BIT_RPM, 0.1, 0.3, 2.5).pass);
+    assert_true(eval(&r, SCN_CRIT_MEAN_MIN, SCN_SIG_BIT_RPM, 0.1, 0.3, 2.0).pass);
+    /* settle at 5 +- 1 from 0.1: last outside is 0.3 (3), so from 0.4 on: 0.3 s */
+    v = eval(&r, SCN_CRIT_SETTLE, SCN_SIG_BIT_RPM, 0.1, 1.0, 0.3);
+    assert_true(v.pass && fabs(v.value - 0.3) < 1e-12);
+    assert_false(eval(&r, SCN_CRIT_SETTLE, SCN_SIG_BIT_RPM, 0.1, 1.0, 0.25).pass);
+    assert_true(eval(&r, SCN_CRIT_SETTLE, SCN_SIG_BIT_RPM, 0.5, 1.0, 0.0).value == 0.0); /* never leaves */
+    v = eval(&r, SCN_CRIT_SETTLE, SCN_SIG_BIT_RPM, 0.1, 0.3, 10.0); /* ends outside: never settled */
+    assert_true(isinf(v.value) && !v.pass);
+    /* no sample in the window: NaN, a failure */
+    v = eval(&r, SCN_CRIT_MAX, SCN_SIG_BIT_RPM, 0.31, 0.39, 100.0);
+    assert_true(isnan(v.value) && !v.pass);
+    /* overruns during [0.4, 1.0]: the count goes 0 0 0 0 1 1 1 1 2 2 2: 2 - 0 */
+    v = eval(&r, SCN_CRIT_OVERRUNS_MAX, SCN_SIG_BIT_RPM, 0.4, 1.0, 2.0);
+    assert_true(v.pass && v.value == 2.0);
+    assert_true(eval(&r, SCN_CRIT_OVERRUNS_MAX, SCN_SIG_BIT_RPM, 0.5, 0.7, 0.0).pass);
+    vrd_free(&r);
+
+    const double stuck[] = {1, 1, 0, 1, 1, 1, 0, 0, 1, 1, 0};
+    const double st[] = {2, 2, 2, 2, 2, 3, 3, 2, 2, 2, 2};
+    record(&r, stuck, st, SCN_SIG_STUCK);
+    v = eval(&r, SCN_CRIT_STUCK_TIME_MAX, SCN_SIG_STUCK, 0.0, 1.0, 0.3);
+    assert_true(v.pass && fabs(v.value - 0.3) < 1e-12); /* 0.3..0.5: three samples */
+    v = eval(&r, SCN_CRIT_STUCK_TIME_MAX, SCN_SIG_STUCK, 0.4, 1.0, 0.15); /* the run cut by the window */
+    assert_true(!v.pass && fabs(v.value - 0.2) < 1e-12);
+    v = eval(&r, SCN_CRIT_FAULTS, SCN_SIG_STATE, 0.0, 1.0, 0.0);
+    assert_true(!v.pass && v.value == 2.0);
+    assert_true(eval(&r, SCN_CRIT_FAULTS, SCN_SIG_STATE, 0.0, 0.4, 0.0).pass);
+    assert_true(eval(&r, SCN_CRIT_FAULTS, SCN_SIG_STATE, 0.7, 1.0, 0.0).pass); /* edge: 0.6 is outside */
+    vrd_free(&r);
+
+    const double sv[] = {0, 0, 0, 0.5, 0.9, 1.2, 0.7, 0.4, 0.3, 0.2, 0.1};
+    record(&r, sv, NULL, SCN_SIG_SSI);
+    v = eval(&r, SCN_CRIT_SSI_MAX, SCN_SIG_SSI, 0.6, 1.0, 0.7);
+    assert_true(v.pass && v.value == 0.7);
+    assert_false(eval(&r, SCN_CRIT_SSI_MAX, SCN_SIG_SSI, 0.5, 1.0, 0.7).pass);
+    vrd_free(&r);
+    assert_int_equal(vrd_init(&r, 0, 0.1), -EINVAL);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_reads_everything),
+        cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_criteria),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
