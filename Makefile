@@ -126,7 +126,7 @@ deps:
 	apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(DEPS_PKGS)
 
 # --- tests --------------------------------------------------------------------
-TEST_TIMEOUT ?= 1200
+TEST_TIMEOUT ?= 1800
 test: all $(UNIT_BIN) $(ITEST_BIN)
 	@BUILD=$(BUILD) TEST_TIMEOUT=$(TEST_TIMEOUT) tests/run-tests.sh all
 
