@@ -2,8 +2,10 @@
  * cmd_config.c - `drillhil config`: every configuration key with its type, unit, range, value
  * in each preset and documentation; --markdown writes docs/configuration.md.
  */
+#include <errno.h>
 #include <getopt.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 #include "cli/cli_config.h"
 #include "cli/commands.h"
@@ -56,12 +58,15 @@ static const char *type_name(config_type t)
     }
 }
 
-/* The [sim]/[plant]/[bit]/[drive] keys with their value in every preset. */
-static void print_sim_keys(int markdown)
+/* The [sim]/[plant]/[bit]/[drive] keys with their value in every preset (a column each: the
+ * table grows with the presets, none is left out). -ENOMEM when the columns cannot be held. */
+static int print_sim_keys(int markdown)
 {
-    enum { MAX_PRESETS = 8 };
-    sim_config values[MAX_PRESETS];
-    const size_t np = preset_count() < MAX_PRESETS ? preset_count() : MAX_PRESETS;
+    const size_t np = preset_count();
+    sim_config *values = calloc(np, sizeof *values);
+    if (values == NULL) {
+        return -ENOMEM;
+    }
     for (size_t p = 0; p < np; p++) {
         (void)preset_apply(preset_at(p)->name, &values[p]);
     }
@@ -103,6 +108,8 @@ static void print_sim_keys(int markdown)
             printf("\n    %s\n", keys[i].doc);
         }
     }
+    free(values);
+    return 0;
 }
 
 /* drillhil run's own keys: the same in every preset, one default column. */
@@ -158,7 +165,14 @@ int cmd_config(int argc, char **argv)
         fprintf(stderr, "drillhil config: unexpected argument '%s'\n", argv[optind]);
         return 2;
     }
-    print_sim_keys(markdown);
+    if (print_sim_keys(markdown) < 0) {
+        fprintf(stderr, "drillhil config: out of memory for %zu preset columns\n", preset_count());
+        return 1;
+    }
     print_hil_keys(markdown);
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        perror("drillhil config: write");
+        return 1;
+    }
     return 0;
 }

@@ -37,6 +37,11 @@ printf '[plant]\nj_top = -1\n' >"$tmp/bad.ini"
 expect2 "$tmp/bad.ini:2: plant.j_top:" --config "$tmp/bad.ini"
 
 "$D" config --markdown | cmp -s - docs/configuration.md || fail "docs/configuration.md is stale: run make docs"
+# Every preset has its column in the table (the list used to stop at 8 presets).
+presets=$("$D" presets | awk '{print $1}' | tr '\n' ' ')
+header=$("$D" config --markdown | grep -m1 '^| key |' | tr -d '|' | awk '{for (i = 5; i < NF; i++) printf "%s ", $i}')
+[ "$presets" = "$header" ] || fail "config columns '$header' are not the presets '$presets'"
+"$D" config >/dev/full 2>/dev/null && fail "config to a full device exited 0"
 
 for p in seed-lab field-2dof field-lumped field-wave; do
     "$D" batch --preset "$p" --duration 5 --csv "$tmp/$p.1" 2>/dev/null
