@@ -28,6 +28,21 @@ static int set_int_opt(int fd, int level, int name, int value)
     return setsockopt(fd, level, name, &value, sizeof value) == 0 ? 0 : -errno;
 }
 
+/* The kernel doubles the value asked for (its bookkeeping overhead); an unprivileged
+ * process is capped at rmem_max rather than refused, as the header says. */
+static int set_rcvbuf(int fd, int bytes)
+{
+    const int rc = set_int_opt(fd, SOL_SOCKET, SO_RCVBUFFORCE, bytes);
+    return rc == -EPERM ? set_int_opt(fd, SOL_SOCKET, SO_RCVBUF, bytes) : rc;
+}
+
+static int granted_rcvbuf(int fd)
+{
+    int v = 0;
+    socklen_t len = sizeof v;
+    return getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &v, &len) == 0 ? v : 0;
+}
+
 /* An interface that exists but is no CAN device (lo, eth0): bind would say "No such device". */
 static int check_can_device(int fd, const char *ifname)
 {
@@ -48,6 +63,7 @@ int can_socket_open(can_socket *s, const char *ifname, const can_socket_opts *op
     s->fd = -1;
     s->rx_dropped = 0;
     s->tx_dropped = 0;
+    s->rcvbuf_bytes = 0;
     s->fd_frames = false;
     can_socket_opts o = opts != NULL ? *opts : can_socket_default_opts();
     if (o.set_filters && (o.n_filters > CAN_SOCKET_MAX_FILTERS || (o.n_filters > 0 && o.filters == NULL))) {
@@ -84,7 +100,7 @@ int can_socket_open(can_socket *s, const char *ifname, const can_socket_opts *op
         rc = set_int_opt(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, 1);
     }
     if (rc == 0 && o.rcvbuf_bytes > 0) {
-        rc = set_int_opt(fd, SOL_SOCKET, SO_RCVBUF, o.rcvbuf_bytes);
+        rc = set_rcvbuf(fd, o.rcvbuf_bytes);
     }
     if (rc == 0) {
         rc = set_int_opt(fd, SOL_SOCKET, SO_TIMESTAMPNS, 1);
@@ -107,6 +123,7 @@ int can_socket_open(can_socket *s, const char *ifname, const can_socket_opts *op
     }
     s->fd = fd;
     s->fd_frames = o.fd_frames;
+    s->rcvbuf_bytes = granted_rcvbuf(fd);
     return 0;
 }
 

@@ -39,7 +39,11 @@ typedef struct {
     uint32_t err_mask; /* CAN_ERR_* classes to receive as error frames; 0 = none, CAN_ERR_MASK = all */
     bool fd_frames;    /* accept and send CAN FD frames */
     bool recv_own;     /* also receive the frames this socket sent (flagged CAN_RX_OWN) */
-    int rcvbuf_bytes;  /* SO_RCVBUF; 0 = system default */
+    /* Receive queue [bytes]; 0 = system default. Asked with SO_RCVBUFFORCE (CAP_NET_ADMIN:
+     * beyond net.core.rmem_max), else SO_RCVBUF, which the kernel caps at rmem_max: an
+     * unprivileged socket gets what it can, never an error. The kernel charges each queued
+     * frame its buffer's true size (about 1 kB on vcan), not 16 bytes. */
+    int rcvbuf_bytes;
 } can_socket_opts;
 
 typedef struct {
@@ -47,6 +51,7 @@ typedef struct {
     bool fd_frames;
     uint32_t rx_dropped; /* kernel SO_RXQ_OVFL count (frames lost because the receive queue was full) */
     uint64_t tx_dropped; /* frames can_socket_send gave up on (-ENOBUFS) */
+    int rcvbuf_bytes;    /* the receive queue the kernel granted [bytes] (SO_RCVBUF as read back) */
 } can_socket;
 
 #define CAN_RX_OWN 0x1u   /* the frame was sent by this socket (recv_own) */

@@ -54,6 +54,11 @@
 #define MAX_RX_PER_DEADLINE 256u /* frames taken per realtime or free period: bounded work */
 #define MAX_CATCH_UP_PERIODS 100u
 #define LOCKSTEP_RX_WAIT_NS 200000000LL /* longest receive before the stop condition is re-checked */
+/* The kernel's receive queue: vcan has no bus rate, so a flood outruns any reader, and a
+ * full queue drops the controller's commands with the junk (counted in rx_dropped). 4 MiB
+ * (8 MiB as the kernel doubles it; about 8 000 vcan frames) absorbs a burst of thousands of
+ * frames; unprivileged, the kernel grants net.core.rmem_max (the summary says what it got). */
+#define RX_QUEUE_BYTES (4 << 20)
 
 static volatile sig_atomic_t stop_requested;
 
@@ -74,6 +79,7 @@ typedef struct {
     double duration_s;
     uint64_t frames_in, frames_out, bus_errors, tx_failed;
     uint64_t ctrl_ignored; /* EMU_CTRL frames dropped by --no-ctrl */
+    uint64_t ctrl_refused; /* EMU_CTRL frames on --iface not acted on: bad CRC, repeated, short, unknown request */
     int64_t wall_end_ns;   /* --timeout: CLOCK_MONOTONIC end, 0 = none */
     int net_down;          /* the interface reported down and no frame passed since */
     uint64_t net_downs;    /* times it went down */
@@ -252,6 +258,9 @@ static int handle_frame(run_state *st, const can_msg *f, const can_rx_info *info
     if (send_frames(st, replies, n) < 0) {
         return -1;
     }
+    if (ev.kind == FE_CONTROL && !ev.valid) {
+        st->ctrl_refused++;
+    }
     if (ev.kind == FE_CONTROL && st->opt.no_ctrl) {
         st->ctrl_ignored++;
         return 0;
@@ -394,18 +403,18 @@ static void print_summary(const run_state *st, const loop_report *r)
     printf("drillhil run: sim_time=%.3f s periods=%" PRIu64 " frames_in=%" PRIu64 " frames_out=%" PRIu64
            " commands=%" PRIu64 " rejected=%" PRIu64 " overruns=%" PRIu64 " ssi=%.3f\n",
            r->t_s, r->period, st->frames_in, st->frames_out, r->rx_commands, r->rx_rejected, r->overruns, r->ssi);
-    printf("drillhil run: tx_dropped=%" PRIu64 " rx_dropped=%" PRIu32 " bus_errors=%" PRIu64 " saturated=%" PRIu64
-           " state=%s\n",
-           st->tx_failed, st->sock.rx_dropped, st->bus_errors, frontend_saturated(&st->rig.fe),
-           r->faults & LOOP_FAULT_WATCHDOG ? "watchdog-fault" : "stopped");
+    printf("drillhil run: tx_dropped=%" PRIu64 " rx_dropped=%" PRIu32 " rx_queue_kb=%d bus_errors=%" PRIu64
+           " saturated=%" PRIu64 " state=%s\n",
+           st->tx_failed, st->sock.rx_dropped, st->sock.rcvbuf_bytes / 1024, st->bus_errors,
+           frontend_saturated(&st->rig.fe), r->faults & LOOP_FAULT_WATCHDOG ? "watchdog-fault" : "stopped");
     const uint64_t *rej = st->rig.map.rejects;
     printf("drillhil run: rejected_by dlc=%" PRIu64 " crc=%" PRIu64 " repeated=%" PRIu64 " sequence=%" PRIu64
            " mode=%" PRIu64 " range=%" PRIu64 " limit=%" PRIu64 "\n",
            rej[IOMAP_REJECT_DLC], rej[IOMAP_REJECT_CRC], rej[IOMAP_REJECT_REPEATED], rej[IOMAP_REJECT_SEQUENCE],
            rej[IOMAP_REJECT_MODE], rej[IOMAP_REJECT_RANGE], rej[IOMAP_REJECT_LIMIT]);
-    printf("drillhil run: control bad_crc=%" PRIu64 " repeats=%" PRIu64 " ignored=%" PRIu64 " iface_down=%" PRIu64
-           " watchdog_trips=%" PRIu64 "\n",
-           st->rig.map.ctrl_rejected, st->rig.map.ctrl_repeats, st->ctrl_ignored, st->net_downs,
+    printf("drillhil run: control bad_crc=%" PRIu64 " repeats=%" PRIu64 " refused=%" PRIu64 " ignored=%" PRIu64
+           " iface_down=%" PRIu64 " watchdog_trips=%" PRIu64 "\n",
+           st->rig.map.ctrl_rejected, st->rig.map.ctrl_repeats, st->ctrl_refused, st->ctrl_ignored, st->net_downs,
            st->rig.lp.watchdog_trips);
     if (st->opt.clock == RUN_REALTIME && st->latency->count > 0) {
         printf("drillhil run: wake-up latency us: min=%.1f p50=%.1f p99=%.1f max=%.1f (%" PRIu64 " periods)\n",
@@ -442,6 +451,7 @@ static int open_bus(run_state *st, const hil_config *hc)
     so.n_filters = frontend_filters(&st->rig.fe, filters, FE_MAX_FILTERS);
     so.set_filters = true;
     so.err_mask = CAN_ERR_MASK;
+    so.rcvbuf_bytes = RX_QUEUE_BYTES;
     const int rc = can_socket_open(&st->sock, st->opt.iface, &so);
     if (rc < 0) {
         if (rc == -EMEDIUMTYPE) {

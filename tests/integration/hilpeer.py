@@ -14,6 +14,7 @@ against the specification rather than against themselves:
   ID low byte, ID high byte, data[1..7].
 """
 import atexit
+import errno
 import os
 import queue
 import select
@@ -290,3 +291,43 @@ class DriveFw:
             if line.startswith("drive-fw: summary "):
                 return dict(f.split("=", 1) for f in line.split()[2:] if "=" in f)
         fail(f"no summary line in {self.text()!r}")
+
+
+def summary_fields(out, prefix):
+    """Every key=value field of the lines starting with prefix (a program's summary), merged."""
+    fields = {}
+    for line in out.splitlines():
+        if line.startswith(prefix):
+            fields.update(dict(t.split("=", 1) for t in line[len(prefix):].split() if "=" in t))
+    return fields
+
+
+def vm_rss_kb(pid):
+    """The resident set size of a live process [kB], from /proc/PID/status."""
+    with open(f"/proc/{pid}/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1])
+    fail(f"no VmRSS for pid {pid}")
+
+
+def send_flood(can_id, payloads):
+    """Writes the frames back to back on a send-only socket, as fast as the queue takes them
+    (on ENOBUFS it waits for room and writes again, as cangen -p does); returns how many."""
+    s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
+    s.setsockopt(socket.SOL_CAN_RAW, socket.CAN_RAW_FILTER, b"")
+    s.bind((IFACE,))
+    sent = 0
+    for data in payloads:
+        frame = struct.pack(CAN_FMT, can_id, len(data), data.ljust(8, b"\0"))
+        while True:
+            try:
+                s.send(frame)
+                break
+            except OSError as e:
+                if e.errno != errno.ENOBUFS:
+                    raise
+                select.select([], [s], [], 0.01)
+        sent += 1
+    s.close()
+    return sent
