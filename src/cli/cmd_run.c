@@ -416,6 +416,15 @@ static void print_summary(const run_state *st, const loop_report *r)
            " iface_down=%" PRIu64 " watchdog_trips=%" PRIu64 "\n",
            st->rig.map.ctrl_rejected, st->rig.map.ctrl_repeats, st->ctrl_refused, st->ctrl_ignored, st->net_downs,
            st->rig.lp.watchdog_trips);
+    if (st->opt.clock == RUN_REALTIME) {
+        /* what the host's stalls cost the simulation: periods run at once, periods never run */
+        const double period_s = (double)st->clock.cfg.period_ns / 1e9;
+        printf("drillhil run: stall policy=%s caught_up=%" PRIu64 " compressed=%.3f s skipped=%" PRIu64
+               " lost=%.3f s longest_late=%.3f s\n",
+               st->clock.cfg.overrun == CLK_OVERRUN_SKIP ? "skip" : "catch-up", st->clock.caught_up,
+               (double)st->clock.caught_up * period_s, st->clock.skipped, (double)st->clock.skipped * period_s,
+               (double)st->clock.max_late_ns / 1e9);
+    }
     if (st->opt.clock == RUN_REALTIME && st->latency->count > 0) {
         printf("drillhil run: wake-up latency us: min=%.1f p50=%.1f p99=%.1f max=%.1f (%" PRIu64 " periods)\n",
                (double)lat_percentile_ns(st->latency, 0.0) / 1e3, (double)lat_percentile_ns(st->latency, 0.5) / 1e3,

@@ -73,10 +73,15 @@ clk_tick clk_wake(clk_state *c)
     }
     t.missed = saturate_u32(missed);
     c->overruns += missed;
+    if (t.late_ns > c->max_late_ns) {
+        c->max_late_ns = t.late_ns;
+    }
     if (missed > c->cfg.max_catch_up) {
         c->next_ns += (int64_t)(missed - c->cfg.max_catch_up) * period; /* counted, not run */
+        c->skipped += missed - c->cfg.max_catch_up;
         missed = c->cfg.max_catch_up;
     }
+    c->caught_up += missed;
     t.periods += (unsigned)missed;
     c->next_ns += (int64_t)t.periods * period;
     return t;
@@ -93,6 +98,7 @@ unsigned clk_work_done(clk_state *c)
     }
     const int64_t missed = (after - c->next_ns) / c->cfg.period_ns + 1;
     c->overruns += (uint64_t)missed;
+    c->skipped += (uint64_t)missed;
     c->next_ns += missed * c->cfg.period_ns;
     return saturate_u32((uint64_t)missed);
 }

@@ -70,6 +70,9 @@ typedef struct {
     int64_t next_ns;        /* the deadline slept to next */
     int64_t rx_deadline_ns; /* end of the current bounded receive wait */
     uint64_t overruns;      /* periods missed, whichever the policy */
+    uint64_t caught_up;     /* of them, run late at once (simulated time compressed) */
+    uint64_t skipped;       /* of them, never run (simulated time lost behind the wall clock) */
+    int64_t max_late_ns;    /* the latest wake-up: the longest stall of the host seen */
 } clk_state;
 
 /** What a wake-up at a deadline asks for. */

@@ -60,9 +60,9 @@ static void rejects_bad_config(void **state)
     const clk_time t = {fake_now, fake_sleep_until, &f};
     assert_int_equal(clk_init(&c, &(clk_config){CLK_REALTIME, CLK_OVERRUN_SKIP, 0, 1, false}, t, NULL), -EINVAL);
     assert_int_equal(clk_init(&c, &(clk_config){(clk_mode)9, CLK_OVERRUN_SKIP, MS, 1, false}, t, NULL), -EINVAL);
-    assert_int_equal(clk_init(&c, &(clk_config){CLK_REALTIME, CLK_OVERRUN_SKIP, MS, 1, false},
-                              (clk_time){fake_now, NULL, &f}, NULL),
-                     -EINVAL);
+    assert_int_equal(
+        clk_init(&c, &(clk_config){CLK_REALTIME, CLK_OVERRUN_SKIP, MS, 1, false}, (clk_time){fake_now, NULL, &f}, NULL),
+        -EINVAL);
 }
 
 static void deadlines_are_absolute(void **state)
@@ -122,6 +122,9 @@ static void catch_up_is_bounded(void **state)
     assert_int_equal(t.missed, 250);
     assert_int_equal(t.periods, 101);
     assert_int_equal(c.overruns, 250);
+    assert_int_equal(c.caught_up, 100); /* the stall's accounting: 1 s of simulated time compressed, */
+    assert_int_equal(c.skipped, 150);   /* 1.5 s lost */
+    assert_int_equal(c.max_late_ns, 2505 * MS);
     assert_int_equal(clk_deadline(&c), 2520 * MS); /* back on the grid just after the wake-up */
 }
 
@@ -147,6 +150,9 @@ static void skip_counts_and_resumes_on_the_grid(void **state)
     assert_int_equal(t.late_ns, 21 * MS);
     assert_int_equal(clk_work_done(&c), 2);
     assert_int_equal(c.overruns, 4);
+    assert_int_equal(c.skipped, 4);
+    assert_int_equal(c.caught_up, 0);
+    assert_int_equal(c.max_late_ns, 21 * MS);
     assert_int_equal(clk_deadline(&c), 60 * MS);
 }
 

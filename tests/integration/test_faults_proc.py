@@ -1,0 +1,189 @@
+#!/usr/bin/python3
+"""Process faults (issue 12, fault injection): the controller frozen, killed and restarted,
+the emulator stalled and killed. States and counts only, never latencies (one slow CPU).
+1. realtime, drive-fw against `drillhil run --trace`, loop.cmd_timeout 50 periods:
+   a. drive-fw SIGSTOPped until the emulator says WATCHDOG (TD_FbStatus), then SIGCONT:
+      fail-safe, then RUNNING again on its commands (loop.resume=auto);
+   b. drive-fw SIGKILLed, then a new drive-fw (its counter starts again): the same;
+   c. the emulator SIGSTOPped 2 s while drive-fw keeps sending: no watchdog fault (the
+      commands arrived), the stall line counts 100 periods caught up (1 s compressed) and the
+      rest skipped (lost), the longest late wake-up >= 1.9 s;
+   the summary counts exactly 2 watchdog trips and the trace shows both (decoded).
+2. lockstep: drive-fw frozen 1.5 s: simulated time stands still (no TD_FB meanwhile), no
+   watchdog fault, every command answered, the run reaches --duration; drive-fw SIGKILLed:
+   the emulator holds its time until --timeout (exit 3).
+3. the emulator SIGKILLed mid-run (lockstep, a scripted controller): its trace ends with a
+   whole line, decodes, and holds every command received."""
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+sys.path.insert(0, os.path.dirname(__file__))
+from hilpeer import (BUILD, TD_CMD, TD_FB, Bus, DriveFw, fail, finish, parse_fb, start_emulator,  # noqa: E402
+                     summary_fields, td_cmd)
+
+DRILLHIL = os.path.join(BUILD, "drillhil")
+OK, WATCHDOG = 0, 1
+
+
+class Watch:
+    """Every TD_FB status on the bus, in order, from a thread (the bus is read while we act)."""
+
+    def __init__(self):
+        self.bus = Bus(ids=[TD_FB])
+        self.statuses = []
+        self.stop = False
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        while not self.stop:
+            got = self.bus.recv(0.2)
+            if got is not None:
+                self.statuses.append(parse_fb(got[1])[2])
+
+    def wait(self, want, after, count=1, timeout=60):
+        """Index just past `count` consecutive statuses `want` seen after index `after`."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            run = 0
+            for i in range(after, len(self.statuses)):
+                run = run + 1 if self.statuses[i] == want else 0
+                if run >= count:
+                    return i + 1
+            time.sleep(0.05)
+        fail(f"no {count} TD_FbStatus {want} in a row within {timeout} s (statuses since: "
+             f"{self.statuses[after:][-40:]})")
+
+    def close(self):
+        self.stop = True
+        self.thread.join(5)
+        self.bus.s.close()
+
+
+def decoded_statuses(trace):
+    out = subprocess.run([DRILLHIL, "decode", "--dbc", "dbc/drillstring.dbc", "--signals", "TD_FbStatus", trace],
+                         capture_output=True, text=True)
+    if out.returncode != 0:
+        fail(f"drillhil decode {trace}: exit {out.returncode}: {out.stderr}")
+    return [line.split("TD_FbStatus=")[1].split()[0] for line in out.stdout.splitlines() if "TD_FbStatus=" in line]
+
+
+def episodes(statuses, name):
+    return sum(1 for i, s in enumerate(statuses) if s == name and (i == 0 or statuses[i - 1] != name))
+
+
+# --- 1. realtime --------------------------------------------------------------------
+tmp = tempfile.mkdtemp()
+trace = os.path.join(tmp, "rt.log")
+fw_args = ["--law", "pi", "--speed-rpm", "60", "--start-timeout-ms", "60000"]
+fw = DriveFw(fw_args)
+fw.wait_line("drive-fw: law=")
+watch = Watch()
+emu = start_emulator("--preset", "field-2dof", "--clock", "realtime", "--timeout", "300", "--trace", trace,
+                     "--set", "loop.cmd_timeout=50")
+i = watch.wait(OK, 0, count=20)
+fw.proc.send_signal(signal.SIGSTOP)                 # a. frozen controller
+i = watch.wait(WATCHDOG, i)
+fw.proc.send_signal(signal.SIGCONT)
+i = watch.wait(OK, i, count=20)
+fw.proc.kill()                                      # b. crashed controller, restarted
+fw.proc.wait()
+i = watch.wait(WATCHDOG, i)
+fw = DriveFw(fw_args)
+fw.wait_line("drive-fw: law=")
+i = watch.wait(OK, i, count=20)
+emu.send_signal(signal.SIGSTOP)                     # c. stalled host, the controller sends on
+stall_from = time.time()
+time.sleep(2.0)
+stall_to = time.time()
+emu.send_signal(signal.SIGCONT)
+j = watch.wait(OK, i, count=150)
+stall_watchdog = WATCHDOG in watch.statuses[i:j]
+emu.terminate()
+rc, out, err = finish(emu, timeout=120)
+watch.close()
+fw.proc.terminate()
+fw.finish(timeout=60)
+s = summary_fields(out, "drillhil run: ")
+print(out, end="")
+if rc != 0 or s.get("watchdog_trips") != "2" or s.get("state") != "stopped" or stall_watchdog:
+    fail(f"realtime: exit {rc}, watchdog_trips {s.get('watchdog_trips')}, state {s.get('state')}, WATCHDOG during "
+         f"the stall {stall_watchdog}: expected 0, 2 (freeze, kill), stopped, False\n{out}{err}")
+if "caught_up" not in s or int(s["caught_up"]) < 100 or int(s["skipped"]) < 99 or float(s["longest_late"]) < 1.9 \
+        or s.get("policy") != "catch-up":
+    fail(f"the stall's accounting: {s}: expected catch-up, caught_up >= 100, skipped >= 99, longest_late >= 1.9 s")
+# the trace stamps received frames with the kernel's receive time: the commands of the stall
+sent_in_stall = sum(1 for line in open(trace) if " 101#" in line and stall_from <= float(line[1:line.index(")")]) <= stall_to)
+if sent_in_stall < 50:
+    fail(f"only {sent_in_stall} TD_CMD arrived during the 2 s stall: the controller did not keep sending")
+stall = f"{sent_in_stall} commands arrived in the stall, caught_up={s['caught_up']} skipped={s['skipped']} longest_late={s['longest_late']} s"
+st = decoded_statuses(trace)
+if episodes(st, "WATCHDOG") != 2:
+    fail(f"the trace shows {episodes(st, 'WATCHDOG')} WATCHDOG episodes in TD_FB, expected 2")
+
+# --- 2. lockstep ----------------------------------------------------------------------
+PERIODS = 200
+fw = DriveFw(["--law", "pi", "--speed-rpm", "60", "--lockstep", "--duration", str(PERIODS * 0.01),
+              "--start-timeout-ms", "60000", "--fb-timeout-ms", "20000"])
+fw.wait_line("drive-fw: law=")
+watch = Watch()
+emu = start_emulator("--preset", "field-2dof", "--clock", "lockstep", "--duration", str(PERIODS * 0.01),
+                     "--timeout", "120")
+i = watch.wait(OK, 0, count=50)
+fw.proc.send_signal(signal.SIGSTOP)
+time.sleep(0.3)  # the exchange under way settles
+frozen_at = len(watch.statuses)
+time.sleep(1.5)
+during = len(watch.statuses) - frozen_at
+fw.proc.send_signal(signal.SIGCONT)
+rc, out, err = finish(emu, timeout=120)
+frc = fw.finish(timeout=60)
+watch.close()
+s, fs = summary_fields(out, "drillhil run: "), fw.summary()
+accepted = int(s["commands"]) - int(s["rejected"])
+if rc != 0 or frc != 0 or during != 0 or s["watchdog_trips"] != "0" or accepted != PERIODS or fs["stale"] != "0":
+    fail(f"lockstep freeze: exits {rc}/{frc}, {during} TD_FB while frozen, watchdog_trips {s['watchdog_trips']}, "
+         f"accepted {accepted}, drive-fw stale {fs['stale']}: expected 0/0, 0, 0, {PERIODS}, 0\n{out}{err}")
+fw = DriveFw(["--law", "pi", "--speed-rpm", "60", "--lockstep", "--start-timeout-ms", "60000"])
+fw.wait_line("drive-fw: law=")
+watch = Watch()
+emu = start_emulator("--preset", "field-2dof", "--clock", "lockstep", "--timeout", "10")
+i = watch.wait(OK, 0, count=50)
+fw.kill()
+held = len(watch.statuses)
+rc, out, err = finish(emu, timeout=60)
+watch.close()
+s = summary_fields(out, "drillhil run: ")
+if rc != 3 or abs(float(s["sim_time"]) - 0.01 * (held - 1)) > 0.0105 or s["watchdog_trips"] != "0":
+    fail(f"lockstep kill: exit {rc}, sim_time {s['sim_time']} (TD_FB seen {held}), watchdog_trips "
+         f"{s['watchdog_trips']}: expected 3, time held where the controller died, 0\n{out}{err}")
+
+# --- 3. the emulator SIGKILLed ------------------------------------------------------------
+trace = os.path.join(tmp, "killed.log")
+bus = Bus(ids=[TD_FB])
+emu = start_emulator("--preset", "field-2dof", "--clock", "lockstep", "--trace", trace)
+if bus.recv_id(TD_FB, 20) is None:
+    fail("no time-0 TD_FB")
+N = 60
+for k in range(N):
+    bus.send(TD_CMD, td_cmd(k + 1, 1, 2000.0))
+    if bus.recv_id(TD_FB, 20) is None:
+        fail(f"no TD_FB for command {k + 1}")
+emu.kill()
+emu.wait()
+data = open(trace, "rb").read()
+lines = data.decode().splitlines()
+cmds = sum(1 for line in lines if " 101#" in line)
+dec = subprocess.run([DRILLHIL, "decode", "--dbc", "dbc/drillstring.dbc", trace], capture_output=True, text=True)
+whole = data.endswith(b"\n")
+if not whole or dec.returncode != 0 or len(dec.stdout.splitlines()) != len(lines) or cmds != N:
+    fail(f"trace after SIGKILL: ends with a newline {whole}, decode exit {dec.returncode} "
+         f"({len(dec.stdout.splitlines())} of {len(lines)} lines; {dec.stderr}), TD_CMD lines {cmds} of {N}")
+print(f"PASS process faults: realtime freeze and kill of drive-fw -> 2 watchdog trips, both in the trace, "
+      f"recovered each time; a 2 s stall of the emulator -> no fault, {stall}; lockstep: "
+      f"time held while drive-fw was frozen or dead; SIGKILL of the emulator: {len(lines)} whole trace lines decoded")
