@@ -29,6 +29,9 @@
  *   CLK_OVERRUN_SKIP  after a period's work, every deadline already passed is
  *                 counted and not run; the clock resumes on the grid (drive-fw's
  *                 default; cyclictest skips them too, but silently).
+ * Either way a missed period is counted in overruns and in one of caught_up (run
+ * late: simulated time compressed) or skipped (never run: simulated time lost), so a
+ * program can say what a stall of its host cost (drillhil run's "stall" line).
  *
  * Time is injected: a clk_time supplies now() and sleep_until(), so the bookkeeping
  * is tested with a fake clock (tests/unit/test_clock.c). clk_monotonic() is the real
