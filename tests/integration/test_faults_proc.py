@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Process faults (issue 12, fault injection): the controller frozen, killed and restarted,
 the emulator stalled and killed. States and counts only, never latencies (one slow CPU).
-1. realtime, drive-fw against `drillhil run --trace`, loop.cmd_timeout 50 periods:
+1. realtime, drive-fw against `drillhil run --trace`, loop.cmd_timeout 100 periods (1 s,
+   well above the slow guest's own hiccups):
    a. drive-fw SIGSTOPped until the emulator says WATCHDOG (TD_FbStatus), then SIGCONT:
       fail-safe, then RUNNING again on its commands (loop.resume=auto);
    b. drive-fw SIGKILLed, then a new drive-fw (its counter starts again): the same;
@@ -85,7 +86,7 @@ fw = DriveFw(fw_args)
 fw.wait_line("drive-fw: law=")
 watch = Watch()
 emu = start_emulator("--preset", "field-2dof", "--clock", "realtime", "--timeout", "300", "--trace", trace,
-                     "--set", "loop.cmd_timeout=50")
+                     "--set", "loop.cmd_timeout=100")
 i = watch.wait(OK, 0, count=20)
 fw.proc.send_signal(signal.SIGSTOP)                 # a. frozen controller
 i = watch.wait(WATCHDOG, i)
