@@ -96,6 +96,9 @@ unsigned clk_work_done(clk_state *c)
     if (after <= c->next_ns) {
         return 0;
     }
+    if (after - c->next_ns > c->max_late_ns) { /* a stall during the work is no late wake-up */
+        c->max_late_ns = after - c->next_ns;
+    }
     const int64_t missed = (after - c->next_ns) / c->cfg.period_ns + 1;
     c->overruns += (uint64_t)missed;
     c->skipped += (uint64_t)missed;

@@ -75,7 +75,7 @@ typedef struct {
     uint64_t overruns;      /* periods missed, whichever the policy */
     uint64_t caught_up;     /* of them, run late at once (simulated time compressed) */
     uint64_t skipped;       /* of them, never run (simulated time lost behind the wall clock) */
-    int64_t max_late_ns;    /* the latest wake-up: the longest stall of the host seen */
+    int64_t max_late_ns;    /* furthest behind a deadline (a wake-up; skip: also after the work) */
 } clk_state;
 
 /** What a wake-up at a deadline asks for. */

@@ -1,26 +1,30 @@
 #!/usr/bin/python3
 """Floods at bus rate (issue 12, fault injection): drive-fw against `drillhil run` in
 lockstep while `cangen -g 0 -m` writes random IDs, lengths, extended, FD and RTR frames
-and this peer writes TD_CMD frames with bad CRCs on the command's own ID.
+and this peer writes TD_CMD frames with bad CRCs or too short on the command's own ID.
 Asserted, as counts (never latencies):
 - every valid command answered: the emulator accepted exactly the TD_CMDs drive-fw sent,
   and drive-fw received a good TD_FB for each exchange (none stale, none missing);
 - every bad frame counted under its cause: the emulator's rejected_by line against an
   independent recount of what was written on the emulator's IDs (cangen -v, this peer);
 - nothing lost unaccounted: frames written on its IDs = frames_in + rx_dropped;
-- memory flat: the emulator's VmRSS after the flood within 256 kB of before."""
+- memory flat: the emulator's VmRSS after the flood within 256 kB of before;
+- the trace read back by `drillhil stats` counts the same frames, short ones and bad CRCs."""
+import json
 import os
 import subprocess
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(__file__))
-from hilpeer import (EMU_CTRL, EMU_STATUS, IFACE, TD_CMD, TD_FB, Bus, DriveFw, e2e_crc, fail, finish,  # noqa: E402
-                     parse_status, send_flood, start_emulator, summary_fields, td_cmd, vm_rss_kb)
+from hilpeer import (BUILD, EMU_CTRL, EMU_STATUS, IFACE, TD_CMD, TD_FB, Bus, DriveFw, e2e_crc,  # noqa: E402
+                     fail, finish, parse_status, send_flood, start_emulator, summary_fields, td_cmd, vm_rss_kb)
 
 PERIODS = 400
 CANGEN_FRAMES = 3000
-BAD_CRC_FRAMES = 2000
+DRILLHIL = os.path.join(BUILD, "drillhil")
+PEER_FRAMES = 2000  # on TD_CMD: every 10th one 4 bytes long (rejected under dlc), the others a bad CRC
+SHORT_FRAMES = PEER_FRAMES // 10
 
 
 def cangen_on(ids, text):
@@ -61,7 +65,7 @@ status.s.close()
 rss_before = vm_rss_kb(emu.pid)
 gen = subprocess.Popen(["cangen", IFACE, "-g", "0", "-m", "-p", "10", "-n", str(CANGEN_FRAMES), "-v"],
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-bad = [td_cmd(k, 1, 1000.0, corrupt=True) for k in range(BAD_CRC_FRAMES)]
+bad = [td_cmd(k, 1, 1000.0, corrupt=True) if k % 10 else td_cmd(k, 1, 1000.0)[:4] for k in range(PEER_FRAMES)]
 peer_sent = send_flood(TD_CMD, bad)
 gen_out, gen_err = gen.communicate(timeout=120)
 if gen.returncode != 0:
@@ -75,7 +79,7 @@ hits = cangen_on({TD_CMD, EMU_CTRL, TD_FB}, gen_out)
 on_cmd = [d for i, d in hits if i == TD_CMD]
 on_ctrl = [d for i, d in hits if i == EMU_CTRL]
 on_fb = [d for i, d in hits if i == TD_FB]
-want = {"dlc": 0, "crc": peer_sent, "other": 0}
+want = {"dlc": SHORT_FRAMES, "crc": peer_sent - SHORT_FRAMES, "other": 0}
 for d in on_cmd:
     want[cmd_cause(d)] += 1
 ctrl_bad = sum(1 for d in on_ctrl if len(d) != 8 or d[0] != e2e_crc(EMU_CTRL, d))
@@ -110,13 +114,18 @@ if not ctrl_bad <= int(s["refused"]) <= len(on_ctrl):
     fail(f"EMU_CTRL strangers {len(on_ctrl)} ({ctrl_bad} short or with a bad CRC), refused {s['refused']}")
 if rss_after - rss_before > 256:
     fail(f"VmRSS grew {rss_after - rss_before} kB over the flood ({rss_before} -> {rss_after} kB)")
-decoded = subprocess.run([os.path.join(os.environ.get("BUILD", "build"), "drillhil"), "decode", "--dbc",
-                          "dbc/drillstring.dbc", trace], capture_output=True, text=True)
-lines = sum(1 for _ in open(trace))
-if decoded.returncode != 0 or len(decoded.stdout.splitlines()) != lines:
-    fail(f"drillhil decode of the flood trace ({lines} lines): exit {decoded.returncode}, "
-         f"{len(decoded.stdout.splitlines())} lines out: {decoded.stderr}")
-print(f"PASS flood: {CANGEN_FRAMES} cangen frames + {peer_sent} bad-CRC TD_CMD at bus rate; {PERIODS} commands "
+# The trace, read back by drillhil stats (its own E2E check, the DBC's DLCs), tells the same story.
+stats = subprocess.run([DRILLHIL, "stats", "--json", "--dbc", "dbc/drillstring.dbc", trace], capture_output=True,
+                       text=True)
+if stats.returncode != 0:
+    fail(f"drillhil stats on the flood trace: exit {stats.returncode}: {stats.stderr}")
+by_name = {m["name"]: m for m in json.loads(stats.stdout)["messages"]}
+cmd, fb = by_name["TD_CMD"], by_name["TD_FB"]
+if cmd["count"] != int(s["commands"]) or cmd["dlc_mismatches"] != rej["dlc"] or cmd["e2e"]["BAD_CRC"] != rej["crc"] \
+        or fb["count"] != answers + 1 or fb["e2e"]["BAD_CRC"] != 0:
+    fail(f"the trace read back: TD_CMD {cmd['count']} ({cmd['dlc_mismatches']} short, {cmd['e2e']['BAD_CRC']} bad "
+         f"CRC), TD_FB {fb['count']} ({fb['e2e']['BAD_CRC']} bad CRC); the summary: {s}")
+print(f"PASS flood: {CANGEN_FRAMES} cangen frames + {peer_sent} bad TD_CMD (CRC, length) at bus rate; {PERIODS} commands "
       f"answered, rejected_by crc={s['crc']} dlc={s['dlc']}, EMU_CTRL refused={s['refused']}, drive-fw rejected "
       f"{fs['rejected']} strangers on TD_FB, frames_in "
       f"{got_in} + rx_dropped {dropped} = {written} written; VmRSS {rss_before} -> {rss_after} kB")

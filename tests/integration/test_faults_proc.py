@@ -8,7 +8,8 @@ the emulator stalled and killed. States and counts only, never latencies (one sl
    b. drive-fw SIGKILLed, then a new drive-fw (its counter starts again): the same;
    c. the emulator SIGSTOPped 2 s while drive-fw keeps sending: no watchdog fault (the
       commands arrived), the stall line counts 100 periods caught up (1 s compressed) and the
-      rest skipped (lost), the longest late wake-up >= 1.9 s;
+      rest skipped (lost), the longest late wake-up >= 1.9 s; under loop.overrun=skip (a
+      run of its own) none caught up, every missed period skipped;
    the summary counts exactly 2 watchdog trips and the trace shows both (decoded).
 2. lockstep: drive-fw frozen 1.5 s: simulated time stands still (no TD_FB meanwhile), no
    watchdog fault, every command answered, the run reaches --duration; drive-fw SIGKILLed:
@@ -126,6 +127,30 @@ stall = f"{sent_in_stall} commands arrived in the stall, caught_up={s['caught_up
 st = decoded_statuses(trace)
 if episodes(st, "WATCHDOG") != 2:
     fail(f"the trace shows {episodes(st, 'WATCHDOG')} WATCHDOG episodes in TD_FB, expected 2")
+
+# --- 1d. the same stall under loop.overrun=skip ----------------------------------------
+fw = DriveFw(fw_args)
+fw.wait_line("drive-fw: law=")
+watch = Watch()
+emu = start_emulator("--preset", "field-2dof", "--clock", "realtime", "--timeout", "300",
+                     "--set", "loop.cmd_timeout=100", "--set", "loop.overrun=skip")
+i = watch.wait(OK, 0, count=20)
+emu.send_signal(signal.SIGSTOP)
+time.sleep(2.0)
+emu.send_signal(signal.SIGCONT)
+j = watch.wait(OK, i, count=50)
+stall_watchdog = WATCHDOG in watch.statuses[i:j]
+emu.terminate()
+rc, out, err = finish(emu, timeout=120)
+watch.close()
+fw.proc.terminate()
+fw.finish(timeout=60)
+s = summary_fields(out, "drillhil run: ")
+if rc != 0 or s.get("watchdog_trips") != "0" or stall_watchdog or s.get("policy") != "skip" \
+        or s.get("caught_up") != "0" or int(s.get("skipped", "0")) < 195 or float(s.get("longest_late", "0")) < 1.9:
+    fail(f"stall under skip: exit {rc}, {s}, WATCHDOG during the stall {stall_watchdog}: expected 0, no trip, "
+         f"policy=skip caught_up=0 skipped >= 195 longest_late >= 1.9 s\n{out}{err}")
+stall += f"; under skip: caught_up=0 skipped={s['skipped']}"
 
 # --- 2. lockstep ----------------------------------------------------------------------
 PERIODS = 200

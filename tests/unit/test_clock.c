@@ -140,6 +140,7 @@ static void skip_counts_and_resumes_on_the_grid(void **state)
     f.now += 25 * MS; /* the work ran until 25 ms: the 10 and 20 ms deadlines passed */
     assert_int_equal(clk_work_done(&c), 2);
     assert_int_equal(c.overruns, 2);
+    assert_int_equal(c.max_late_ns, 15 * MS); /* a stall during the work counts as one */
     assert_int_equal(clk_deadline(&c), 30 * MS);
     /* a long sleep is not run either: counted when the work is done */
     f.oversleep = 21 * MS;
