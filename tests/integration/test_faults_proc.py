@@ -79,16 +79,42 @@ def episodes(statuses, name):
     return sum(1 for i, s in enumerate(statuses) if s == name and (i == 0 or statuses[i - 1] != name))
 
 
+def realtime_run(*extra):
+    """drive-fw and a realtime emulator on it, each under way; (fw, watch, emu, index past 20 OKs)."""
+    fw = DriveFw(FW_ARGS)
+    fw.wait_line("drive-fw: law=")
+    watch = Watch()
+    emu = start_emulator("--preset", "field-2dof", "--clock", "realtime", "--timeout", "300",
+                         "--set", "loop.cmd_timeout=100", *extra)
+    return fw, watch, emu, watch.wait(OK, 0, count=20)
+
+
+def stall(emu, watch, i, seconds=2.0):
+    """SIGSTOP of the emulator while the controller sends on; (wall time from, to, WATCHDOG seen since i)."""
+    emu.send_signal(signal.SIGSTOP)
+    t0 = time.time()
+    time.sleep(seconds)
+    t1 = time.time()
+    emu.send_signal(signal.SIGCONT)
+    j = watch.wait(OK, i, count=50)
+    return t0, t1, WATCHDOG in watch.statuses[i:j]
+
+
+def realtime_end(fw, watch, emu):
+    """SIGTERM to both; (exit status, stdout, stderr, summary fields) of the emulator."""
+    emu.terminate()
+    rc, out, err = finish(emu, timeout=120)
+    watch.close()
+    fw.proc.terminate()
+    fw.finish(timeout=60)
+    return rc, out, err, summary_fields(out, "drillhil run: ")
+
+
 # --- 1. realtime --------------------------------------------------------------------
 tmp = tempfile.mkdtemp()
 trace = os.path.join(tmp, "rt.log")
-fw_args = ["--law", "pi", "--speed-rpm", "60", "--start-timeout-ms", "60000"]
-fw = DriveFw(fw_args)
-fw.wait_line("drive-fw: law=")
-watch = Watch()
-emu = start_emulator("--preset", "field-2dof", "--clock", "realtime", "--timeout", "300", "--trace", trace,
-                     "--set", "loop.cmd_timeout=100")
-i = watch.wait(OK, 0, count=20)
+FW_ARGS = ["--law", "pi", "--speed-rpm", "60", "--start-timeout-ms", "60000"]
+fw, watch, emu, i = realtime_run("--trace", trace)
 fw.proc.send_signal(signal.SIGSTOP)                 # a. frozen controller
 i = watch.wait(WATCHDOG, i)
 fw.proc.send_signal(signal.SIGCONT)
@@ -96,22 +122,11 @@ i = watch.wait(OK, i, count=20)
 fw.proc.kill()                                      # b. crashed controller, restarted
 fw.proc.wait()
 i = watch.wait(WATCHDOG, i)
-fw = DriveFw(fw_args)
+fw = DriveFw(FW_ARGS)
 fw.wait_line("drive-fw: law=")
 i = watch.wait(OK, i, count=20)
-emu.send_signal(signal.SIGSTOP)                     # c. stalled host, the controller sends on
-stall_from = time.time()
-time.sleep(2.0)
-stall_to = time.time()
-emu.send_signal(signal.SIGCONT)
-j = watch.wait(OK, i, count=150)
-stall_watchdog = WATCHDOG in watch.statuses[i:j]
-emu.terminate()
-rc, out, err = finish(emu, timeout=120)
-watch.close()
-fw.proc.terminate()
-fw.finish(timeout=60)
-s = summary_fields(out, "drillhil run: ")
+stall_from, stall_to, stall_watchdog = stall(emu, watch, i)  # c. stalled host, the controller sends on
+rc, out, err, s = realtime_end(fw, watch, emu)
 print(out, end="")
 if rc != 0 or s.get("watchdog_trips") != "2" or s.get("state") != "stopped" or stall_watchdog:
     fail(f"realtime: exit {rc}, watchdog_trips {s.get('watchdog_trips')}, state {s.get('state')}, WATCHDOG during "
@@ -120,37 +135,25 @@ if "caught_up" not in s or int(s["caught_up"]) < 100 or int(s["skipped"]) < 99 o
         or s.get("policy") != "catch-up":
     fail(f"the stall's accounting: {s}: expected catch-up, caught_up >= 100, skipped >= 99, longest_late >= 1.9 s")
 # the trace stamps received frames with the kernel's receive time: the commands of the stall
-sent_in_stall = sum(1 for line in open(trace) if " 101#" in line and stall_from <= float(line[1:line.index(")")]) <= stall_to)
+sent_in_stall = sum(1 for line in open(trace)
+                    if " 101#" in line and stall_from <= float(line[1:line.index(")")]) <= stall_to)
 if sent_in_stall < 50:
     fail(f"only {sent_in_stall} TD_CMD arrived during the 2 s stall: the controller did not keep sending")
-stall = f"{sent_in_stall} commands arrived in the stall, caught_up={s['caught_up']} skipped={s['skipped']} longest_late={s['longest_late']} s"
+told = (f"{sent_in_stall} commands arrived in the stall, caught_up={s['caught_up']} skipped={s['skipped']} "
+        f"longest_late={s['longest_late']} s")
 st = decoded_statuses(trace)
 if episodes(st, "WATCHDOG") != 2:
     fail(f"the trace shows {episodes(st, 'WATCHDOG')} WATCHDOG episodes in TD_FB, expected 2")
 
 # --- 1d. the same stall under loop.overrun=skip ----------------------------------------
-fw = DriveFw(fw_args)
-fw.wait_line("drive-fw: law=")
-watch = Watch()
-emu = start_emulator("--preset", "field-2dof", "--clock", "realtime", "--timeout", "300",
-                     "--set", "loop.cmd_timeout=100", "--set", "loop.overrun=skip")
-i = watch.wait(OK, 0, count=20)
-emu.send_signal(signal.SIGSTOP)
-time.sleep(2.0)
-emu.send_signal(signal.SIGCONT)
-j = watch.wait(OK, i, count=50)
-stall_watchdog = WATCHDOG in watch.statuses[i:j]
-emu.terminate()
-rc, out, err = finish(emu, timeout=120)
-watch.close()
-fw.proc.terminate()
-fw.finish(timeout=60)
-s = summary_fields(out, "drillhil run: ")
+fw, watch, emu, i = realtime_run("--set", "loop.overrun=skip")
+_, _, stall_watchdog = stall(emu, watch, i)
+rc, out, err, s = realtime_end(fw, watch, emu)
 if rc != 0 or s.get("watchdog_trips") != "0" or stall_watchdog or s.get("policy") != "skip" \
         or s.get("caught_up") != "0" or int(s.get("skipped", "0")) < 195 or float(s.get("longest_late", "0")) < 1.9:
     fail(f"stall under skip: exit {rc}, {s}, WATCHDOG during the stall {stall_watchdog}: expected 0, no trip, "
          f"policy=skip caught_up=0 skipped >= 195 longest_late >= 1.9 s\n{out}{err}")
-stall += f"; under skip: caught_up=0 skipped={s['skipped']}"
+told += f"; under skip: caught_up=0 skipped={s['skipped']}"
 
 # --- 2. lockstep ----------------------------------------------------------------------
 PERIODS = 200
@@ -211,5 +214,5 @@ if not whole or dec.returncode != 0 or len(dec.stdout.splitlines()) != len(lines
     fail(f"trace after SIGKILL: ends with a newline {whole}, decode exit {dec.returncode} "
          f"({len(dec.stdout.splitlines())} of {len(lines)} lines; {dec.stderr}), TD_CMD lines {cmds} of {N}")
 print(f"PASS process faults: realtime freeze and kill of drive-fw -> 2 watchdog trips, both in the trace, "
-      f"recovered each time; a 2 s stall of the emulator -> no fault, {stall}; lockstep: "
+      f"recovered each time; a 2 s stall of the emulator -> no fault, {told}; lockstep: "
       f"time held while drive-fw was frozen or dead; SIGKILL of the emulator: {len(lines)} whole trace lines decoded")
