@@ -34,7 +34,8 @@ static void batch_usage(FILE *out)
             "  --set K=V       one override, repeatable, applied after --config\n"
             "  --duration S    same as --set sim.duration=S (applied last)\n"
             "  --csv FILE|-    write t,phi_top,phi_bit,omega_top,omega_bit,torque_motor,\n"
-            "                  torque_string,torque_bit,wob,stuck after every step (SI units)\n"
+            "                  torque_string,torque_bit,wob,stuck after every step (SI units);\n"
+            "                  the axial models (rgd2dof, rgdwave) add depth,rop,hook_load\n"
             "A progress bar is drawn on a terminal stderr for runs longer than 2e6 steps.\n"
             "Prints a summary line: max/min top and bit speeds and the final SSI.\n"
             "Exit status: 0 ok, 1 runtime failure, 2 bad usage or configuration.\n");
@@ -44,6 +45,7 @@ typedef struct csv_ctx {
     const char *path; /* --csv, NULL: none */
     FILE *csv;        /* opened at the first row: a run refused before it writes nothing */
     int progress;
+    int axial; /* batch_axial: the depth, ROP and hook load columns */
     uint64_t next_tick;
     int err; /* -errno of the failed open or row write */
 } csv_ctx;
@@ -55,7 +57,8 @@ static int open_csv(csv_ctx *c)
         fprintf(stderr, "drillhil batch: --csv %s: %s\n", c->path, cli_file_why(c->err));
         return -1;
     }
-    fprintf(c->csv, "t,phi_top,phi_bit,omega_top,omega_bit,torque_motor,torque_string,torque_bit,wob,stuck\n");
+    fprintf(c->csv, "t,phi_top,phi_bit,omega_top,omega_bit,torque_motor,torque_string,torque_bit,wob,stuck%s\n",
+            c->axial ? ",depth,rop,hook_load" : "");
     return 0;
 }
 
@@ -66,9 +69,11 @@ static int on_row(void *ctx, const plant_outputs *y, uint64_t step, uint64_t ste
         return 1;
     }
     if (c->csv &&
-        fprintf(c->csv, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", y->t_s, y->phi_top_rad,
-                y->phi_bit_rad, y->omega_top_rad_s, y->omega_bit_rad_s, y->torque_motor_nm, y->torque_string_nm,
-                y->torque_bit_nm, y->wob_n, y->stuck) < 0) {
+        (fprintf(c->csv, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d", y->t_s, y->phi_top_rad,
+                 y->phi_bit_rad, y->omega_top_rad_s, y->omega_bit_rad_s, y->torque_motor_nm, y->torque_string_nm,
+                 y->torque_bit_nm, y->wob_n, y->stuck) < 0 ||
+         (c->axial && fprintf(c->csv, ",%.17g,%.17g,%.17g", y->depth_m, y->rop_m_s, y->hook_load_n) < 0) ||
+         fputc('\n', c->csv) == EOF)) {
         c->err = -errno;
         fprintf(stderr, "drillhil batch: --csv %s: write failed: %s\n", c->path, cli_file_why(c->err));
         return 1;
@@ -138,7 +143,7 @@ int cmd_batch(int argc, char **argv)
         return 2;
     }
 
-    csv_ctx ctx = {csv_path, NULL, 0, 0, 0};
+    csv_ctx ctx = {csv_path, NULL, 0, batch_axial(&sc), 0, 0};
     ctx.progress = isatty(STDERR_FILENO) && batch_steps(&sc) > 2000000u;
     batch_summary s;
     const int rc = sc.drive.source == DRIVE_TRACE ? replay_run(&sc, &hc, dbc_path, on_row, &ctx, &s, msg, sizeof msg)

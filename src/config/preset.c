@@ -22,6 +22,8 @@ static const char *const integrator_choices[] = {"rk4", "symplectic", NULL};
 static const char *const source_choices[] = {"sine", "torque", "speed", "trace", NULL};
 static const char *const side_force_choices[] = {"weight", "weight+tension", NULL}; /* plant_side_force */
 _Static_assert(sizeof(plant_side_force) == sizeof(int) && PLANT_SIDE_WEIGHT_TENSION == 1, "enum keys in order");
+static const char *const hook_choices[] = {"weight", "driller", NULL}; /* plant_hook_mode */
+_Static_assert(sizeof(plant_hook_mode) == sizeof(int) && PLANT_HOOK_DRILLER == 1, "enum keys in order");
 
 /* clang-format would turn the braced row of each macro into a block: */
 /* clang-format off */
@@ -181,6 +183,19 @@ static const config_key keys[] = {
     DBL("rgd.kick", "", plant.rgd_kick, 0.0, 10.0, 0,
         "rgd2dof: bit speed at t = 0 over the top speed; the history before is steady drilling (1: "
         "stays there)."),
+    ENUM("hook.mode", plant.hook_mode, hook_choices,
+         "rgd2dof: how the BHA is held. weight: bit.wob applied at the BHA (no axial string). driller: the BHA "
+         "hangs on the pipe (an axial spring E A / L, its buoyed weight on the hook) from a block the auto-driller "
+         "moves to hold bit.wob; the bit starts hook.height off bottom (docs/model.md \"The hook\")."),
+    DBL("plant.young", "Pa", plant.young, 0.0, 1e12, OPEN,
+        "Young's modulus E of the pipe: the axial string's stiffness E A / L (hook.mode = driller)."),
+    DBL("hook.height", "m", plant.hook_height, 0.0, 1e3, 0,
+        "hook.mode = driller: the bit above the bottom at t = 0 (0: touching it)."),
+    DBL("hook.kp", "m/s/N", plant.hook_kp, 0.0, 1.0, 0,
+        "Auto-driller: block speed per N of WOB error (setpoint bit.wob minus the WOB seen at the hook)."),
+    DBL("hook.ki", "m/s^2/N", plant.hook_ki, 0.0, 1.0, 0, "Auto-driller: block speed per N.s of integrated WOB error."),
+    DBL("hook.max_speed", "m/s", plant.hook_max_speed, 0.0, 10.0, OPEN,
+        "Auto-driller: the block's speed limit, lowering and hoisting (off bottom it lowers at this speed)."),
 };
 
 const config_key *sim_config_keys(size_t *n)
@@ -369,6 +384,23 @@ static void rgd_wave(sim_config *sc)
     sc->duration_s = 60.0;
 }
 
+/* rgd-2dof on the hook: the pipe as an axial spring (E = 2 G (1 + 0.3) = 200 GPa), in mud of
+ * 1200 kg/m^3, the bit 0.25 m off bottom, an auto-driller of about 5 s (kp = 1 / (5 s k_ax),
+ * ki = k_ax kp^2 / 4: critically damped on the string's spring) lowering at up to 5 cm/s. */
+static void rgd_hook(sim_config *sc)
+{
+    rgd_2dof(sc);
+    plant_params *p = &sc->plant;
+    p->hook_mode = PLANT_HOOK_DRILLER;
+    p->young = 200e9;
+    p->rho = 7850.0;
+    p->mud_density = 1200.0;
+    p->hook_height = 0.25;
+    p->hook_kp = 6e-7;
+    p->hook_ki = 3e-8;
+    p->hook_max_speed = 0.05;
+}
+
 typedef struct preset_def {
     preset_info info;
     void (*apply)(sim_config *sc);
@@ -388,6 +420,10 @@ static const preset_def presets[] = {
       "Richard-Germay-Detournay 3-DOF: top at exactly 60 rpm, 2000 m of 5\" pipe as a spring, BHA, "
       "RGD bit, 100 kN applied"},
      rgd_2dof},
+    {{"rgd-hook",
+      "rgd-2dof on a hook: the pipe as an axial spring, the auto-driller holds 100 kN, the bit starts 0.25 m "
+      "off bottom, tags and drills"},
+     rgd_hook},
     {{"rgd-wave", "field-wave (Well B, stiff PI to 40 rpm) with the RGD bit on the BHA's mass, 100 kN applied, 60 s"},
      rgd_wave},
 };

@@ -86,6 +86,12 @@ void plant_params_default(plant_params *prm)
     prm->rgd_blades = 4;
     prm->rgd_min_rpm = 1.0;
     prm->rgd_kick = 1.0;
+    /* the hook (hook_mode PLANT_HOOK_DRILLER): steel, an auto-driller as rgd-hook's */
+    prm->young = 200e9;
+    prm->hook_height = 0.25;
+    prm->hook_kp = 6e-7;
+    prm->hook_ki = 3e-8;
+    prm->hook_max_speed = 0.05;
 }
 
 const plant_model_desc *plant_model_desc_get(plant_model m)

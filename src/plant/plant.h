@@ -21,7 +21,10 @@
  *                   the string is the torsional spring k, the BHA (j_bit, bha_mass) turns and
  *                   penetrates, the applied weight is plant_input.wob_n, and the rock's forces
  *                   come from the depth of cut of the bit's own history (rgd.h). Its own
- *                   semi-implicit Euler step (sim.integrator does not apply).
+ *                   semi-implicit Euler step (sim.integrator does not apply). With
+ *                   hook_mode PLANT_HOOK_DRILLER the BHA hangs from a hook on an axial
+ *                   string instead: it starts hook_height off bottom, the auto-driller lowers
+ *                   the block, the bit tags bottom and drills; hook_load_n is the hook's force.
  *   PLANT_RGDWAVE   the wave string with the RGD bit at the bottom and the BHA's axial motion
  *                   under the applied weight (no axial string yet): the bit starts at rest on a
  *                   flat bottom.
@@ -101,6 +104,13 @@ typedef struct plant_station {
     double azi;
 } plant_station;
 
+/** How the BHA is held (hook.mode, rgd2dof; docs/model.md "The hook"). */
+typedef enum plant_hook_mode {
+    PLANT_HOOK_WEIGHT = 0, /* the constant applied weight W_0 = plant_input.wob_n at the BHA */
+    PLANT_HOOK_DRILLER,    /* a hook on an axial string, its block moved by the auto-driller */
+    PLANT_HOOK_MODE_COUNT
+} plant_hook_mode;
+
 /** How the side force of the wall on the string is computed (string.side_force). */
 typedef enum plant_side_force {
     PLANT_SIDE_WEIGHT = 0,     /* buoyed weight x sin(inclination) */
@@ -169,6 +179,16 @@ typedef struct plant_params {
     double rgd_min_rpm; /* rpm: the slowest mean bit rotation the history covers (set-up size) */
     double rgd_kick;    /* initial bit speed / omega_top (1: exactly the steady state) */
     int rgd_blades;     /* N, blades of the bit */
+    /* The hook (rgd2dof): in PLANT_HOOK_DRILLER the pipe (pipe_od, pipe_id, pipe_length, rho,
+     * young) is an axial spring k_ax = young A / pipe_length between the block and the BHA, the
+     * string's buoyed weight hangs from the hook, and the block's speed is the auto-driller's PI
+     * on the WOB error (plant_input.wob_n the setpoint, the WOB the driller sees the hook's). */
+    plant_hook_mode hook_mode;
+    double young;          /* Pa, Young's modulus of the pipe */
+    double hook_height;    /* m, the bit above the bottom at t = 0 (>= 0; 0: just touching) */
+    double hook_kp;        /* m/s per N of WOB error */
+    double hook_ki;        /* m/s per N.s of integrated WOB error */
+    double hook_max_speed; /* m/s, the block's speed limit (both ways) */
 } plant_params;
 
 /** The parameter a set-up refused; plant_param_key() gives its configuration key. */
@@ -233,6 +253,12 @@ typedef enum plant_param {
     PLANT_PARAM_RGD_MIN_RPM,
     PLANT_PARAM_RGD_KICK,
     PLANT_PARAM_RGD_BLADES,
+    PLANT_PARAM_HOOK_MODE,
+    PLANT_PARAM_YOUNG,
+    PLANT_PARAM_HOOK_HEIGHT,
+    PLANT_PARAM_HOOK_KP,
+    PLANT_PARAM_HOOK_KI,
+    PLANT_PARAM_HOOK_MAX_SPEED,
     PLANT_PARAM_COUNT
 } plant_param;
 
@@ -240,7 +266,7 @@ typedef enum plant_param {
 typedef enum plant_reason {
     PLANT_REASON_NONE = 0,
     PLANT_REASON_NO_PARAMS,        /* prm is NULL */
-    PLANT_REASON_UNKNOWN,          /* model/integrator not one of the enum (value) */
+    PLANT_REASON_UNKNOWN,          /* model/integrator/hook mode not one of the enum (value) */
     PLANT_REASON_NOT_POSITIVE,     /* must be > 0 (value) */
     PLANT_REASON_NOT_POSITIVE_FOR, /* must be > 0 for diag.model (value) */
     PLANT_REASON_NEGATIVE,         /* must be >= 0 (value) */
@@ -299,7 +325,7 @@ typedef struct plant_outputs {
     /* Axial motion (issue 17): 0 in the models without an axial degree of freedom. */
     double depth_m;     /* bit depth, measured along the hole */
     double rop_m_s;     /* rate of penetration, >= 0 */
-    double hook_load_n; /* what the hook carries: string weight minus WOB */
+    double hook_load_n; /* what the hook carries: the force in the string at the hook (0: no hook) */
 } plant_outputs;
 
 typedef struct plant_energy {
@@ -307,6 +333,9 @@ typedef struct plant_energy {
     double work_in_j;    /* cumulative work of the motor torque */
     double dissipated_j; /* cumulative viscous + friction dissipation */
     double numerical_j;  /* wave only: cumulative numerical dissipation of the scheme */
+    /* rgd2dof: the part of work_in_j done on the axial motion (the applied weight's; with the
+     * hook, the hook's and gravity's on the BHA); the rest of work_in_j is the top's */
+    double axial_work_j;
 } plant_energy;
 
 typedef struct plant plant;

@@ -310,6 +310,9 @@ void plant_side_profile(const plant_params *q, const plant_section *s, double md
 /* Nonzero when a coefficient of friction along the string is set. */
 int plant_string_has_friction(const plant_params *q);
 
+/* Standard gravity [m/s^2]: the weights of the string and the BHA. */
+#define PLANT_GRAVITY 9.80665
+
 /* Polar moment of an annulus [m^4]. */
 static inline double plant_polar_moment(double od, double id)
 {

@@ -156,6 +156,21 @@ void plant_rgd_bit_lay(const plant_params *q, rgd_bit *b, double w0, double omeg
     b->stuck = 1;
 }
 
+void plant_rgd_bit_lay_off(const plant_params *q, rgd_bit *b, double height, double omega, double dt)
+{
+    const rgd_history h = b->hist;
+    *b = (rgd_bit){.hist = h};
+    plant_rgd_history_init(&b->hist, h.t, h.phi, h.s, h.cap);
+    const double need = ceil(2.0 * UNITS_PI / (double)q->rgd_blades / omega / dt) + 2.0;
+    const size_t n = need < (double)b->hist.cap ? (size_t)need : b->hist.cap - 1;
+    for (size_t i = n + 1; i-- > 0;) {
+        const double t = -(double)i * dt;
+        plant_rgd_history_push(&b->hist, t, omega * t, height);
+    }
+    b->s_then = height;
+    b->d = -(double)q->rgd_blades * height;
+}
+
 int plant_rgd_bit_forces(const plant_params *q, rgd_bit *b, double w0)
 {
     plant_rgd_cutting(q, b->d, &b->f);

@@ -91,6 +91,11 @@ typedef struct rgd_bit {
  * interval, d = 0). */
 void plant_rgd_bit_lay(const plant_params *q, rgd_bit *b, double w0, double omega, double dt);
 
+/** Lays the history of a bit turning at omega > 0 with the flat bottom height [m] below it (the
+ * surface S = height in the advance's coordinate, d < 0: off bottom, no forces), a sample every
+ * dt over one blade interval; the rest of b cleared. */
+void plant_rgd_bit_lay_off(const plant_params *q, rgd_bit *b, double height, double omega, double dt);
+
 /** The rock's forces on the bit turning now (into b->f, from b->d and b->v); 1 when the wear
  * flats hold it axially. */
 int plant_rgd_bit_forces(const plant_params *q, rgd_bit *b, double w0);

@@ -13,10 +13,18 @@
  * the new speeds), the depth of cut from the history at the new angle. The history for t <= 0
  * is steady drilling at the first step's weight on bit: Phi = Omega_0 t, U = V_0 t, the string
  * wound to the steady torque; at t = 0 the bit turns at rgd_kick x Omega_0.
+ *
+ * The hook (hook_mode PLANT_HOOK_DRILLER, hook.h): W_0 is instead the weight the axial string
+ * leaves on the BHA, k_ax (z - x), from the block's travel z and the BHA's advance x at the
+ * step's start; the auto-driller then moves the block for the next step. The bit starts
+ * hook_height above a flat bottom, turning at rgd_kick x Omega_0 in an untwisted string, and
+ * off bottom the rock does nothing (only c_bit, the BHA's viscous friction, acts; implicit, so
+ * it needs no bound on the step); it tags bottom when its advance reaches hook_height.
  */
 #include <errno.h>
 #include <math.h>
 
+#include "plant/hook.h"
 #include "plant/plant_impl.h"
 #include "plant/rgd.h"
 #include "units.h"
@@ -29,7 +37,9 @@ typedef struct rgd2dof_state {
     double phi, w; /* bit angle [rad], speed [rad/s] */
     double theta0; /* top angle at t = 0 [rad]: the steady twist */
     double work, diss;
-    int started; /* the history has been laid (first step) */
+    double axial;    /* the part of work on the axial motion */
+    plant_hook hook; /* hook_mode PLANT_HOOK_DRILLER */
+    int started;     /* the history has been laid (first step) */
 } rgd2dof_state;
 
 static rgd2dof_state *rgd_of(const plant *p)
@@ -64,19 +74,29 @@ static int imposed_validate(const plant_params *q, plant_diag *diag)
 
 static const plant_top_law plant_top_imposed = {"imposed-speed", imposed_validate, imposed_torque};
 
+static int hooked(const plant_params *q)
+{
+    return q->hook_mode == PLANT_HOOK_DRILLER;
+}
+
 static int rgd2dof_validate(const plant_params *q, plant_diag *diag)
 {
     static const plant_sign_rule rules[] = {{PLANT_PARAM_J_BIT, 1}, {PLANT_PARAM_K, 1}, {PLANT_PARAM_BHA_MASS, 1}};
-    return plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);
+    const int rc = plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);
+    return rc < 0 || !hooked(q) ? rc : plant_hook_validate(q, diag);
 }
 
-/* Torsional sqrt(k / I) and axial sqrt(a zeta epsilon N / M): the regenerative cut is a
- * spring of N W_c / d on the BHA's mass. */
+/* Torsional sqrt(k / I) and axial sqrt((a zeta epsilon N + k_ax) / M): the regenerative cut is
+ * a spring of N W_c / d on the BHA's mass, the axial string another. The auto-driller's loop
+ * on the string's spring is a rate k_ax kp. */
 static double rgd2dof_omega_max(const plant_params *q, double *rate)
 {
-    *rate = 0.0;
-    const double axial = q->rgd_a * q->rgd_zeta * q->rgd_epsilon * (double)q->rgd_blades / q->bha_mass;
-    return sqrt(fmax(q->k / q->j_bit, axial));
+    *rate = hooked(q) ? plant_hook_stiffness(q) * q->hook_kp : 0.0;
+    double axial = q->rgd_a * q->rgd_zeta * q->rgd_epsilon * (double)q->rgd_blades;
+    if (hooked(q)) {
+        axial += plant_hook_stiffness(q);
+    }
+    return sqrt(fmax(q->k / q->j_bit, axial / q->bha_mass));
 }
 
 /* Semi-implicit Euler: h omega_max < 2; and the history must fit. */
@@ -84,8 +104,8 @@ static int rgd2dof_check_dt(const plant_params *q, double dt_s, plant_diag *diag
 {
     double rate;
     const double w = rgd2dof_omega_max(q, &rate);
-    if (dt_s * w >= 2.0) {
-        (void)plant_refuse(diag, -ERANGE, PLANT_PARAM_DT, PLANT_REASON_DT_UNSTABLE, dt_s, 2.0 / w);
+    if (dt_s * w >= 2.0 || dt_s * rate >= 2.0) {
+        (void)plant_refuse(diag, -ERANGE, PLANT_PARAM_DT, PLANT_REASON_DT_UNSTABLE, dt_s, 2.0 / fmax(w, rate));
         if (diag) {
             diag->omega_max = w;
             diag->model = q->model;
@@ -124,6 +144,9 @@ static void rgd2dof_reset(plant *p)
     *r = (rgd2dof_state){.w = p->prm.rgd_kick * p->prm.omega_top};
     r->bit.hist = h;
     r->bit.hist.count = 0;
+    if (hooked(&p->prm)) {
+        plant_hook_init(&r->hook, &p->prm);
+    }
 }
 
 /* One step of a bit that is not stuck (or has just broken away): explicit in the forces. */
@@ -132,12 +155,41 @@ static void slip_step(plant *p, double w0, double h, double ts)
     rgd2dof_state *r = rgd_of(p);
     const plant_params *q = &p->prm;
     const int held = plant_rgd_bit_forces(q, &r->bit, w0);
-    double w = r->w + h * (ts - r->bit.f.torque_nm) / q->j_bit;
+    /* c_bit implicit: exactly the explicit update when it is 0 */
+    double w = (r->w + h * (ts - r->bit.f.torque_nm) / q->j_bit) / (1.0 + h * q->c_bit / q->j_bit);
     const double lost = plant_rgd_bit_settle(q, &r->bit, w0, h, held, ts, &w);
     r->w = w;
     r->phi += h * w;
     r->diss += h * (r->bit.f.torque_nm * w + r->bit.f.wob_n * r->bit.v) + lost;
-    r->work += h * w0 * r->bit.v;
+    r->diss += h * q->c_bit * w * w;
+    const double aw = h * w0 * r->bit.v;
+    r->work += aw;
+    r->axial += aw;
+}
+
+/* The first step: the history for t <= 0 (steady drilling at W_0, or off bottom on the hook). */
+static void rgd2dof_start(plant *p, double w0, double dt_s)
+{
+    rgd2dof_state *r = rgd_of(p);
+    const plant_params *q = &p->prm;
+    if (hooked(q)) {
+        plant_rgd_bit_lay_off(q, &r->bit, q->hook_height, q->omega_top, dt_s);
+    } else {
+        /* steady drilling for t <= 0, the string wound to its torque */
+        plant_rgd_bit_lay(q, &r->bit, w0, q->omega_top, dt_s);
+        r->theta0 = plant_rgd_steady_torque(q, w0) / q->k;
+    }
+    r->started = 1;
+}
+
+/* After the bit's step from x0: the string's force did work on the BHA beyond the W_0 x' that
+ * slip_step counted (W_0 = W_b - F), and the auto-driller moves the block. */
+static void hook_step(plant *p, double setpoint_n, double x0, double w0, double h)
+{
+    rgd2dof_state *r = rgd_of(p);
+    const double aw = h * (r->hook.w_bha - w0) * r->bit.v + plant_hook_drive(&r->hook, &p->prm, setpoint_n, x0, h);
+    r->work += aw;
+    r->axial += aw;
 }
 
 static int rgd2dof_step(plant *p, const plant_input *u, double dt_s)
@@ -147,23 +199,25 @@ static int rgd2dof_step(plant *p, const plant_input *u, double dt_s)
     }
     rgd2dof_state *r = rgd_of(p);
     const plant_params *q = &p->prm;
-    const double w0 = u->wob_n;
+    const double x0 = r->bit.u;
+    const double w0 = hooked(q) ? plant_hook_applied(&r->hook, x0) : u->wob_n;
     if (!r->started) {
-        /* steady drilling for t <= 0, the string wound to its torque */
-        plant_rgd_bit_lay(q, &r->bit, w0, q->omega_top, dt_s);
-        r->theta0 = plant_rgd_steady_torque(q, w0) / q->k;
-        r->started = 1;
+        rgd2dof_start(p, w0, dt_s);
     }
     p->u = u;
     const double ts0 = imposed_torque(p, p->t_s);
     const double phi0 = r->phi;
-    if (r->bit.stuck && ts0 > plant_rgd_hold_nm(q, r->bit.d, w0)) {
+    /* a string that lifts the BHA frees it */
+    if (r->bit.stuck && (ts0 > plant_rgd_hold_nm(q, r->bit.d, w0) || w0 < 0.0)) {
         r->bit.stuck = 0;
     }
     if (r->bit.stuck) {
         r->bit.f = (rgd_forces){.wob_n = w0, .torque_nm = ts0};
     } else {
         slip_step(p, w0, dt_s, ts0);
+    }
+    if (hooked(q)) {
+        hook_step(p, u->wob_n, x0, w0, dt_s);
     }
     p->t_s += dt_s;
     /* the top's work at the imposed speed, the torque linear over the step in phi */
@@ -181,8 +235,12 @@ static plant_energy rgd2dof_energy(const plant *p)
     const double tw = top_angle(p, p->t_s) - r->phi;
     plant_energy e = {0};
     e.stored_j = 0.5 * q->j_bit * r->w * r->w + 0.5 * q->bha_mass * r->bit.v * r->bit.v + 0.5 * q->k * tw * tw;
+    if (hooked(q)) {
+        e.stored_j += plant_hook_stored(&r->hook, r->bit.u);
+    }
     e.work_in_j = r->work;
     e.dissipated_j = r->diss;
+    e.axial_work_j = r->axial;
     return e;
 }
 
@@ -204,6 +262,11 @@ static void rgd2dof_observe(plant *p)
     o->depth_m = plant_string_length(&p->prm) + r->bit.u;
     o->rop_m_s = fmax(r->bit.v, 0.0);
     o->hook_load_n = 0.0; /* no hook: the weight W_0 is applied at the BHA */
+    if (hooked(&p->prm)) {
+        /* lowering off bottom is not penetration */
+        o->rop_m_s = r->bit.d > 0.0 ? o->rop_m_s : 0.0;
+        o->hook_load_n = plant_hook_load(&r->hook, r->bit.u);
+    }
 }
 
 const plant_model_desc plant_rgd2dof_desc = {"rgd2dof",

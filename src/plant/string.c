@@ -21,8 +21,6 @@
 
 #include "plant/plant_impl.h"
 
-#define GRAVITY 9.80665 /* m/s^2 */
-
 int plant_string_sections(const plant_params *q, plant_section top_down[PLANT_MAX_SECTIONS])
 {
     if (q->n_sections > 0) {
@@ -106,7 +104,7 @@ plant_hole plant_survey_at(const plant_params *q, double md)
 void plant_side_profile(const plant_params *q, const plant_section *s, double md_top, int n, double dx, double *tension,
                         double *nr)
 {
-    const double w_b = (s->rho - q->mud_density) * s->area * GRAVITY;
+    const double w_b = (s->rho - q->mud_density) * s->area * PLANT_GRAVITY;
     for (int i = n - 1; i >= 0; i--) {
         const plant_hole h = plant_survey_at(q, md_top + ((double)i + 0.5) * dx);
         const double sin_i = sin(h.inc), cos_i = cos(h.inc);

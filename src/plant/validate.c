@@ -80,6 +80,12 @@ static const param_info params[PLANT_PARAM_COUNT] = {
     [PLANT_PARAM_RGD_MIN_RPM] = {"rgd.min_rpm", FIELD(rgd_min_rpm)},
     [PLANT_PARAM_RGD_KICK] = {"rgd.kick", FIELD(rgd_kick)},
     [PLANT_PARAM_RGD_BLADES] = {"rgd.blades", NO_FIELD},
+    [PLANT_PARAM_HOOK_MODE] = {"hook.mode", NO_FIELD},
+    [PLANT_PARAM_YOUNG] = {"plant.young", FIELD(young)},
+    [PLANT_PARAM_HOOK_HEIGHT] = {"hook.height", FIELD(hook_height)},
+    [PLANT_PARAM_HOOK_KP] = {"hook.kp", FIELD(hook_kp)},
+    [PLANT_PARAM_HOOK_KI] = {"hook.ki", FIELD(hook_ki)},
+    [PLANT_PARAM_HOOK_MAX_SPEED] = {"hook.max_speed", FIELD(hook_max_speed)},
 };
 
 const char *plant_param_key(plant_param param)
@@ -154,8 +160,9 @@ void plant_diag_format_as(const plant_diag *d, const char *key, char *buf, size_
         snprintf(buf, len, "no parameters");
         break;
     case PLANT_REASON_UNKNOWN:
-        if (d->param == PLANT_PARAM_MODEL) {
-            snprintf(buf, len, "%s: unknown model %d", key, (int)d->value);
+        if (d->param == PLANT_PARAM_MODEL || d->param == PLANT_PARAM_HOOK_MODE) {
+            snprintf(buf, len, "%s: unknown %s %d", key, d->param == PLANT_PARAM_MODEL ? "model" : "mode",
+                     (int)d->value);
         } else {
             snprintf(buf, len, "%s: unknown integrator", key);
         }
@@ -201,8 +208,8 @@ void plant_diag_format_as(const plant_diag *d, const char *key, char *buf, size_
         snprintf(buf, len, "%s must be <= %g (got %g)", key, d->limit, d->value);
         break;
     case PLANT_REASON_NOT_FOR_MODEL:
-        snprintf(buf, len, "%s is not supported by the %s model (got %g; use plant.model = wave)", key,
-                 plant_model_name(d->model), d->value);
+        snprintf(buf, len, "%s is not supported by the %s model (got %g; use plant.model = %s)", key,
+                 plant_model_name(d->model), d->value, d->param == PLANT_PARAM_HOOK_MODE ? "rgd2dof" : "wave");
         break;
     case PLANT_REASON_NOT_RUNTIME:
         snprintf(buf, len, "%s cannot change during a run of the %s model (got %g)", key, plant_model_name(d->model),
@@ -233,6 +240,18 @@ static int validate_common(const plant_params *prm, double dt_s, plant_diag *dia
     }
     if (!(isfinite(dt_s) && dt_s > 0.0)) {
         return plant_refuse(diag, -EINVAL, PLANT_PARAM_DT, PLANT_REASON_NOT_POSITIVE, dt_s, 0.0);
+    }
+    if ((unsigned)prm->hook_mode >= PLANT_HOOK_MODE_COUNT) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_HOOK_MODE, PLANT_REASON_UNKNOWN, (double)prm->hook_mode, 0.0);
+    }
+    if (prm->hook_mode != PLANT_HOOK_WEIGHT && prm->model != PLANT_RGD2DOF) {
+        /* the wave's axial string is not there yet: only the lumped 3-DOF form has the hook */
+        const int rc = plant_refuse(diag, -EINVAL, PLANT_PARAM_HOOK_MODE, PLANT_REASON_NOT_FOR_MODEL,
+                                    (double)prm->hook_mode, 0.0);
+        if (diag) {
+            diag->model = prm->model;
+        }
+        return rc;
     }
     return 0;
 }

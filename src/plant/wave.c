@@ -56,8 +56,9 @@ typedef struct wave_state {
     int friction; /* friction along the string is on (some cell has a side force) */
     wave_section sec[WAVE_MAX_SECTIONS];
     double w_top, w_bit, phi_top, phi_bit, work_in_j, dissipated_j, numerical_j;
-    int rgd_on;  /* rgdwave: the bit is rgd, its ring after the cells */
-    rgd_bit rgd; /* the Richard-Germay-Detournay bit and the BHA's axial motion */
+    double axial_j; /* rgdwave: the applied weight's part of work_in_j */
+    int rgd_on;     /* rgdwave: the bit is rgd, its ring after the cells */
+    rgd_bit rgd;    /* the Richard-Germay-Detournay bit and the BHA's axial motion */
 } wave_state;
 
 static wave_state *wave_of(const plant *p)
@@ -147,6 +148,7 @@ static double rgd_boundary(plant *p, double t_end, double h, double d_arr, doubl
     const double bm = 0.5 * (b0 + b1), phi0 = ws->phi_bit;
     ws->dissipated_j += h * (q->c_bit * bm * bm + tf * bm + b->f.wob_n * b->v) + lost;
     ws->work_in_j += h * w0 * b->v;
+    ws->axial_j += h * w0 * b->v;
     ws->phi_bit += h * bm;
     ws->w_bit = b1;
     plant_rgd_bit_advance(q, b, t_end, ws->phi_bit, ws->phi_bit > phi0);
@@ -286,7 +288,7 @@ static void wave_reset(plant *p)
         }
     }
     ws->w_top = ws->w_bit = ws->phi_top = ws->phi_bit = 0.0;
-    ws->work_in_j = ws->dissipated_j = ws->numerical_j = 0.0;
+    ws->work_in_j = ws->dissipated_j = ws->numerical_j = ws->axial_j = 0.0;
     if (ws->rgd_on) {
         /* at rest on a flat bottom: the string starts untwisted */
         plant_rgd_bit_lay(&p->prm, &ws->rgd, 0.0, 0.0, p->dt_s / (double)p->substeps);
@@ -304,7 +306,7 @@ static plant_energy wave_energy(const plant *p)
         }
         e += ws->sec[s].e_cell * sum;
     }
-    plant_energy en = {e, ws->work_in_j, ws->dissipated_j, ws->numerical_j};
+    plant_energy en = {e, ws->work_in_j, ws->dissipated_j, ws->numerical_j, ws->axial_j};
     return en;
 }
 

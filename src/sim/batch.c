@@ -6,6 +6,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+int batch_axial(const sim_config *sc)
+{
+    return sc->plant.model == PLANT_RGD2DOF || sc->plant.model == PLANT_RGDWAVE;
+}
+
 uint64_t batch_steps(const sim_config *sc)
 {
     return (uint64_t)llround(sc->duration_s / sc->dt_s) + 1u;

@@ -50,6 +50,10 @@ void batch_tally_finish(batch_tally *t, const plant *p);
 
 typedef int (*batch_row_fn)(void *ctx, const plant_outputs *y, uint64_t step, uint64_t steps);
 
+/** Nonzero for a model with an axial degree of freedom (rgd2dof, rgdwave): its depth, ROP and
+ * hook load are outputs (plant_outputs), a batch CSV has their columns. */
+int batch_axial(const sim_config *sc);
+
 /** Number of steps of a run. */
 uint64_t batch_steps(const sim_config *sc);
 
