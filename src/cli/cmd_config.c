@@ -59,7 +59,7 @@ static const char *type_name(config_type t)
 /* The [sim]/[plant]/[bit]/[drive] keys with their value in every preset. */
 static void print_sim_keys(int markdown)
 {
-    enum { MAX_PRESETS = 8 };
+    enum { MAX_PRESETS = 12 };
     sim_config values[MAX_PRESETS];
     const size_t np = preset_count() < MAX_PRESETS ? preset_count() : MAX_PRESETS;
     for (size_t p = 0; p < np; p++) {

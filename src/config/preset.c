@@ -420,12 +420,12 @@ static const preset_def presets[] = {
       "Richard-Germay-Detournay 3-DOF: top at exactly 60 rpm, 2000 m of 5\" pipe as a spring, BHA, "
       "RGD bit, 100 kN applied"},
      rgd_2dof},
+    {{"rgd-wave", "field-wave (Well B, stiff PI to 40 rpm) with the RGD bit on the BHA's mass, 100 kN applied, 60 s"},
+     rgd_wave},
     {{"rgd-hook",
       "rgd-2dof on a hook: the pipe as an axial spring, the auto-driller holds 100 kN, the bit starts 0.25 m "
       "off bottom, tags and drills"},
      rgd_hook},
-    {{"rgd-wave", "field-wave (Well B, stiff PI to 40 rpm) with the RGD bit on the BHA's mass, 100 kN applied, 60 s"},
-     rgd_wave},
 };
 
 size_t preset_count(void)

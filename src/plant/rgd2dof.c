@@ -87,11 +87,10 @@ static int rgd2dof_validate(const plant_params *q, plant_diag *diag)
 }
 
 /* Torsional sqrt(k / I) and axial sqrt((a zeta epsilon N + k_ax) / M): the regenerative cut is
- * a spring of N W_c / d on the BHA's mass, the axial string another. The auto-driller's loop
- * on the string's spring is a rate k_ax kp. */
+ * a spring of N W_c / d on the BHA's mass, the axial string another. */
 static double rgd2dof_omega_max(const plant_params *q, double *rate)
 {
-    *rate = hooked(q) ? plant_hook_stiffness(q) * q->hook_kp : 0.0;
+    *rate = 0.0;
     double axial = q->rgd_a * q->rgd_zeta * q->rgd_epsilon * (double)q->rgd_blades;
     if (hooked(q)) {
         axial += plant_hook_stiffness(q);
@@ -104,14 +103,20 @@ static int rgd2dof_check_dt(const plant_params *q, double dt_s, plant_diag *diag
 {
     double rate;
     const double w = rgd2dof_omega_max(q, &rate);
-    if (dt_s * w >= 2.0 || dt_s * rate >= 2.0) {
-        (void)plant_refuse(diag, -ERANGE, PLANT_PARAM_DT, PLANT_REASON_DT_UNSTABLE, dt_s, 2.0 / fmax(w, rate));
+    if (dt_s * w >= 2.0) {
+        (void)plant_refuse(diag, -ERANGE, PLANT_PARAM_DT, PLANT_REASON_DT_UNSTABLE, dt_s, 2.0 / w);
         if (diag) {
             diag->omega_max = w;
             diag->model = q->model;
             diag->integrator = PLANT_SYMPLECTIC;
         }
         return -ERANGE;
+    }
+    /* the auto-driller's loop on the string's spring decays at k_ax kp: explicit, it must not
+     * overshoot within a step */
+    if (hooked(q) && dt_s * plant_hook_stiffness(q) * q->hook_kp > 1.0) {
+        return plant_refuse_against(diag, -ERANGE, PLANT_PARAM_HOOK_KP, PLANT_PARAM_DT, PLANT_REASON_ABOVE, q->hook_kp,
+                                    1.0 / (dt_s * plant_hook_stiffness(q)));
     }
     if (plant_rgd_capacity(units_rad_s(q->rgd_min_rpm), q->rgd_blades, dt_s, RGD_MAX_SAMPLES) == 0) {
         return plant_refuse_against(diag, -ERANGE, PLANT_PARAM_RGD_MIN_RPM, PLANT_PARAM_DT,
