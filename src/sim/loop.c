@@ -66,9 +66,10 @@ static const loop_report *make_report(loop *l, double torque_motor_nm)
     r->ssi = ssi_value(l->ssi);
     /* An axial model (plant.h: depth is 0 in the others) reports the bit's own WOB, ROP and depth;
      * before its first step it has none, and the applied weight stands for the WOB. A model with
-     * a hook (rgd2dof, hook.mode = driller) reports the force in the string at the hook. */
+     * a hook (rgd2dof, hook.mode = driller) reports the force in the string at the hook, and its
+     * WOB from the start (0: off bottom). */
     const int axial = y->depth_m > 0.0;
-    const double wob_n = axial && y->t_s > 0.0 ? y->wob_n : l->wob_n;
+    const double wob_n = axial && (y->t_s > 0.0 || y->hook_load_n > 0.0) ? y->wob_n : l->wob_n;
     r->wob_n = wob_n;
     r->rop_m_s = axial ? y->rop_m_s : 0.0;
     r->depth_m = axial ? y->depth_m : l->cfg.depth_m;
