@@ -11,20 +11,15 @@ static double steel_area(const plant_params *q)
     return 0.25 * UNITS_PI * (q->pipe_od * q->pipe_od - q->pipe_id * q->pipe_id);
 }
 
-int plant_hook_validate(const plant_params *q, plant_diag *diag)
+int plant_hook_validate_driller(const plant_params *q, plant_diag *diag)
 {
-    static const plant_sign_rule rules[] = {{PLANT_PARAM_PIPE_OD, 1},     {PLANT_PARAM_PIPE_ID, 0},
-                                            {PLANT_PARAM_PIPE_LENGTH, 1}, {PLANT_PARAM_RHO, 1},
-                                            {PLANT_PARAM_YOUNG, 1},       {PLANT_PARAM_MUD_DENSITY, 0},
-                                            {PLANT_PARAM_HOOK_HEIGHT, 0}, {PLANT_PARAM_HOOK_KP, 0},
-                                            {PLANT_PARAM_HOOK_KI, 0},     {PLANT_PARAM_HOOK_MAX_SPEED, 1}};
+    static const plant_sign_rule rules[] = {{PLANT_PARAM_RHO, 1},           {PLANT_PARAM_YOUNG, 1},
+                                            {PLANT_PARAM_MUD_DENSITY, 0},   {PLANT_PARAM_HOOK_HEIGHT, 0},
+                                            {PLANT_PARAM_HOOK_KP, 0},       {PLANT_PARAM_HOOK_KI, 0},
+                                            {PLANT_PARAM_HOOK_MAX_SPEED, 1}};
     const int rc = plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);
     if (rc < 0) {
         return rc;
-    }
-    if (!(q->pipe_id < q->pipe_od)) {
-        return plant_refuse_against(diag, -EINVAL, PLANT_PARAM_PIPE_ID, PLANT_PARAM_PIPE_OD,
-                                    PLANT_REASON_NOT_BELOW_OTHER, q->pipe_id, q->pipe_od);
     }
     if (!(q->mud_density < q->rho)) {
         /* the string would float: no weight to drill with */
@@ -41,6 +36,21 @@ int plant_hook_validate(const plant_params *q, plant_diag *diag)
         return plant_refuse(diag, -EINVAL, p, PLANT_REASON_ABOVE, INFINITY, 1e300);
     }
     return 0;
+}
+
+int plant_hook_validate(const plant_params *q, plant_diag *diag)
+{
+    static const plant_sign_rule rules[] = {
+        {PLANT_PARAM_PIPE_OD, 1}, {PLANT_PARAM_PIPE_ID, 0}, {PLANT_PARAM_PIPE_LENGTH, 1}};
+    const int rc = plant_check_signs(q, rules, sizeof rules / sizeof rules[0], diag);
+    if (rc < 0) {
+        return rc;
+    }
+    if (!(q->pipe_id < q->pipe_od)) {
+        return plant_refuse_against(diag, -EINVAL, PLANT_PARAM_PIPE_ID, PLANT_PARAM_PIPE_OD,
+                                    PLANT_REASON_NOT_BELOW_OTHER, q->pipe_id, q->pipe_od);
+    }
+    return plant_hook_validate_driller(q, diag);
 }
 
 double plant_hook_stiffness(const plant_params *q)
@@ -77,9 +87,9 @@ double plant_hook_stored(const plant_hook *k, double x)
     return 0.5 * f * f / k->k_ax;
 }
 
-double plant_hook_drive(plant_hook *k, const plant_params *q, double setpoint_n, double x, double h)
+double plant_hook_driller(plant_hook *k, const plant_params *q, double setpoint_n, double seen_n, double h)
 {
-    const double e = setpoint_n - plant_hook_applied(k, x);
+    const double e = setpoint_n - seen_n;
     const double vmax = q->hook_max_speed;
     const double cmd = q->hook_kp * e + q->hook_ki * k->integral;
     const double v = fmin(fmax(cmd, -vmax), vmax);
@@ -87,8 +97,13 @@ double plant_hook_drive(plant_hook *k, const plant_params *q, double setpoint_n,
     if (!(fabs(cmd) > vmax) || (cmd > vmax && e < 0.0) || (cmd < -vmax && e > 0.0)) {
         k->integral += e * h;
     }
-    const double work = -string_force(k, x) * v * h;
     k->v_block = v;
     k->z += v * h;
-    return work;
+    return v;
+}
+
+double plant_hook_drive(plant_hook *k, const plant_params *q, double setpoint_n, double x, double h)
+{
+    const double f = string_force(k, x);
+    return -f * plant_hook_driller(k, q, setpoint_n, plant_hook_applied(k, x), h) * h;
 }

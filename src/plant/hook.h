@@ -36,9 +36,12 @@ typedef struct plant_hook {
     double integral;   /* the PI's integral of the WOB error [N.s] */
 } plant_hook;
 
-/** The checks of the hook's parameters (hook_mode PLANT_HOOK_DRILLER): pipe geometry, rho, young,
- * mud below rho, hook_height, kp, ki >= 0 and max_speed > 0. 0 or -EINVAL with diag. */
+/** The checks of the hook's parameters (hook_mode PLANT_HOOK_DRILLER): the pipe's geometry, then
+ * plant_hook_validate_driller's. 0 or -EINVAL with diag. */
 int plant_hook_validate(const plant_params *q, plant_diag *diag);
+
+/** rho and young > 0, mud below rho, hook_height, kp, ki >= 0 and max_speed > 0, all finite. */
+int plant_hook_validate_driller(const plant_params *q, plant_diag *diag);
 
 /** The axial stiffness E A / L of the pipe [N/m] (the highest axial frequency's spring). */
 double plant_hook_stiffness(const plant_params *q);
@@ -54,6 +57,10 @@ double plant_hook_load(const plant_hook *k, double x);
 
 /** The elastic energy in the string [J] with the BHA at x. */
 double plant_hook_stored(const plant_hook *k, double x);
+
+/** The auto-driller's step h: the block's speed [m/s] from the PI on setpoint - seen_n (the WOB
+ * the driller sees at the hook [N]), then its travel; returns the speed. */
+double plant_hook_driller(plant_hook *k, const plant_params *q, double setpoint_n, double seen_n, double h);
 
 /** One step h of the auto-driller at the WOB setpoint [N] with the BHA at x at the step's start:
  * the block's speed, then its travel. Returns the work on the axial motion the hook and the

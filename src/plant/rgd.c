@@ -161,9 +161,14 @@ void plant_rgd_bit_lay_off(const plant_params *q, rgd_bit *b, double height, dou
     const rgd_history h = b->hist;
     *b = (rgd_bit){.hist = h};
     plant_rgd_history_init(&b->hist, h.t, h.phi, h.s, h.cap);
-    const double need = ceil(2.0 * UNITS_PI / (double)q->rgd_blades / omega / dt) + 2.0;
-    const size_t n = need < (double)b->hist.cap ? (size_t)need : b->hist.cap - 1;
-    for (size_t i = n + 1; i-- > 0;) {
+    const double span = 2.0 * UNITS_PI / (double)q->rgd_blades;
+    if (!(omega > 0.0)) {
+        plant_rgd_history_push(&b->hist, -dt, -span * (1.0 + 1e-9), height);
+        plant_rgd_history_push(&b->hist, 0.0, 0.0, height);
+    }
+    const double need = omega > 0.0 ? ceil(span / omega / dt) + 2.0 : -1.0;
+    const size_t n = need < (double)b->hist.cap ? (size_t)(need + 1.0) : b->hist.cap;
+    for (size_t i = n; i-- > 0;) {
         const double t = -(double)i * dt;
         plant_rgd_history_push(&b->hist, t, omega * t, height);
     }
@@ -177,19 +182,20 @@ int plant_rgd_bit_forces(const plant_params *q, rgd_bit *b, double w0)
     return plant_rgd_contact(q, b->d, b->v, w0, &b->f);
 }
 
-double plant_rgd_bit_settle(const plant_params *q, rgd_bit *b, double w0, double h, int held, double t_hold, double *w)
+double plant_rgd_bit_settle(const plant_params *q, rgd_bit *b, double w0, double mass, double h, int held,
+                            double t_hold, double *w)
 {
-    double v = held ? 0.0 : b->v + h * (w0 - b->f.wob_n) / q->bha_mass;
+    double v = held ? 0.0 : b->v + h * (w0 - b->f.wob_n) / mass;
     double lost = 0.0;
     if (b->v > 0.0 && v < 0.0 && b->d > 0.0 && w0 >= b->f.w_c) {
-        lost += 0.5 * q->bha_mass * v * v;
+        lost += 0.5 * mass * v * v;
         v = 0.0; /* the flats catch the bit on its way down */
     }
     if (*w < 0.0) {
         lost += 0.5 * q->j_bit * *w * *w;
         *w = 0.0; /* never backwards */
         if (t_hold <= plant_rgd_hold_nm(q, b->d, w0)) {
-            lost += 0.5 * q->bha_mass * v * v;
+            lost += 0.5 * mass * v * v;
             v = 0.0;
             b->stuck = 1;
         }

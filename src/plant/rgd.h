@@ -91,9 +91,9 @@ typedef struct rgd_bit {
  * interval, d = 0). */
 void plant_rgd_bit_lay(const plant_params *q, rgd_bit *b, double w0, double omega, double dt);
 
-/** Lays the history of a bit turning at omega > 0 with the flat bottom height [m] below it (the
+/** Lays the history of a bit turning at omega >= 0 with the flat bottom height [m] below it (the
  * surface S = height in the advance's coordinate, d < 0: off bottom, no forces), a sample every
- * dt over one blade interval; the rest of b cleared. */
+ * dt over one blade interval (omega == 0: at rest, two samples); the rest of b cleared. */
 void plant_rgd_bit_lay_off(const plant_params *q, rgd_bit *b, double height, double omega, double dt);
 
 /** The rock's forces on the bit turning now (into b->f, from b->d and b->v); 1 when the wear
@@ -102,10 +102,11 @@ int plant_rgd_bit_forces(const plant_params *q, rgd_bit *b, double w0);
 
 /** The set-valued contact after a torsional update that would give the bit speed *w: the bit
  * never turns backwards (*w = 0), and sticks when t_hold, the torque that keeps it at rest, is
- * within what the rock holds; the axial step of the BHA under w0 (held: v stays 0; caught by the
- * flats on its way down; a stuck bit does not penetrate). Returns the kinetic energy the contact
- * took [J]. */
-double plant_rgd_bit_settle(const plant_params *q, rgd_bit *b, double w0, double h, int held, double t_hold, double *w);
+ * within what the rock holds; the axial step of the BHA of mass [kg] (q->bha_mass, or more with
+ * a string's share) under w0 (held: v stays 0; caught by the flats on its way down; a stuck bit
+ * does not penetrate). Returns the kinetic energy the contact took [J]. */
+double plant_rgd_bit_settle(const plant_params *q, rgd_bit *b, double w0, double mass, double h, int held,
+                            double t_hold, double *w);
 
 /** After the motion of a step to time t and bit angle phi: the depth of cut there, and the
  * sample when the bit turned. */

@@ -162,7 +162,7 @@ static void slip_step(plant *p, double w0, double h, double ts)
     const int held = plant_rgd_bit_forces(q, &r->bit, w0);
     /* c_bit implicit: exactly the explicit update when it is 0 */
     double w = (r->w + h * (ts - r->bit.f.torque_nm) / q->j_bit) / (1.0 + h * q->c_bit / q->j_bit);
-    const double lost = plant_rgd_bit_settle(q, &r->bit, w0, h, held, ts, &w);
+    const double lost = plant_rgd_bit_settle(q, &r->bit, w0, q->bha_mass, h, held, ts, &w);
     r->w = w;
     r->phi += h * w;
     r->diss += h * (r->bit.f.torque_nm * w + r->bit.f.wob_n * r->bit.v) + lost;

@@ -142,7 +142,7 @@ static double rgd_boundary(plant *p, double t_end, double h, double d_arr, doubl
         const int held = plant_rgd_bit_forces(q, b, w0);
         tf = b->f.torque_nm;
         b1 = (b0 * (q->j_bit / h - a_b) + zeta * d_arr - tf) / (q->j_bit / h + a_b);
-        lost = plant_rgd_bit_settle(q, b, w0, h, held, t_hold, &b1);
+        lost = plant_rgd_bit_settle(q, b, w0, q->bha_mass, h, held, t_hold, &b1);
         tf = b->stuck ? t_hold : tf; /* caught: the rock holds what stops it */
     }
     const double bm = 0.5 * (b0 + b1), phi0 = ws->phi_bit;
