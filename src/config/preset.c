@@ -384,21 +384,34 @@ static void rgd_wave(sim_config *sc)
     sc->duration_s = 60.0;
 }
 
-/* rgd-2dof on the hook: the pipe as an axial spring (E = 2 G (1 + 0.3) = 200 GPa), in mud of
- * 1200 kg/m^3, the bit 0.25 m off bottom, an auto-driller of about 5 s (kp = 1 / (5 s k_ax),
- * ki = k_ax kp^2 / 4: critically damped on the string's spring) lowering at up to 5 cm/s. */
-static void rgd_hook(sim_config *sc)
+/* The hook of the rgd presets: steel pipe (E = 2 G (1 + 0.3) = 200 GPa at G 77 GPa) in mud of
+ * 1200 kg/m^3, the bit 0.25 m off bottom, an auto-driller of about 5 s on rgd-hook's string
+ * (kp = 1 / (5 s k_ax), ki = k_ax kp^2 / 4: critically damped on k_ax = E A / L) lowering at up
+ * to 5 cm/s. */
+static void on_the_hook(plant_params *p)
 {
-    rgd_2dof(sc);
-    plant_params *p = &sc->plant;
     p->hook_mode = PLANT_HOOK_DRILLER;
     p->young = 200e9;
-    p->rho = 7850.0;
     p->mud_density = 1200.0;
     p->hook_height = 0.25;
     p->hook_kp = 6e-7;
     p->hook_ki = 3e-8;
     p->hook_max_speed = 0.05;
+}
+
+static void rgd_hook(sim_config *sc)
+{
+    rgd_2dof(sc);
+    on_the_hook(&sc->plant);
+}
+
+/* rgd-wave on the hook: the axial wave on the same cells, the collars' mass in it, so the lumped
+ * mass at the bit is the bit's and a near-bit sub's (1000 kg, an assumption). */
+static void rgd_wave_hook(sim_config *sc)
+{
+    rgd_wave(sc);
+    on_the_hook(&sc->plant);
+    sc->plant.bha_mass = 1000.0;
 }
 
 typedef struct preset_def {
@@ -426,6 +439,10 @@ static const preset_def presets[] = {
       "rgd-2dof on a hook: the pipe as an axial spring, the auto-driller holds 100 kN, the bit starts 0.25 m "
       "off bottom, tags and drills"},
      rgd_hook},
+    {{"rgd-wave-hook",
+      "rgd-wave on a hook: the axial wave string on the same cells, the auto-driller holds 100 kN, the bit "
+      "starts 0.25 m off bottom"},
+     rgd_wave_hook},
 };
 
 size_t preset_count(void)

@@ -284,6 +284,12 @@ void plant_twobody_observe(plant *p, double string_nm, double bit_nm, int stuck)
 /* Lays out the state, the rhs and the model's own RK4 (used when prm.integrator is rk4). */
 int plant_twobody_setup(plant *p, plant_diag *diag, plant_rhs_fn rhs, void (*rk4)(plant *p, double h));
 
+/* wave.c: one upwind transport of a row of n invariants by lambda, the inflow at the row's start
+ * (down: v[0], up: v[n-1]); returns the sum of the squared jumps (the scheme's dissipation is
+ * lambda (1 - lambda) times it, in units of the cell's energy). */
+double plant_wave_transport_down(double *v, int n, double lambda, double inflow);
+double plant_wave_transport_up(double *v, int n, double lambda, double inflow);
+
 /* Common checks of the distributed strings (lumped, wave): g, rho, damping, the tubes. */
 int plant_tube_validate(const plant_params *q, plant_diag *diag);
 

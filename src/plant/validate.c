@@ -209,7 +209,8 @@ void plant_diag_format_as(const plant_diag *d, const char *key, char *buf, size_
         break;
     case PLANT_REASON_NOT_FOR_MODEL:
         snprintf(buf, len, "%s is not supported by the %s model (got %g; use plant.model = %s)", key,
-                 plant_model_name(d->model), d->value, d->param == PLANT_PARAM_HOOK_MODE ? "rgd2dof" : "wave");
+                 plant_model_name(d->model), d->value,
+                 d->param == PLANT_PARAM_HOOK_MODE ? "rgd2dof or rgdwave" : "wave");
         break;
     case PLANT_REASON_NOT_RUNTIME:
         snprintf(buf, len, "%s cannot change during a run of the %s model (got %g)", key, plant_model_name(d->model),
@@ -244,8 +245,8 @@ static int validate_common(const plant_params *prm, double dt_s, plant_diag *dia
     if ((unsigned)prm->hook_mode >= PLANT_HOOK_MODE_COUNT) {
         return plant_refuse(diag, -EINVAL, PLANT_PARAM_HOOK_MODE, PLANT_REASON_UNKNOWN, (double)prm->hook_mode, 0.0);
     }
-    if (prm->hook_mode != PLANT_HOOK_WEIGHT && prm->model != PLANT_RGD2DOF) {
-        /* the wave's axial string is not there yet: only the lumped 3-DOF form has the hook */
+    if (prm->hook_mode != PLANT_HOOK_WEIGHT && prm->model != PLANT_RGD2DOF && prm->model != PLANT_RGDWAVE) {
+        /* only the models with the RGD bit's axial motion hang from the hook */
         const int rc = plant_refuse(diag, -EINVAL, PLANT_PARAM_HOOK_MODE, PLANT_REASON_NOT_FOR_MODEL,
                                     (double)prm->hook_mode, 0.0);
         if (diag) {

@@ -28,6 +28,7 @@
 #include <errno.h>
 #include <math.h>
 
+#include "plant/axial.h"
 #include "plant/friction.h"
 #include "plant/plant_impl.h"
 #include "plant/rgd.h"
@@ -59,6 +60,8 @@ typedef struct wave_state {
     double axial_j; /* rgdwave: the applied weight's part of work_in_j */
     int rgd_on;     /* rgdwave: the bit is rgd, its ring after the cells */
     rgd_bit rgd;    /* the Richard-Germay-Detournay bit and the BHA's axial motion */
+    int hooked;     /* rgdwave on the hook: the axial wave (its cells after the ring) */
+    plant_axial ax; /* the axial string, the hook and the auto-driller */
 } wave_state;
 
 static wave_state *wave_of(const plant *p)
@@ -66,8 +69,7 @@ static wave_state *wave_of(const plant *p)
     return (wave_state *)p->model;
 }
 
-/* Transports one row of invariants by lambda, inflow at the start; returns sum of squared jumps. */
-static double transport_down(double *v, int n, double lambda, double inflow)
+double plant_wave_transport_down(double *v, int n, double lambda, double inflow)
 {
     double jumps = 0.0;
     for (int i = n - 1; i > 0; i--) {
@@ -80,7 +82,7 @@ static double transport_down(double *v, int n, double lambda, double inflow)
     return jumps + dv * dv;
 }
 
-static double transport_up(double *v, int n, double lambda, double inflow)
+double plant_wave_transport_up(double *v, int n, double lambda, double inflow)
 {
     double jumps = 0.0;
     for (int i = 0; i < n - 1; i++) {
@@ -125,14 +127,21 @@ static double rub(const plant *p, wave_section *s)
 
 /* The RGD bit at the bottom: the trapezoidal bit inertia with the rock's torque from the depth of
  * cut, the set-valued stick, the BHA's axial step under the applied weight, the history at the
- * new angle (time t_end). Returns the up-going invariant into the string. */
+ * new angle (time t_end). On the hook the weight is the axial string's at the BHA's trapezoidal
+ * mean speed, Z_L (d_L - V_m): explicit in the BHA's step with the mass M + h Z_L / 2; the axial
+ * wave then runs the step with the bottom at V_m. Returns the up-going invariant into the
+ * string. */
 static double rgd_boundary(plant *p, double t_end, double h, double d_arr, double zeta, double t_hold)
 {
     const plant_params *q = &p->prm;
     wave_state *ws = wave_of(p);
     rgd_bit *b = &ws->rgd;
-    const double w0 = plant_wob(p), a_b = 0.5 * (q->c_bit + zeta), b0 = ws->w_bit;
-    if (b->stuck && t_hold > plant_rgd_hold_nm(q, b->d, w0)) {
+    const double v0 = b->v;
+    const double w0 = ws->hooked ? plant_axial_weight(&ws->ax, v0) : plant_wob(p);
+    const double mass = ws->hooked ? q->bha_mass + 0.5 * h * plant_axial_z_bottom(&ws->ax) : q->bha_mass;
+    const double a_b = 0.5 * (q->c_bit + zeta), b0 = ws->w_bit;
+    /* a string that lifts the BHA frees it */
+    if (b->stuck && (t_hold > plant_rgd_hold_nm(q, b->d, w0) || w0 < 0.0)) {
         b->stuck = 0;
     }
     double b1 = 0.0, tf = t_hold, lost = 0.0;
@@ -142,13 +151,17 @@ static double rgd_boundary(plant *p, double t_end, double h, double d_arr, doubl
         const int held = plant_rgd_bit_forces(q, b, w0);
         tf = b->f.torque_nm;
         b1 = (b0 * (q->j_bit / h - a_b) + zeta * d_arr - tf) / (q->j_bit / h + a_b);
-        lost = plant_rgd_bit_settle(q, b, w0, q->bha_mass, h, held, t_hold, &b1);
+        lost = plant_rgd_bit_settle(q, b, w0, mass, h, held, t_hold, &b1);
         tf = b->stuck ? t_hold : tf; /* caught: the rock holds what stops it */
     }
     const double bm = 0.5 * (b0 + b1), phi0 = ws->phi_bit;
     ws->dissipated_j += h * (q->c_bit * bm * bm + tf * bm + b->f.wob_n * b->v) + lost;
-    ws->work_in_j += h * w0 * b->v;
-    ws->axial_j += h * w0 * b->v;
+    if (ws->hooked) {
+        plant_axial_step(&ws->ax, q, plant_wob(p), 0.5 * (v0 + b->v), h);
+    } else {
+        ws->work_in_j += h * w0 * b->v;
+        ws->axial_j += h * w0 * b->v;
+    }
     ws->phi_bit += h * bm;
     ws->w_bit = b1;
     plant_rgd_bit_advance(q, b, t_end, ws->phi_bit, ws->phi_bit > phi0);
@@ -230,8 +243,8 @@ static void wave_substep(plant *p, double t, double h)
 
     for (int s = 0; s <= last; s++) {
         wave_section *sec = &ws->sec[s];
-        const double jumps = transport_down(sec->d, sec->n, sec->lambda, d_in[s]) +
-            transport_up(sec->u, sec->n, sec->lambda, u_in[s]);
+        const double jumps = plant_wave_transport_down(sec->d, sec->n, sec->lambda, d_in[s]) +
+            plant_wave_transport_up(sec->u, sec->n, sec->lambda, u_in[s]);
         ws->numerical_j += sec->e_cell * sec->lambda * (1.0 - sec->lambda) * jumps;
         if (sec->decay > 0.0) {
             ws->dissipated_j += damp(sec);
@@ -268,11 +281,17 @@ static int wave_step(plant *p, const plant_input *u, double dt_s)
     p->t_s += dt_s;
     wave_kinematics(p);
     p->out.wob_n = u->wob_n;
-    if (wave_of(p)->rgd_on) {
-        const rgd_bit *b = &wave_of(p)->rgd;
+    const wave_state *ws = wave_of(p);
+    if (ws->rgd_on) {
+        const rgd_bit *b = &ws->rgd;
         p->out.wob_n = b->f.wob_n;
         p->out.depth_m = plant_string_length(&p->prm) + b->u;
         p->out.rop_m_s = fmax(b->v, 0.0);
+    }
+    if (ws->hooked) {
+        /* lowering off bottom is not penetration */
+        p->out.rop_m_s = ws->rgd.d > 0.0 ? p->out.rop_m_s : 0.0;
+        p->out.hook_load_n = plant_axial_hook_load(&ws->ax);
     }
     p->u = NULL;
     return 0;
@@ -289,7 +308,11 @@ static void wave_reset(plant *p)
     }
     ws->w_top = ws->w_bit = ws->phi_top = ws->phi_bit = 0.0;
     ws->work_in_j = ws->dissipated_j = ws->numerical_j = ws->axial_j = 0.0;
-    if (ws->rgd_on) {
+    if (ws->hooked) {
+        /* at rest, hanging off bottom: the string untwisted, the axial one static */
+        plant_rgd_bit_lay_off(&p->prm, &ws->rgd, p->prm.hook_height, 0.0, p->dt_s / (double)p->substeps);
+        plant_axial_reset(&ws->ax);
+    } else if (ws->rgd_on) {
         /* at rest on a flat bottom: the string starts untwisted */
         plant_rgd_bit_lay(&p->prm, &ws->rgd, 0.0, 0.0, p->dt_s / (double)p->substeps);
     }
@@ -307,6 +330,13 @@ static plant_energy wave_energy(const plant *p)
         e += ws->sec[s].e_cell * sum;
     }
     plant_energy en = {e, ws->work_in_j, ws->dissipated_j, ws->numerical_j, ws->axial_j};
+    if (ws->hooked) {
+        /* the axial string's departure from static, the BHA's motion and the hook's work */
+        en.stored_j += plant_axial_stored(&ws->ax) + 0.5 * p->prm.bha_mass * ws->rgd.v * ws->rgd.v;
+        en.work_in_j += ws->ax.work;
+        en.numerical_j += ws->ax.numerical;
+        en.axial_work_j = ws->ax.work;
+    }
     return en;
 }
 
@@ -318,6 +348,7 @@ static void wave_observe(plant *p)
     o->stuck = wave_of(p)->rgd_on ? wave_of(p)->rgd.stuck : 0;
     o->depth_m = wave_of(p)->rgd_on ? plant_string_length(&p->prm) : 0.0;
     o->rop_m_s = 0.0;
+    o->hook_load_n = wave_of(p)->hooked ? plant_axial_hook_load(&wave_of(p)->ax) : 0.0;
 }
 
 /* Cells per section and internal steps per dt; returns the number of sections or -ERANGE. */
@@ -379,7 +410,8 @@ static size_t rgd_capacity(const plant_params *q, double h)
 }
 
 /* The struct, then the down- and up-going invariants of every cell, then with friction along
- * the string its two levels per cell, then the RGD bit's ring (rgdwave). */
+ * the string its two levels per cell, then the RGD bit's ring (rgdwave), then on the hook the
+ * axial invariants (2 a cell). */
 static size_t wave_memory(const plant_params *q, double dt_s)
 {
     int m, cells[WAVE_MAX_SECTIONS];
@@ -391,6 +423,11 @@ static size_t wave_memory(const plant_params *q, double dt_s)
     }
     if (q->model == PLANT_RGDWAVE) {
         n += 3 * rgd_capacity(q, dt_s / m);
+    }
+    if (q->model == PLANT_RGDWAVE && q->hook_mode == PLANT_HOOK_DRILLER) {
+        for (int s = 0; s < ns; s++) {
+            n += 2 * (size_t)cells[s];
+        }
     }
     return sizeof(wave_state) + n * sizeof(double);
 }
@@ -417,6 +454,23 @@ static void wave_friction_setup(plant *p, const plant_section *sec, double h)
             ss->dw_k[i] = q->string_mu_kinetic * nr * per_inertia;
             ws->friction |= ss->dw_s[i] > 0.0 || ss->dw_k[i] > 0.0;
         }
+    }
+}
+
+/* rgdwave: the bit's ring and on the hook the axial string, from mem on (wave_memory). */
+static void rgd_setup(plant *p, const plant_section *sec, const int *cells, double h, double *mem)
+{
+    const plant_params *q = &p->prm;
+    wave_state *ws = wave_of(p);
+    ws->rgd_on = q->model == PLANT_RGDWAVE;
+    ws->hooked = ws->rgd_on && q->hook_mode == PLANT_HOOK_DRILLER;
+    if (ws->rgd_on) {
+        const size_t cap = rgd_capacity(q, h);
+        plant_rgd_history_init(&ws->rgd.hist, mem, mem + cap, mem + 2 * cap, cap);
+        mem += 3 * cap;
+    }
+    if (ws->hooked) {
+        plant_axial_setup(&ws->ax, q, sec, cells, ws->n_sections, h, mem);
     }
 }
 
@@ -461,11 +515,7 @@ static int wave_setup(plant *p, plant_diag *diag)
     if (friction) {
         wave_friction_setup(p, sec, h);
     }
-    ws->rgd_on = q->model == PLANT_RGDWAVE;
-    if (ws->rgd_on) {
-        const size_t cap = rgd_capacity(q, h);
-        plant_rgd_history_init(&ws->rgd.hist, cell_mem, cell_mem + cap, cell_mem + 2 * cap, cap);
-    }
+    rgd_setup(p, sec, cells, h, cell_mem);
     return 0;
 }
 
@@ -504,8 +554,37 @@ const plant_model_desc plant_wave_desc = {"wave",
 static int rgdwave_validate(const plant_params *q, plant_diag *diag)
 {
     static const plant_sign_rule mass = {PLANT_PARAM_BHA_MASS, 1};
-    const int rc = wave_validate(q, diag);
-    return rc < 0 ? rc : plant_check_signs(q, &mass, 1, diag);
+    int rc = wave_validate(q, diag);
+    if (rc < 0 || (rc = plant_check_signs(q, &mass, 1, diag)) < 0 || q->hook_mode != PLANT_HOOK_DRILLER ||
+        (rc = plant_hook_validate_driller(q, diag)) < 0) {
+        return rc;
+    }
+    /* the axial string's impedance and weight come from the steel's area */
+    plant_section sec[WAVE_MAX_SECTIONS];
+    const int ns = plant_string_sections(q, sec);
+    for (int s = 0; s < ns; s++) {
+        if (!(sec[s].area > 0.0)) {
+            rc = plant_refuse(diag, -EINVAL, PLANT_PARAM_SECTION_AREA, PLANT_REASON_NOT_POSITIVE, sec[s].area, 0.0);
+            if (diag) {
+                diag->index = ns - 1 - s; /* counted from the bit */
+            }
+            return rc;
+        }
+    }
+    return 0;
+}
+
+/* The auto-driller sees the block's own speed through the top's impedance at once (the WOB seen
+ * is Z_0 (v_b - u_0)): explicit, its loop needs kp Z_0 < 1. */
+static int hook_check(const plant_params *q, plant_diag *diag)
+{
+    plant_section sec[WAVE_MAX_SECTIONS];
+    (void)plant_string_sections(q, sec);
+    const double z0 = sec[0].area * sqrt(q->young * sec[0].rho);
+    if (!(q->hook_kp * z0 < 1.0)) {
+        return plant_refuse(diag, -ERANGE, PLANT_PARAM_HOOK_KP, PLANT_REASON_ABOVE, q->hook_kp, 1.0 / z0);
+    }
+    return 0;
 }
 
 /* The cells, then the BHA's axial step on the cut's stiffness (semi-implicit: h w < 2) and the
@@ -532,7 +611,7 @@ static int rgdwave_check_dt(const plant_params *q, double dt_s, plant_diag *diag
         return plant_refuse_against(diag, -ERANGE, PLANT_PARAM_RGD_MIN_RPM, PLANT_PARAM_DT,
                                     PLANT_REASON_HISTORY_TOO_LONG, q->rgd_min_rpm, (double)RGD_MAX_SAMPLES);
     }
-    return 0;
+    return q->hook_mode == PLANT_HOOK_DRILLER ? hook_check(q, diag) : 0;
 }
 
 const plant_model_desc plant_rgdwave_desc = {"rgdwave",

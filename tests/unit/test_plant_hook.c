@@ -75,6 +75,7 @@ typedef struct hook_run {
     double first_onset, last_onset; /* s: the stick-slip period from their mean spacing */
     double wob_off_max, hook_off_min, hook_off_max; /* while t < t_off */
     double first_contact;                            /* s: the first step with WOB > 0 */
+    double depth0, first_motion; /* s: the first step the bit moves down faster than v_front */
     plant_energy e0, e;                              /* at t = 0 and at the end */
     double w_bha, w_string;
 } hook_run;
@@ -82,6 +83,7 @@ typedef struct hook_run {
 typedef struct hook_plan {
     double duration, t_off, t_from, t_to;
     double wob_n, t_step, wob2_n;
+    double v_front, dt; /* m/s, s: the bit's first motion faster than v_front (off: 0, 0) */
 } hook_plan;
 
 static void hook_tally(hook_run *m, const hook_plan *pl, const plant_outputs *y)
@@ -94,6 +96,10 @@ static void hook_tally(hook_run *m, const hook_plan *pl, const plant_outputs *y)
     if (m->first_contact < 0.0 && y->wob_n > 0.0) {
         m->first_contact = y->t_s;
     }
+    if (m->first_motion < 0.0 && y->depth_m - m->depth0 > pl->v_front * pl->dt) {
+        m->first_motion = y->t_s;
+    }
+    m->depth0 = y->depth_m;
     if (y->t_s >= pl->t_from && y->t_s < pl->t_to) {
         m->wob += y->wob_n;
         m->rop += y->rop_m_s;
@@ -118,14 +124,22 @@ static hook_run run_hook(sim_config *sc, const hook_plan *pl)
     assert_int_equal(plant_create(&sc->plant, sc->dt_s, &p, NULL), 0);
     hook_run m = {.wob_off_max = -INFINITY, .hook_off_min = INFINITY, .hook_off_max = -INFINITY, .first_contact = -1.0};
     m.e0 = plant_energy_get(p);
+    m.depth0 = plant_outputs_get(p)->depth_m;
+    m.first_motion = -1.0;
     const double buoyed = 1.0 - sc->plant.mud_density / sc->plant.rho;
-    const double area = M_PI / 4.0 * (sc->plant.pipe_od * sc->plant.pipe_od - sc->plant.pipe_id * sc->plant.pipe_id);
-    m.w_bha = sc->plant.bha_mass * 9.80665 * buoyed;
-    m.w_string = sc->plant.rho * area * sc->plant.pipe_length * 9.80665 * buoyed;
+    const plant_params *q = &sc->plant;
+    const double pipe = M_PI / 4.0 * (q->pipe_od * q->pipe_od - q->pipe_id * q->pipe_id) * q->pipe_length;
+    const double bha = M_PI / 4.0 * (q->bha_od * q->bha_od - q->bha_id * q->bha_id) * q->bha_length;
+    m.w_bha = q->bha_mass * 9.80665 * buoyed;
+    m.w_string = q->rho * (pipe + bha) * 9.80665 * buoyed;
     plant_input u = PLANT_INPUT_INIT;
+    drive d; /* the top drive's PI of rgd-wave (rgd2dof's top ignores it) */
+    assert_int_equal(drive_init(&d, &sc->drive), 0);
     const long n = lround(pl->duration / sc->dt_s);
     for (long k = 0; k < n; k++) {
         u.wob_n = (double)k * sc->dt_s >= pl->t_step ? pl->wob2_n : pl->wob_n;
+        const plant_outputs *y = plant_outputs_get(p);
+        drive_apply(&d, y->t_s, y->omega_top_rad_s, sc->dt_s, &u);
         assert_int_equal(plant_step(p, &u, sc->dt_s), 0);
         hook_tally(&m, pl, plant_outputs_get(p));
     }
@@ -148,7 +162,7 @@ static void test_tag_bottom_and_setpoint(void **state)
 {
     (void)state;
     sim_config sc = ptu_preset("rgd-hook");
-    const hook_plan hold = {60.0, 4.5, 30.0, 60.0, 100e3, INFINITY, 0.0};
+    const hook_plan hold = {60.0, 4.5, 30.0, 60.0, 100e3, INFINITY, 0.0, 0.0, 0.0};
     const hook_run a = run_hook(&sc, &hold);
     print_message("tag at %.3f s; off bottom WOB <= %g N, hook %.1f..%.1f kN (W_s + W_b %.1f kN); 30-60 s: mean WOB "
                   "%.2f kN, hook %.2f kN, ROP %.2f m/h\n",
@@ -162,7 +176,7 @@ static void test_tag_bottom_and_setpoint(void **state)
     assert_true(fabs(a.hook_off_max - (a.w_string + a.w_bha)) < 1.1 * swing);
     assert_true(fabs(a.wob - 100e3) < 1e3);
     assert_true(fabs(a.hook - (a.w_string + a.w_bha - a.wob)) < 0.005 * a.hook);
-    const hook_plan step = {90.0, 0.0, 60.0, 90.0, 100e3, 30.0, 130e3};
+    const hook_plan step = {90.0, 0.0, 60.0, 90.0, 100e3, 30.0, 130e3, 0.0, 0.0};
     sc = ptu_preset("rgd-hook");
     const hook_run b = run_hook(&sc, &step);
     print_message("setpoint 100 -> 130 kN at 30 s: 60-90 s mean WOB %.2f kN, ROP %.2f m/h\n", b.wob / 1e3,
@@ -190,7 +204,7 @@ static void print_run(const char *what, const hook_run *m)
 static void test_soft_string_converges(void **state)
 {
     (void)state;
-    const hook_plan pl = {120.0, 0.0, 60.0, 120.0, 100e3, INFINITY, 0.0};
+    const hook_plan pl = {120.0, 0.0, 60.0, 120.0, 100e3, INFINITY, 0.0, 0.0, 0.0};
     sim_config w = ptu_preset("rgd-2dof");
     const hook_run ref = run_hook(&w, &pl);
     sim_config sc = ptu_preset("rgd-hook");
@@ -224,7 +238,7 @@ static double hook_residual(double dt, double *axial_share)
     sim_config sc = ptu_preset("rgd-hook");
     sc.dt_s = dt;
     sc.plant.c_bit = 50.0; /* the BHA's viscous friction is counted too */
-    const hook_plan pl = {60.0, 0.0, 0.0, 60.0, 100e3, INFINITY, 0.0};
+    const hook_plan pl = {60.0, 0.0, 0.0, 60.0, 100e3, INFINITY, 0.0, 0.0, 0.0};
     const hook_run m = run_hook(&sc, &pl);
     const double before = m.e0.stored_j + m.e0.dissipated_j - m.e0.work_in_j;
     *axial_share = m.e.axial_work_j / m.e.work_in_j;
@@ -243,15 +257,66 @@ static void test_energy_balance(void **state)
     assert_true(s1 > 0.01);
 }
 
+/* rgd-wave-hook: the axial wave on the wave's cells. The block starts down at t = 0 and the bit
+ * first moves after the axial travel time L / sqrt(E / rho) = 2500 m / 5048 m/s = 0.495 s (the
+ * torsional one at G 61 GPa is 0.897 s), within 5 steps; off bottom no WOB and the string's and
+ * the bit's buoyed weight on the hook (within 2.5 %: the block's start rings in the string);
+ * after the tag the auto-driller holds the mean WOB over 30-60 s at 100 kN (within 3 %) and the
+ * hook carries W_s + W_b - WOB (within 0.5 %). */
+static void test_wave_hook(void **state)
+{
+    (void)state;
+    sim_config sc = ptu_preset("rgd-wave-hook");
+    /* the block's step of speed enters the collars at 2 Z_pipe / (Z_pipe + Z_collar) = 0.30 of
+     * itself and doubles at the bit's free end: the front's middle is 0.3 v_max */
+    const hook_plan hold = {60.0, 4.5, 30.0, 60.0, 100e3, INFINITY, 0.0, 0.3 * sc.plant.hook_max_speed, sc.dt_s};
+    const hook_run a = run_hook(&sc, &hold);
+    const double travel = 2500.0 / sqrt(200e9 / 7850.0);
+    print_message("rgd-wave-hook: first motion of the bit at %.3f s (L / c %.3f s), tag at %.3f s; off bottom WOB <= %g "
+                  "N, hook %.1f..%.1f kN (W_s + W_b %.1f kN); 30-60 s: mean WOB %.2f kN, hook %.2f kN, ROP %.2f m/h\n",
+                  a.first_motion, travel, a.first_contact, a.wob_off_max, a.hook_off_min / 1e3, a.hook_off_max / 1e3,
+                  (a.w_string + a.w_bha) / 1e3, a.wob / 1e3, a.hook / 1e3, a.rop * 3600.0);
+    assert_true(fabs(a.first_motion - travel) < 0.005);
+    assert_true(a.wob_off_max == 0.0);
+    /* the block's start rings in the string: reflections at the collars and the free end */
+    assert_true(fabs(a.hook_off_min - (a.w_string + a.w_bha)) < 0.025 * (a.w_string + a.w_bha));
+    assert_true(fabs(a.hook_off_max - (a.w_string + a.w_bha)) < 0.025 * (a.w_string + a.w_bha));
+    assert_true(a.first_contact > 4.0 && a.first_contact < 6.0);
+    assert_true(fabs(a.wob - 100e3) < 3e3);
+    assert_true(fabs(a.hook - (a.w_string + a.w_bha - a.wob)) < 0.005 * a.hook);
+}
+
+/* rgd-wave-hook's energy: work of the top drive and the hook = dissipation (rock, contact, c_bit,
+ * damping) + the upwind schemes' numerical dissipation (torsional and axial) + change of stored
+ * (torsional wave, axial wave, the BHA's motion), 60 s from rest. */
+static double wave_hook_residual(double dt)
+{
+    sim_config sc = ptu_preset("rgd-wave-hook");
+    sc.dt_s = dt;
+    const hook_plan pl = {60.0, 0.0, 0.0, 60.0, 100e3, INFINITY, 0.0, 0.0, 0.0};
+    const hook_run m = run_hook(&sc, &pl);
+    const double before = m.e0.stored_j + m.e0.dissipated_j + m.e0.numerical_j - m.e0.work_in_j;
+    return (m.e.stored_j + m.e.dissipated_j + m.e.numerical_j - m.e.work_in_j - before) / m.e.work_in_j;
+}
+
+static void test_wave_hook_energy(void **state)
+{
+    (void)state;
+    const double r1 = wave_hook_residual(1e-3), r2 = wave_hook_residual(5e-4);
+    print_message("rgd-wave-hook energy residual / work in: %.3g at 1 ms, %.3g at 0.5 ms\n", r1, r2);
+    assert_true(fabs(r1) < 2e-4 && fabs(r2) < fabs(r1));
+}
+
 /* hook.mode = driller: only rgd2dof, its parameters refused by key. */
 static void test_hook_refusals(void **state)
 {
     (void)state;
     char msg[256];
-    sim_config sc = ptu_preset("rgd-wave");
+    sim_config sc = ptu_preset("field-wave");
     sc.plant.hook_mode = PLANT_HOOK_DRILLER;
     assert_int_equal(sim_config_check(NULL, &sc, msg, sizeof msg), -EINVAL);
-    assert_string_equal(msg, "hook.mode is not supported by the rgdwave model (got 1; use plant.model = rgd2dof)");
+    assert_string_equal(msg, "hook.mode is not supported by the wave model (got 1; use plant.model = rgd2dof or "
+                             "rgdwave)");
     sc = ptu_preset("rgd-hook");
     config cfg;
     config_init(&cfg);
@@ -302,7 +367,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_weight_mode_keeps_bits),  cmocka_unit_test(test_tag_bottom_and_setpoint),
         cmocka_unit_test(test_soft_string_converges), cmocka_unit_test(test_energy_balance),
-        cmocka_unit_test(test_hook_refusals),
+        cmocka_unit_test(test_hook_refusals),           cmocka_unit_test(test_wave_hook),
+        cmocka_unit_test(test_wave_hook_energy),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
