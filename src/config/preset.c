@@ -384,19 +384,12 @@ static void rgd_wave(sim_config *sc)
     sc->duration_s = 60.0;
 }
 
-/* The hook of the rgd presets: steel pipe (E = 2 G (1 + 0.3) = 200 GPa at G 77 GPa) in mud of
- * 1200 kg/m^3, the bit 0.25 m off bottom, an auto-driller of about 5 s on rgd-hook's string
- * (kp = 1 / (5 s k_ax), ki = k_ax kp^2 / 4: critically damped on k_ax = E A / L) lowering at up
- * to 5 cm/s. */
+/* The hook of the rgd presets: in mud of 1200 kg/m^3, the pipe, the height and the auto-driller
+ * of plant_params_default (200 GPa steel, 0.25 m off bottom, about 5 s on rgd-hook's string). */
 static void on_the_hook(plant_params *p)
 {
     p->hook_mode = PLANT_HOOK_DRILLER;
-    p->young = 200e9;
     p->mud_density = 1200.0;
-    p->hook_height = 0.25;
-    p->hook_kp = 6e-7;
-    p->hook_ki = 3e-8;
-    p->hook_max_speed = 0.05;
 }
 
 static void rgd_hook(sim_config *sc)

@@ -84,16 +84,12 @@ static void transport(plant_axial *a, double v_b, double v_bottom, double ha)
     a->work -= top->z * (u0 - v_b) * v_b * ha;
     u_in[last] = 2.0 * v_bottom - plant_axial_arriving(a);
     for (int s = 0; s < last; s++) {
-        const double zl = a->sec[s].z, zr = a->sec[s + 1].z;
-        const double dl = a->sec[s].d[a->sec[s].n - 1], ur = a->sec[s + 1].u[0];
-        d_in[s + 1] = (2.0 * zl * dl + (zr - zl) * ur) / (zl + zr);
-        u_in[s] = ((zl - zr) * dl + 2.0 * zr * ur) / (zl + zr);
+        plant_wave_interface(a->sec[s].z, a->sec[s + 1].z, a->sec[s].d[a->sec[s].n - 1], a->sec[s + 1].u[0],
+                             &d_in[s + 1], &u_in[s]);
     }
     for (int s = 0; s <= last; s++) {
         axial_section *x = &a->sec[s];
-        const double jumps = plant_wave_transport_down(x->d, x->n, x->lambda, d_in[s]) +
-            plant_wave_transport_up(x->u, x->n, x->lambda, u_in[s]);
-        a->numerical += x->e_cell * x->lambda * (1.0 - x->lambda) * jumps;
+        a->numerical += x->e_cell * plant_wave_transport(x->d, x->u, x->n, x->lambda, d_in[s], u_in[s]);
     }
 }
 

@@ -96,5 +96,6 @@ plant_energy plant_ode_energy(const plant *p, double stored_j)
     e.work_in_j = o->x[o->sd.i_work];
     e.dissipated_j = o->x[o->sd.i_diss];
     e.numerical_j = 0.0;
+    e.axial_work_j = 0.0; /* no axial motion */
     return e;
 }

@@ -86,7 +86,10 @@ void plant_params_default(plant_params *prm)
     prm->rgd_blades = 4;
     prm->rgd_min_rpm = 1.0;
     prm->rgd_kick = 1.0;
-    /* the hook (hook_mode PLANT_HOOK_DRILLER): steel, an auto-driller as rgd-hook's */
+    /* the hook (hook_mode PLANT_HOOK_DRILLER): steel pipe (E = 2 G (1 + 0.3) = 200 GPa at G 77
+     * GPa), the bit 0.25 m off bottom, an auto-driller of about 5 s on rgd-hook's string
+     * (kp = 1 / (5 s k_ax), ki = k_ax kp^2 / 4: critically damped on k_ax = E A / L = 3.5e5 N/m)
+     * lowering at up to 5 cm/s */
     prm->young = 200e9;
     prm->hook_height = 0.25;
     prm->hook_kp = 6e-7;

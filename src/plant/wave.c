@@ -69,7 +69,14 @@ static wave_state *wave_of(const plant *p)
     return (wave_state *)p->model;
 }
 
-double plant_wave_transport_down(double *v, int n, double lambda, double inflow)
+void plant_wave_interface(double zl, double zr, double dl, double ur, double *d_right, double *u_left)
+{
+    *d_right = (2.0 * zl * dl + (zr - zl) * ur) / (zl + zr);
+    *u_left = ((zl - zr) * dl + 2.0 * zr * ur) / (zl + zr);
+}
+
+/* Transports one row of invariants by lambda, inflow at the start; returns sum of squared jumps. */
+static double transport_down(double *v, int n, double lambda, double inflow)
 {
     double jumps = 0.0;
     for (int i = n - 1; i > 0; i--) {
@@ -82,7 +89,7 @@ double plant_wave_transport_down(double *v, int n, double lambda, double inflow)
     return jumps + dv * dv;
 }
 
-double plant_wave_transport_up(double *v, int n, double lambda, double inflow)
+static double transport_up(double *v, int n, double lambda, double inflow)
 {
     double jumps = 0.0;
     for (int i = 0; i < n - 1; i++) {
@@ -93,6 +100,12 @@ double plant_wave_transport_up(double *v, int n, double lambda, double inflow)
     const double dv = inflow - v[n - 1];
     v[n - 1] += lambda * dv;
     return jumps + dv * dv;
+}
+
+double plant_wave_transport(double *d, double *u, int n, double lambda, double d_in, double u_in)
+{
+    const double jumps = transport_down(d, n, lambda, d_in) + transport_up(u, n, lambda, u_in);
+    return lambda * (1.0 - lambda) * jumps;
 }
 
 /* Damping source; returns the energy removed (exact for the discrete update). */
@@ -235,17 +248,13 @@ static void wave_substep(plant *p, double t, double h)
 
     /* interfaces, from the invariants before the transport */
     for (int s = 0; s < last; s++) {
-        const double zl = ws->sec[s].zeta, zr = ws->sec[s + 1].zeta;
-        const double dl = ws->sec[s].d[ws->sec[s].n - 1], ur = ws->sec[s + 1].u[0];
-        d_in[s + 1] = (2.0 * zl * dl + (zr - zl) * ur) / (zl + zr);
-        u_in[s] = ((zl - zr) * dl + 2.0 * zr * ur) / (zl + zr);
+        plant_wave_interface(ws->sec[s].zeta, ws->sec[s + 1].zeta, ws->sec[s].d[ws->sec[s].n - 1], ws->sec[s + 1].u[0],
+                             &d_in[s + 1], &u_in[s]);
     }
 
     for (int s = 0; s <= last; s++) {
         wave_section *sec = &ws->sec[s];
-        const double jumps = plant_wave_transport_down(sec->d, sec->n, sec->lambda, d_in[s]) +
-            plant_wave_transport_up(sec->u, sec->n, sec->lambda, u_in[s]);
-        ws->numerical_j += sec->e_cell * sec->lambda * (1.0 - sec->lambda) * jumps;
+        ws->numerical_j += sec->e_cell * plant_wave_transport(sec->d, sec->u, sec->n, sec->lambda, d_in[s], u_in[s]);
         if (sec->decay > 0.0) {
             ws->dissipated_j += damp(sec);
         }
