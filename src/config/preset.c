@@ -184,11 +184,13 @@ static const config_key keys[] = {
         "rgd2dof: bit speed at t = 0 over the top speed; the history before is steady drilling (1: "
         "stays there)."),
     ENUM("hook.mode", plant.hook_mode, hook_choices,
-         "rgd2dof: how the BHA is held. weight: bit.wob applied at the BHA (no axial string). driller: the BHA "
-         "hangs on the pipe (an axial spring E A / L, its buoyed weight on the hook) from a block the auto-driller "
-         "moves to hold bit.wob; the bit starts hook.height off bottom (docs/model.md \"The hook\")."),
+         "rgd2dof, rgdwave: how the BHA is held. weight: bit.wob applied at the BHA (no axial string). driller: "
+         "the BHA hangs on the string (rgd2dof: an axial spring E A / L of the pipe; rgdwave: the axial wave; its "
+         "buoyed weight on the hook) from a block the auto-driller moves to hold bit.wob; the bit starts "
+         "hook.height off bottom (docs/model.md \"The hook\")."),
     DBL("plant.young", "Pa", plant.young, 0.0, 1e12, OPEN,
-        "Young's modulus E of the pipe: the axial string's stiffness E A / L (hook.mode = driller)."),
+        "Young's modulus E of the string (hook.mode = driller): rgd2dof's spring E A / L, rgdwave's axial wave "
+        "speed sqrt(E / rho) and impedance A sqrt(E rho)."),
     DBL("hook.height", "m", plant.hook_height, 0.0, 1e3, 0,
         "hook.mode = driller: the bit above the bottom at t = 0 (0: touching it)."),
     DBL("hook.kp", "m/s/N", plant.hook_kp, 0.0, 1.0, 0,

@@ -26,8 +26,9 @@
  *                   string instead: it starts hook_height off bottom, the auto-driller lowers
  *                   the block, the bit tags bottom and drills; hook_load_n is the hook's force.
  *   PLANT_RGDWAVE   the wave string with the RGD bit at the bottom and the BHA's axial motion
- *                   under the applied weight (no axial string yet): the bit starts at rest on a
- *                   flat bottom.
+ *                   under the applied weight: the bit starts at rest on a flat bottom. With
+ *                   PLANT_HOOK_DRILLER the axial wave equation on the same cells instead, the
+ *                   hook and its auto-driller at the top, the bit at rest hook_height off bottom.
  * All quantities are SI inside (rad, rad/s, N.m, N, s, J); plant_rpm() converts.
  *
  * Time step. The ODE models (seed2dof, twodof, lumped) accept any dt_s in plant_step up to the
