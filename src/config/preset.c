@@ -22,6 +22,8 @@ static const char *const integrator_choices[] = {"rk4", "symplectic", NULL};
 static const char *const source_choices[] = {"sine", "torque", "speed", "trace", NULL};
 static const char *const side_force_choices[] = {"weight", "weight+tension", NULL}; /* plant_side_force */
 _Static_assert(sizeof(plant_side_force) == sizeof(int) && PLANT_SIDE_WEIGHT_TENSION == 1, "enum keys in order");
+static const char *const hook_choices[] = {"weight", "driller", NULL}; /* plant_hook_mode */
+_Static_assert(sizeof(plant_hook_mode) == sizeof(int) && PLANT_HOOK_DRILLER == 1, "enum keys in order");
 
 /* clang-format would turn the braced row of each macro into a block: */
 /* clang-format off */
@@ -181,6 +183,21 @@ static const config_key keys[] = {
     DBL("rgd.kick", "", plant.rgd_kick, 0.0, 10.0, 0,
         "rgd2dof: bit speed at t = 0 over the top speed; the history before is steady drilling (1: "
         "stays there)."),
+    ENUM("hook.mode", plant.hook_mode, hook_choices,
+         "rgd2dof, rgdwave: how the BHA is held. weight: bit.wob applied at the BHA (no axial string). driller: "
+         "the BHA hangs on the string (rgd2dof: an axial spring E A / L of the pipe; rgdwave: the axial wave; its "
+         "buoyed weight on the hook) from a block the auto-driller moves to hold bit.wob; the bit starts "
+         "hook.height off bottom (docs/model.md \"The hook\")."),
+    DBL("plant.young", "Pa", plant.young, 0.0, 1e12, OPEN,
+        "Young's modulus E of the string (hook.mode = driller): rgd2dof's spring E A / L, rgdwave's axial wave "
+        "speed sqrt(E / rho) and impedance A sqrt(E rho)."),
+    DBL("hook.height", "m", plant.hook_height, 0.0, 1e3, 0,
+        "hook.mode = driller: the bit above the bottom at t = 0 (0: touching it)."),
+    DBL("hook.kp", "m/s/N", plant.hook_kp, 0.0, 1.0, 0,
+        "Auto-driller: block speed per N of WOB error (setpoint bit.wob minus the WOB seen at the hook)."),
+    DBL("hook.ki", "m/s^2/N", plant.hook_ki, 0.0, 1.0, 0, "Auto-driller: block speed per N.s of integrated WOB error."),
+    DBL("hook.max_speed", "m/s", plant.hook_max_speed, 0.0, 10.0, OPEN,
+        "Auto-driller: the block's speed limit, lowering and hoisting (off bottom it lowers at this speed)."),
 };
 
 const config_key *sim_config_keys(size_t *n)
@@ -369,6 +386,29 @@ static void rgd_wave(sim_config *sc)
     sc->duration_s = 60.0;
 }
 
+/* The hook of the rgd presets: in mud of 1200 kg/m^3, the pipe, the height and the auto-driller
+ * of plant_params_default (200 GPa steel, 0.25 m off bottom, about 5 s on rgd-hook's string). */
+static void on_the_hook(plant_params *p)
+{
+    p->hook_mode = PLANT_HOOK_DRILLER;
+    p->mud_density = 1200.0;
+}
+
+static void rgd_hook(sim_config *sc)
+{
+    rgd_2dof(sc);
+    on_the_hook(&sc->plant);
+}
+
+/* rgd-wave on the hook: the axial wave on the same cells, the collars' mass in it, so the lumped
+ * mass at the bit is the bit's and a near-bit sub's (1000 kg, an assumption). */
+static void rgd_wave_hook(sim_config *sc)
+{
+    rgd_wave(sc);
+    on_the_hook(&sc->plant);
+    sc->plant.bha_mass = 1000.0;
+}
+
 typedef struct preset_def {
     preset_info info;
     void (*apply)(sim_config *sc);
@@ -390,6 +430,14 @@ static const preset_def presets[] = {
      rgd_2dof},
     {{"rgd-wave", "field-wave (Well B, stiff PI to 40 rpm) with the RGD bit on the BHA's mass, 100 kN applied, 60 s"},
      rgd_wave},
+    {{"rgd-hook",
+      "rgd-2dof on a hook: the pipe as an axial spring, the auto-driller holds 100 kN, the bit starts 0.25 m "
+      "off bottom, tags and drills"},
+     rgd_hook},
+    {{"rgd-wave-hook",
+      "rgd-wave on a hook: the axial wave string on the same cells, the auto-driller holds 100 kN, the bit "
+      "starts 0.25 m off bottom"},
+     rgd_wave_hook},
 };
 
 size_t preset_count(void)
