@@ -5,6 +5,9 @@
 # Runs on the host (no vcan0 needed); the whole-tree run takes about 35 s on 2 cores.
 set -u
 cd "$(dirname "$0")/../.."
+# the inner makes below are this test's own: a parent `make -jN test` must not hand them its
+# jobserver (make then warns "jobserver unavailable", which the clean-tree check takes as a finding)
+unset MAKEFLAGS MFLAGS MAKELEVEL
 BUILD=${BUILD:-build}
 fails=0
 check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fails=$((fails + 1)); fi; }
