@@ -167,6 +167,13 @@ int hal_can_recv_fb(hal_can *h, hal_feedback *fb, int64_t timeout_us)
         return 2;
     }
     memset(fb, 0, sizeof *fb);
+    if (h->have_good && m.len == 8u && (m.flags & (CAN_MSG_FD | CAN_MSG_RTR | CAN_MSG_EXT)) == 0 &&
+        memcmp(m.data, h->last_good, 8) == 0) {
+        fb->verdict = HAL_FB_DUPLICATE; /* AUTOSAR E2E's REPEATED with the same data: no new data */
+        fb->counter = e2e_counter(m.data);
+        h->rx_duplicates++;
+        return 1;
+    }
     h->rx_frames++;
     if (m.len != 8u || (m.flags & (CAN_MSG_FD | CAN_MSG_RTR | CAN_MSG_EXT)) != 0) {
         fb->verdict = HAL_FB_BAD_LENGTH;
@@ -195,6 +202,8 @@ int hal_can_recv_fb(hal_can *h, hal_feedback *fb, int64_t timeout_us)
         h->rx_rejected++;
         return 1;
     }
+    memcpy(h->last_good, m.data, 8);
+    h->have_good = true;
     uint64_t raw = 0;
     double rpm = 0.0;
     /* The signals lie inside the 8 bytes checked above: these cannot fail. */
@@ -226,6 +235,8 @@ const char *hal_fb_verdict_name(hal_fb_verdict v)
         return "REPEATED";
     case HAL_FB_WRONG_SEQUENCE:
         return "WRONG_SEQUENCE";
+    case HAL_FB_DUPLICATE:
+        return "DUPLICATE";
     }
     return "?";
 }

@@ -8,6 +8,8 @@
  *     send without blocking longer than a bounded wait;
  *   - the TD_FB "receive mailbox": a socket filtered to TD_FB only, each frame
  *     checked for length, E2E (CRC, repeated or jumping counter) and decoded;
+ *     an identical repeat of the last good frame (the emulator's start beacon) is
+ *     no new data, a duplicate: counted, not a fault (docs/protocol.md, TD_FB);
  *   - optionally the TD_SETPOINT mailbox (the driller's setpoint, --setpoint bus).
  * The periodic timer is the shared clock module (src/sim/clock.h).
  *
@@ -44,11 +46,12 @@
 
 /* What hal_can_recv_fb found in one TD_FB frame. */
 typedef enum {
-    HAL_FB_OK,            /* E2E good, signals decoded */
-    HAL_FB_BAD_LENGTH,    /* not an 8-byte classic data frame */
-    HAL_FB_BAD_CRC,       /* e2e_check: CRC mismatch */
-    HAL_FB_REPEATED,      /* e2e_check: same counter again (frozen sender) */
-    HAL_FB_WRONG_SEQUENCE /* e2e_check: counter jumped by more than max_delta */
+    HAL_FB_OK,             /* E2E good, signals decoded */
+    HAL_FB_BAD_LENGTH,     /* not an 8-byte classic data frame */
+    HAL_FB_BAD_CRC,        /* e2e_check: CRC mismatch */
+    HAL_FB_REPEATED,       /* e2e_check: same counter again (frozen sender) */
+    HAL_FB_WRONG_SEQUENCE, /* e2e_check: counter jumped by more than max_delta */
+    HAL_FB_DUPLICATE       /* the last good frame again, byte for byte: no new data, no fault */
 } hal_fb_verdict;
 
 typedef struct hal_feedback {
@@ -72,12 +75,15 @@ typedef struct hal_can {
     uint8_t tx_counter;             /* counter of the next TD_CMD */
     uint8_t max_delta;
     e2e_rx_state rx;
-    uint64_t tx_frames;    /* TD_CMD sent */
-    uint64_t rx_frames;    /* TD_FB received (any verdict) */
-    uint64_t rx_rejected;  /* TD_FB with a verdict other than OK */
-    uint64_t tx_saturated; /* TD_CMD whose torque or speed was clamped to its DBC range */
-    uint64_t bus_off;      /* bus-off error frames received */
-    uint64_t net_down;     /* sends and receives that found the interface down */
+    uint8_t last_good[8]; /* the last TD_FB with verdict OK */
+    bool have_good;
+    uint64_t tx_frames;     /* TD_CMD sent */
+    uint64_t rx_frames;     /* TD_FB received (any verdict but DUPLICATE) */
+    uint64_t rx_duplicates; /* TD_FB identical to the last good one (start beacon repeats) */
+    uint64_t rx_rejected;   /* TD_FB with a verdict other than OK */
+    uint64_t tx_saturated;  /* TD_CMD whose torque or speed was clamped to its DBC range */
+    uint64_t bus_off;       /* bus-off error frames received */
+    uint64_t net_down;      /* sends and receives that found the interface down */
 } hal_can;
 
 /* hal_can_recv_fb's return for a bus event the run survives (bus-off, interface down). */
@@ -118,7 +124,7 @@ int hal_can_recv_fb(hal_can *h, hal_feedback *fb, int64_t timeout_us);
 /* Close the socket; NULL-safe, idempotent. */
 void hal_can_close(hal_can *h);
 
-/* "OK", "BAD_LENGTH", "BAD_CRC", "REPEATED", "WRONG_SEQUENCE". */
+/* "OK", "BAD_LENGTH", "BAD_CRC", "REPEATED", "WRONG_SEQUENCE", "DUPLICATE". */
 const char *hal_fb_verdict_name(hal_fb_verdict v);
 
 #endif /* HAL_SOCKETCAN_H */

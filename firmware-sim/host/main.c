@@ -159,8 +159,8 @@ static int recv_fb(dfw_run *r, hal_feedback *fb)
             }
             continue;
         }
-        if (rc == 2) {
-            continue; /* a TD_SETPOINT: taken, the TD_FB is still to come */
+        if (rc == 2 || (rc == 1 && fb->verdict == HAL_FB_DUPLICATE)) {
+            continue; /* a TD_SETPOINT taken, or a start beacon's repeat: the TD_FB is still to come */
         }
         if (rc != 0 || left_us <= 0) {
             break;
@@ -357,11 +357,11 @@ static int load_timing(dfw_run *r, dbc_db *db, const char *path, double *period_
 
 static void print_summary(const dfw_run *r)
 {
-    printf("drive-fw: summary sent=%" PRIu64 " received=%" PRIu64 " rejected=%" PRIu64 " stale=%" PRIu64
-           " safe_entries=%" PRIu64 " resets=%" PRIu64 " overruns=%" PRIu64 " tx_dropped=%" PRIu64
+    printf("drive-fw: summary sent=%" PRIu64 " received=%" PRIu64 " duplicates=%" PRIu64 " rejected=%" PRIu64
+           " stale=%" PRIu64 " safe_entries=%" PRIu64 " resets=%" PRIu64 " overruns=%" PRIu64 " tx_dropped=%" PRIu64
            " t=%.3f s final_speed=%.2f rpm final_torque=%.1f N.m%s\n",
-           r->can.tx_frames, r->can.rx_frames, r->can.rx_rejected, r->stale, r->law.safe_entries, r->law.resets,
-           r->clock.overruns, r->can.sock.tx_dropped, r->t_s, r->m.speed_rad_s * UNITS_RPM_PER_RAD_S,
+           r->can.tx_frames, r->can.rx_frames, r->can.rx_duplicates, r->can.rx_rejected, r->stale, r->law.safe_entries,
+           r->law.resets, r->clock.overruns, r->can.sock.tx_dropped, r->t_s, r->m.speed_rad_s * UNITS_RPM_PER_RAD_S,
            r->law.last_cmd_nm, fw_in_safe_state(&r->law.fw) ? " SAFE" : "");
     if (r->can.bus_off + r->can.net_down > 0) {
         printf("drive-fw: bus bus_off=%" PRIu64 " iface_down=%" PRIu64 "\n", r->can.bus_off, r->can.net_down);

@@ -7,6 +7,7 @@
  * on one of three clocks (sim/clock.h):
  *   lockstep  each frame that ends a period (TD_CMD) advances the plant one command
  *             period and is answered at once (simulated time only: deterministic, CI);
+ *             until the first, the time-0 frames are the start beacon (cli/start_beacon.h);
  *   realtime  absolute deadlines every period; frames that arrived during the sleep
  *             are taken at the deadline; missed deadlines per loop.overrun (catch up:
  *             counted and their periods run at once; skip: counted only);
@@ -41,6 +42,7 @@
 #include "cli/commands.h"
 #include "cli/run_observe.h"
 #include "cli/run_options.h"
+#include "cli/start_beacon.h"
 #include "config/hil.h"
 #include "config/preset.h"
 #include "dbc/dbc.h"
@@ -79,6 +81,7 @@ typedef struct {
     uint64_t net_downs;    /* times it went down */
     int timed_out;
     lat_histogram *latency;
+    start_beacon beacon; /* lockstep: the time-0 frames, repeated until the first period */
     int64_t last_status_ns;
     int tty;
 } run_state;
@@ -188,10 +191,15 @@ static int send_frames(run_state *st, const can_msg *frames, size_t n)
     return 0;
 }
 
-static int publish(run_state *st, const loop_report *r)
+/* The frames due after report r; keep (not NULL) keeps them as the start beacon. */
+static int publish(run_state *st, const loop_report *r, start_beacon *keep)
 {
     can_msg frames[FE_MAX_FRAMES];
-    if (send_frames(st, frames, frontend_frames_due(&st->rig.fe, r, frames, FE_MAX_FRAMES)) < 0) {
+    const size_t n = frontend_frames_due(&st->rig.fe, r, frames, FE_MAX_FRAMES);
+    if (keep != NULL) {
+        sb_init(keep, frames, n, now_ns(CLOCK_MONOTONIC));
+    }
+    if (send_frames(st, frames, n) < 0) {
         return -1;
     }
     can_msg emcy;
@@ -270,7 +278,7 @@ static int handle_frame(run_state *st, const can_msg *f, const can_rx_info *info
     }
     const loop_report *r = loop_period(&st->rig.lp);
     live_status(st, r);
-    return publish(st, r) < 0 ? -1 : 1;
+    return publish(st, r, NULL) < 0 ? -1 : 1;
 }
 
 /* The one receive: waits as long as the clock allows; 1 a frame, 0 none (timeout, signal), -1 failed. */
@@ -327,21 +335,31 @@ static int done(run_state *st)
 static int run_period(run_state *st, int64_t since_ns)
 {
     const loop_report *r = loop_period_since(&st->rig.lp, since_ns);
-    if (publish(st, r) < 0) {
+    if (publish(st, r, NULL) < 0) {
         return -1;
     }
     live_status(st, r);
     return 0;
 }
 
+/* Lockstep and sync; with a start beacon (lockstep) it is repeated until the first period ran. */
 static int run_lockstep(run_state *st)
 {
+    bool beacon = st->beacon.n > 0;
     while (!done(st)) {
         can_msg f;
         can_rx_info info;
-        clk_rx_begin(&st->clock, LOCKSTEP_RX_WAIT_NS);
+        const int64_t wait_us = LOCKSTEP_RX_WAIT_NS / 1000;
+        clk_rx_begin(&st->clock, 1000 * (beacon ? sb_wait_us(&st->beacon, now_ns(CLOCK_MONOTONIC), wait_us) : wait_us));
         const int rc = receive(st, &f, &info);
-        if (rc < 0 || (rc == 1 && handle_frame(st, &f, &info) < 0)) {
+        const int ran = rc == 1 ? handle_frame(st, &f, &info) : 0;
+        if (rc < 0 || ran < 0) {
+            return 1;
+        }
+        beacon = beacon && ran == 0;
+        const int sent = beacon ? sb_tick(&st->beacon, &st->sock, now_ns(CLOCK_MONOTONIC)) : 0;
+        if (sent < 0) {
+            fprintf(stderr, "drillhil run: send on %s: %s\n", st->opt.iface, strerror(-sent));
             return 1;
         }
     }
@@ -504,7 +522,8 @@ static int serve(run_state *st, drive *internal)
     if (st->opt.timeout_s > 0.0) {
         st->wall_end_ns = now_ns(CLOCK_MONOTONIC) + (int64_t)llround(st->opt.timeout_s * 1e9);
     }
-    if (publish(st, loop_last_report(&st->rig.lp)) < 0) { /* time 0 */
+    start_beacon *beacon = st->opt.clock == RUN_LOCKSTEP ? &st->beacon : NULL;
+    if (publish(st, loop_last_report(&st->rig.lp), beacon) < 0) { /* time 0 */
         return 1;
     }
     int rc = 0;
@@ -526,6 +545,10 @@ static int serve(run_state *st, drive *internal)
         rc = 1;
     }
     print_summary(st, last);
+    if (st->beacon.repeats > 0 && !st->opt.quiet) {
+        printf("drillhil run: start beacon: the time-0 frames repeated %" PRIu64 " times before the first TD_CMD\n",
+               st->beacon.repeats);
+    }
     if (st->trace_err != 0) {
         return 1;
     }

@@ -13,12 +13,12 @@
 
 #include "canbus/can_log.h"
 #include "canbus/can_socket.h"
+#include "cli/start_beacon.h"
 #include "cli/test_proc.h"
 #include "sim/clock.h"
 #include "sim/frontend.h"
 
 #define EPS_S 1e-9
-#define BEACON_NS 100000000LL   /* the start beacon's repeat, wall time */
 #define RX_SLICE_NS 200000000LL /* longest receive before the stop flag and the controller are looked at */
 #define LOCKSTEP_SEND_WAIT_US 200000
 #define REALTIME_SEND_WAIT_US 500
@@ -42,8 +42,7 @@ typedef struct {
     double drop_p;
     uint64_t rng;
     long corrupt_left;
-    can_msg beacon[FE_MAX_FRAMES];
-    size_t n_beacon;
+    start_beacon beacon;
     bool got_command;
 } bench;
 
@@ -269,27 +268,13 @@ static int still_going(const bench *b, char *err, size_t err_len)
     return 0;
 }
 
-/* The time-0 frames again, as they were (same counters and CRCs); not traced. */
-static int send_beacon(bench *b, char *err, size_t err_len)
-{
-    for (size_t i = 0; i < b->n_beacon; i++) {
-        const int rc = can_socket_send(&b->sock, &b->beacon[i], LOCKSTEP_SEND_WAIT_US);
-        if (rc < 0 && rc != -ENOBUFS) {
-            snprintf(err, err_len, "send on %s: %s", b->run->iface, strerror(-rc));
-            return rc;
-        }
-    }
-    return 0;
-}
-
 /* Both clocks: the start beacon until the first TD_CMD (lockstep: it runs the first period;
  * realtime: the clock starts after it), so a controller switched on late finds the run at time 0. */
 static int await_command(bench *b, char *err, size_t err_len)
 {
-    int64_t last_beacon = now_ns();
     while (!b->got_command && !finished(b)) {
         can_msg f;
-        const int rc = can_socket_recv(&b->sock, &f, NULL, BEACON_NS / 1000);
+        const int rc = can_socket_recv(&b->sock, &f, NULL, sb_wait_us(&b->beacon, now_ns(), RX_SLICE_NS / 1000));
         if (rc < 0) {
             snprintf(err, err_len, "receive on %s: %s", b->run->iface, strerror(-rc));
             return rc;
@@ -297,9 +282,12 @@ static int await_command(bench *b, char *err, size_t err_len)
         int st = still_going(b, err, err_len);
         if (st == 0 && rc == 1) {
             st = handle_frame(b, &f, err, err_len);
-        } else if (st == 0 && now_ns() - last_beacon >= BEACON_NS) {
-            last_beacon = now_ns();
-            st = send_beacon(b, err, err_len);
+        }
+        if (st == 0 && !b->got_command) {
+            st = sb_tick(&b->beacon, &b->sock, now_ns());
+            if (st < 0) {
+                snprintf(err, err_len, "send on %s: %s", b->run->iface, strerror(-st));
+            }
         }
         if (st < 0) {
             return st;
@@ -396,10 +384,10 @@ int tb_run_scenario(tb_run *r, char *err, size_t err_len)
     }
     const loop_report *r0 = loop_last_report(b.lp);
     (void)vrd_push_report(r->rec, r0);
-    b.n_beacon = frontend_frames_due(&r->rig->fe, r0, b.beacon, FE_MAX_FRAMES);
     can_msg first[FE_MAX_FRAMES];
-    memcpy(first, b.beacon, sizeof first);
-    rc = send_frames(&b, first, b.n_beacon, false, err, err_len);
+    const size_t n0 = frontend_frames_due(&r->rig->fe, r0, first, FE_MAX_FRAMES);
+    sb_init(&b.beacon, first, n0, now_ns());
+    rc = send_frames(&b, first, n0, false, err, err_len);
     if (rc == 0) {
         rc = r->scn->clock == SCN_CLOCK_LOCKSTEP ? run_lockstep(&b, err, err_len) : run_realtime(&b, err, err_len);
     }

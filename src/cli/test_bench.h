@@ -7,10 +7,10 @@
  * Clocks: lockstep (each TD_CMD advances one period; trace stamps are simulated time, so the
  * same scenario and controller give the same bytes) and realtime (deadlines every period,
  * sim/clock.h, from the first TD_CMD on; stamps are simulated time too). The start beacon
- * (both clocks): until the first
- * TD_CMD arrives the time-0 frames are repeated, byte for byte and not traced, every 100 ms
- * of wall time, simulated time standing still, so that a controller started late (or a
- * physical one switched on later) finds the emulator and the trace does not change.
+ * (both clocks, cli/start_beacon.h): until the first TD_CMD arrives the time-0 frames are
+ * repeated, byte for byte and not traced, every 100 ms of wall time, simulated time standing
+ * still, so that a controller started late (or a physical one switched on later) finds the
+ * emulator and the trace does not change.
  *
  * Events, at the period boundary where simulated time reaches `at`:
  *   set          bit.wob / bit.friction_scale (through the loop) or a run-time parameter of the

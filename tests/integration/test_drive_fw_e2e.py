@@ -65,8 +65,9 @@ s = fw.summary()
 if s["rejected"] != "2" or s["safe_entries"] != "1" or "SAFE" not in fw.out[-1]:
     fail(f"bad CRC: summary {s}")
 
-# repeated counter (a frozen sender): the next frame advances by one from the last accepted
-cmds, fw = run_case("repeated counter", td_fb(GOOD_BEFORE - 1, 30.0, 1000.0), GOOD_BEFORE,
+# repeated counter with new data (a frozen sender; the same bytes again would be a duplicate,
+# test_drive_fw_duplicate.py): the next frame advances by one from the last accepted
+cmds, fw = run_case("repeated counter", td_fb(GOOD_BEFORE - 1, 31.0, 1000.0), GOOD_BEFORE,
                     expect_reason="REPEATED")
 check_ramp_to_zero("repeated counter", cmds)
 if fw.summary()["rejected"] != "1":
