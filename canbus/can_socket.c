@@ -9,6 +9,7 @@
 #include <net/if_arp.h>
 #include <net/if.h>
 #include <poll.h>
+#include <stdio.h>
 #include <string.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
@@ -371,6 +372,16 @@ int can_socket_error_decode(const can_msg *msg, can_socket_error_info *out)
     }
     out->state = worst_state(out);
     return 0;
+}
+
+const char *can_socket_open_why(int rc, const char *ifname, char *buf, size_t len)
+{
+    if (rc == -EMEDIUMTYPE) {
+        snprintf(buf, len, "%s is not a CAN interface (vcan0, can0: ip -details link)", ifname);
+    } else {
+        snprintf(buf, len, "%s", strerror(-rc));
+    }
+    return buf;
 }
 
 const char *can_socket_bus_state_name(can_socket_bus_state st)

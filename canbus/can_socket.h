@@ -69,6 +69,10 @@ can_socket_opts can_socket_default_opts(void);
  */
 int can_socket_open(can_socket *s, const char *ifname, const can_socket_opts *opts);
 
+/** The reason of a can_socket_open failure rc for ifname, into buf (returned): for -EMEDIUMTYPE
+ * "lo is not a CAN interface (vcan0, can0: ip -details link)", else strerror's text. */
+const char *can_socket_open_why(int rc, const char *ifname, char *buf, size_t len);
+
 /** File descriptor for poll(), or -EBADF when s is NULL or closed (poll() skips a negative fd). */
 int can_socket_fd(const can_socket *s);
 

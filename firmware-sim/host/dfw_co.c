@@ -305,7 +305,8 @@ int dfw_co_open(dfw_co *c, const dfw_opts *o, dfw_law *law, const fw_config *cfg
     }
     const int rc = open_socket(c);
     if (rc < 0) {
-        fprintf(stderr, "drive-fw: --iface %s: %s\n", o->iface, strerror(-rc));
+        char why[160];
+        fprintf(stderr, "drive-fw: --iface %s: %s\n", o->iface, can_socket_open_why(rc, o->iface, why, sizeof why));
         return 1;
     }
     return 0;

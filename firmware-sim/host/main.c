@@ -423,7 +423,9 @@ static int run_dbc(dfw_run *r, const dbc_db *db, const char *path, const fw_conf
         return 2;
     }
     if (rc < 0) {
-        fprintf(stderr, "drive-fw: --iface %s: %s\n", r->opt.iface, strerror(-rc));
+        char why[160];
+        fprintf(stderr, "drive-fw: --iface %s: %s\n", r->opt.iface,
+                can_socket_open_why(rc, r->opt.iface, why, sizeof why));
         return 1;
     }
     if (open_csv(r, "t_s,speed_ref_rpm,speed_meas_rpm,torque_meas_nm,torque_cmd_nm,flags\n") != 0) {

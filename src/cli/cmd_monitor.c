@@ -361,7 +361,8 @@ static int run(monitor *mo, const monitor_args *a)
     so.err_mask = CAN_ERR_MASK;
     const int orc = can_socket_open(&s, a->iface, &so);
     if (orc < 0) {
-        fprintf(stderr, PROG ": %s: %s\n", a->iface, strerror(-orc));
+        char why[160];
+        fprintf(stderr, PROG ": --iface %s: %s\n", a->iface, can_socket_open_why(orc, a->iface, why, sizeof why));
         return 1;
     }
     struct termios saved;

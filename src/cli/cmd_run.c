@@ -462,12 +462,9 @@ static int open_bus(run_state *st, const hil_config *hc)
     so.err_mask = CAN_ERR_MASK;
     const int rc = can_socket_open(&st->sock, st->opt.iface, &so);
     if (rc < 0) {
-        if (rc == -EMEDIUMTYPE) {
-            fprintf(stderr, "drillhil run: --iface %s: %s is not a CAN interface (vcan0, can0: ip -details link)\n",
-                    st->opt.iface, st->opt.iface);
-        } else {
-            fprintf(stderr, "drillhil run: --iface %s: %s\n", st->opt.iface, strerror(-rc));
-        }
+        char why[160];
+        fprintf(stderr, "drillhil run: --iface %s: %s\n", st->opt.iface,
+                can_socket_open_why(rc, st->opt.iface, why, sizeof why));
         return rc == -EMEDIUMTYPE || rc == -ENODEV ? -2 : -1; /* a wrong name is bad usage */
     }
     if (st->opt.observe_iface != NULL && run_observe_open(&st->observe, st->opt.observe_iface, &st->rig.map) < 0) {

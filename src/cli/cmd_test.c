@@ -23,6 +23,7 @@
 #include "cli/test_bench.h"
 #include "cli/test_proc.h"
 #include "cli/test_report.h"
+#include "canbus/can_socket.h"
 #include "dbc/catalog.h"
 #include "sim/rig.h"
 #include "sim/scenario.h"
@@ -328,6 +329,20 @@ static void test_scenario(test_case *t, const test_options *o, tr_outcome *out)
     rig_close(&rg);
 }
 
+/* --iface before any controller starts: a wrong name is bad usage (2), like drillhil run's. */
+static int check_iface(const char *iface)
+{
+    can_socket s;
+    const int rc = can_socket_open(&s, iface, NULL);
+    if (rc < 0) {
+        char why[160];
+        fprintf(stderr, PROG ": --iface %s: %s\n", iface, can_socket_open_why(rc, iface, why, sizeof why));
+        return rc == -EMEDIUMTYPE || rc == -ENODEV ? 2 : 1;
+    }
+    can_socket_close(&s);
+    return 0;
+}
+
 static int report(const test_options *o, const tr_outcome *out, size_t n)
 {
     size_t passed = 0;
@@ -362,6 +377,7 @@ int cmd_test(int argc, char **argv)
     for (size_t k = 0; rc == 0 && k < n; k++) {
         rc = prepare(&cases[k], argv[optind + (int)k], &o) < 0 ? 2 : 0;
     }
+    rc = rc == 0 ? check_iface(o.iface) : rc;
     if (rc == 0) {
         struct sigaction sa = {.sa_handler = on_signal};
         sigemptyset(&sa.sa_mask);

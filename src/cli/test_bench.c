@@ -365,7 +365,9 @@ static int open_socket(bench *b, char *err, size_t err_len)
     so.err_mask = CAN_ERR_MASK;
     const int rc = can_socket_open(&b->sock, b->run->iface, &so);
     if (rc < 0) {
-        snprintf(err, err_len, "--iface %s: %s", b->run->iface, strerror(-rc));
+        char why[160];
+        snprintf(err, err_len, "--iface %s: %s", b->run->iface,
+                 can_socket_open_why(rc, b->run->iface, why, sizeof why));
     }
     return rc;
 }
