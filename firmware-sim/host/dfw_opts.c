@@ -119,8 +119,10 @@ static const dfw_opt opts[] = {
     NUM("period-ms", period_ms, "MS", "ms", 0, 10000, OPEN,
         "[ms] control period (default: TD_CMD's GenMsgCycleTime in the DBC, 10)"),
     NUM("fb-timeout-ms", fb_timeout_ms, "MS", "ms", 0, 1e7, OPEN,
-        "[ms] TD_FB freshness: realtime, age beyond which feedback is stale (default 5 periods); "
-        "lockstep, wall-clock wait for each TD_FB (default 1000)"),
+        "[ms] TD_FB freshness: age beyond which feedback is stale (default 5 periods); realtime wall-clock, "
+        "lockstep counted in periods (round(MS / period) periods without a TD_FB: deterministic)"),
+    NUM("fb-wait-ms", fb_wait_ms, "MS", "ms", 0, 1e7, OPEN,
+        "[ms] lockstep: wall-clock wait for each TD_FB, then its period runs without one (default 1000)"),
     NUM("start-timeout-ms", start_timeout_ms, "MS", "ms", 0, 1e7, OPEN,
         "[ms] wall-clock wait for the first TD_FB, then exit 1 (default 10000)"),
     WHOLE("max-delta", max_delta, 1, E2E_MAX_DELTA_LIMIT,
@@ -172,6 +174,7 @@ static void set_defaults(dfw_opts *o)
     o->torque_rate_nm_s = 100000.0;
     o->speed_ramp_rpm_s = 1.0 / RAD_S_PER_RPM;
     o->start_timeout_ms = 10000.0;
+    o->fb_wait_ms = 1000.0;
     o->max_delta = 1;
     o->node_id = 1;
     o->master_id = 127;
@@ -181,7 +184,7 @@ static void set_defaults(dfw_opts *o)
 static bool check_protocol(const dfw_opts *o, FILE *err)
 {
     static const char *const co_only[] = {"node-id", "mode", "master-id"};
-    static const char *const dbc_only[] = {"dbc", "max-delta"};
+    static const char *const dbc_only[] = {"dbc", "max-delta", "fb-wait-ms"};
     const bool co = o->protocol == DFW_PROTOCOL_CIA402;
     const char *const *other = co ? dbc_only : co_only;
     const size_t n = co ? sizeof dbc_only / sizeof dbc_only[0] : sizeof co_only / sizeof co_only[0];

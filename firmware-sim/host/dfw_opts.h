@@ -62,7 +62,8 @@ typedef struct dfw_opts {
     /* timing */
     double duration_s;    /* 0 = until SIGINT/SIGTERM */
     double period_ms;     /* 0 = the DBC's TD_CMD GenMsgCycleTime */
-    double fb_timeout_ms; /* 0 = mode default (5 periods realtime, 1000 ms lockstep) */
+    double fb_timeout_ms; /* 0 = 5 periods; lockstep: counted in periods */
+    double fb_wait_ms;    /* lockstep: wall-clock wait for each TD_FB */
     double start_timeout_ms;
     long max_delta;
     long auto_reset; /* good frames before leaving the safe state; 0 = never */

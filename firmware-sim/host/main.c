@@ -62,6 +62,8 @@ typedef struct dfw_run {
     bool have_fb;      /* a good TD_FB was seen */
     bool sent_any;     /* a TD_CMD went out (TD_FbStatus counts from then on) */
     uint64_t periods, stale;
+    uint8_t fb_expect;        /* lockstep: the counter of the TD_FB that answers the last TD_CMD */
+    uint64_t late;            /* lockstep: TD_FB that came after their period ran (dropped) */
     clk_state clock;          /* deadlines, receive waits, overruns */
     double t_s;               /* time of the current period */
     uint64_t bus_events_told; /* bus events reported so far (bus_event) */
@@ -169,39 +171,64 @@ static int recv_fb(dfw_run *r, hal_feedback *fb)
     return rc;
 }
 
-/* Lockstep: one TD_CMD per TD_FB; a missing TD_FB after fb-timeout is stale. */
+/* Lockstep: a good TD_FB whose counter is behind the one that answers the last TD_CMD belongs to
+ * a period that already ran without it (it came after --fb-wait-ms): late, dropped, so that one
+ * TD_CMD stays in flight. The emulator sends one TD_FB per period, counter +1 each. */
+static bool fb_late(dfw_run *r, const hal_feedback *fb, uint64_t missing)
+{
+    const unsigned lag = (unsigned)(r->fb_expect - fb->counter) & 0x0Fu;
+    if (!r->have_fb || fb->verdict != HAL_FB_OK || lag == 0u || lag > (missing < 15u ? missing : 15u)) {
+        return false;
+    }
+    r->late++;
+    return true;
+}
+
+/* Lockstep: waits for the TD_FB of this period, dropping late ones; as recv_fb. */
+static int recv_fb_lockstep(dfw_run *r, hal_feedback *fb, uint64_t missing)
+{
+    int rc;
+    do {
+        rc = recv_fb(r, fb);
+    } while (rc == 1 && fb_late(r, fb, missing) && !stop_requested);
+    return rc;
+}
+
+/* Lockstep: one TD_CMD per TD_FB. A TD_FB not there after --fb-wait-ms of wall time (the emulator
+ * silent, or a frame lost) lets the period run on the last measurement, so that the pair cannot
+ * deadlock; the feedback is stale after fb_periods such periods in a row: counted in periods,
+ * not in wall time, so a loaded machine does not make a late frame a fault. */
 static int run_lockstep(dfw_run *r)
 {
     const uint64_t n_periods = (uint64_t)llround(r->opt.duration_s / r->dt_s);
-    const int64_t fb_timeout_ns = (int64_t)(r->opt.fb_timeout_ms * NS_PER_MS);
+    const uint64_t fb_periods = (uint64_t)fmax(1.0, round(r->opt.fb_timeout_ms * 1e-3 / r->dt_s));
     int64_t wait_ns = (int64_t)(r->opt.start_timeout_ms * NS_PER_MS);
-    bool first = true;
+    uint64_t missing = 0; /* periods in a row without a TD_FB */
     char reason[96];
     while (!stop_requested && (n_periods == 0 || r->periods < n_periods)) {
         hal_feedback fb;
         clk_rx_begin(&r->clock, wait_ns);
-        const int rc = recv_fb(r, &fb);
+        const int rc = recv_fb_lockstep(r, &fb, missing);
         if (stop_requested) {
             break;
         }
         if (rc < 0) {
             return bus_error("receiving TD_FB", rc);
         }
-        if (rc == 0 && first) {
+        if (rc == 0 && r->periods == 0) {
             fprintf(stderr, "drive-fw: no TD_FB within --start-timeout-ms %.0f ms\n", r->opt.start_timeout_ms);
             return 1;
         }
         r->t_s = (double)r->periods * r->dt_s;
-        const char *fault;
-        if (rc == 0) {
+        missing = rc == 1 ? 0 : missing + 1;
+        const char *fault = rc == 1 ? fb_fault_reason(r, &fb, reason, sizeof reason) : NULL;
+        if (missing >= fb_periods) {
             r->stale++;
-            snprintf(reason, sizeof reason, "stale TD_FB (none for %.0f ms)", r->opt.fb_timeout_ms);
+            snprintf(reason, sizeof reason, "stale TD_FB (none for %" PRIu64 " periods)", missing);
             fault = reason;
-        } else {
-            fault = fb_fault_reason(r, &fb, reason, sizeof reason);
         }
-        first = false;
-        wait_ns = fb_timeout_ns;
+        r->fb_expect = (uint8_t)(rc == 1 ? fb.counter + 1u : r->fb_expect + 1u);
+        wait_ns = (int64_t)(r->opt.fb_wait_ms * NS_PER_MS);
         if (dfw_period(r, rc == 1 ? &fb : NULL, fault) != 0) {
             return 1;
         }
@@ -344,7 +371,9 @@ static int load_timing(dfw_run *r, dbc_db *db, const char *path, double *period_
     }
     r->dt_s = *period_ms * 1e-3;
     if (!dfw_opts_given(&r->opt, "fb-timeout-ms")) {
-        r->opt.fb_timeout_ms = r->opt.lockstep ? 1000.0 : 5.0 * *period_ms;
+        /* cia402 lockstep: the wall-clock wait for a SYNC's TPDOs (dfw_co.h) */
+        const bool co_lockstep = r->opt.lockstep && r->opt.protocol == DFW_PROTOCOL_CIA402;
+        r->opt.fb_timeout_ms = co_lockstep ? 1000.0 : 5.0 * *period_ms;
     }
     const clk_config cc = {r->opt.lockstep ? CLK_LOCKSTEP : CLK_REALTIME, r->opt.overrun, llround(r->dt_s * 1e9),
                            DFW_MAX_CATCH_UP, true};
@@ -357,12 +386,12 @@ static int load_timing(dfw_run *r, dbc_db *db, const char *path, double *period_
 
 static void print_summary(const dfw_run *r)
 {
-    printf("drive-fw: summary sent=%" PRIu64 " received=%" PRIu64 " duplicates=%" PRIu64 " rejected=%" PRIu64
-           " stale=%" PRIu64 " safe_entries=%" PRIu64 " resets=%" PRIu64 " overruns=%" PRIu64 " tx_dropped=%" PRIu64
-           " t=%.3f s final_speed=%.2f rpm final_torque=%.1f N.m%s\n",
-           r->can.tx_frames, r->can.rx_frames, r->can.rx_duplicates, r->can.rx_rejected, r->stale, r->law.safe_entries,
-           r->law.resets, r->clock.overruns, r->can.sock.tx_dropped, r->t_s, r->m.speed_rad_s * UNITS_RPM_PER_RAD_S,
-           r->law.last_cmd_nm, fw_in_safe_state(&r->law.fw) ? " SAFE" : "");
+    printf("drive-fw: summary sent=%" PRIu64 " received=%" PRIu64 " duplicates=%" PRIu64 " late=%" PRIu64
+           " rejected=%" PRIu64 " stale=%" PRIu64 " safe_entries=%" PRIu64 " resets=%" PRIu64 " overruns=%" PRIu64
+           " tx_dropped=%" PRIu64 " t=%.3f s final_speed=%.2f rpm final_torque=%.1f N.m%s\n",
+           r->can.tx_frames, r->can.rx_frames, r->can.rx_duplicates, r->late, r->can.rx_rejected, r->stale,
+           r->law.safe_entries, r->law.resets, r->clock.overruns, r->can.sock.tx_dropped, r->t_s,
+           r->m.speed_rad_s * UNITS_RPM_PER_RAD_S, r->law.last_cmd_nm, fw_in_safe_state(&r->law.fw) ? " SAFE" : "");
     if (r->can.bus_off + r->can.net_down > 0) {
         printf("drive-fw: bus bus_off=%" PRIu64 " iface_down=%" PRIu64 "\n", r->can.bus_off, r->can.net_down);
     }
@@ -401,7 +430,7 @@ static void print_start(const dfw_run *r, const fw_config *cfg, const fw_string_
         snprintf(bus, sizeof bus, "protocol=cia402 node=%ld mode=%s pacing=%s", r->opt.node_id,
                  r->opt.co_mode == DFW_CO_CSV ? "csv" : "cst", pacing);
     } else {
-        snprintf(bus, sizeof bus, "mode=%s", pacing);
+        snprintf(bus, sizeof bus, r->opt.lockstep ? "mode=%s fb_wait=%g ms" : "mode=%s", pacing, r->opt.fb_wait_ms);
     }
     printf("drive-fw: law=%s iface=%s %s period=%g ms speed=%g rpm J_TD=%g kg.m^2 zeta=%.1f N.m.s/rad "
            "f1=%.4f Hz Kp=%.1f Ki=%.1f J_comp=%g kz=%g fb_timeout=%g ms\n",

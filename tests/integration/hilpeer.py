@@ -236,6 +236,22 @@ def check_sequence(cmds):
             fail(f"TD_CMD #{i} counter {c.counter} after {cmds[i - 1].counter}")
 
 
+
+def check_driving(fw, cmds, what):
+    """drive-fw ended well, its TD_CMD in sequence, never in the safe state, and the PI's torque
+    growing all along (a constant speed error integrated): what (a late or repeated TD_FB) did
+    not disturb it. Returns the summary."""
+    rc = fw.finish()
+    if rc != 0:
+        fail(f"drive-fw exit {rc}: {fw.err}")
+    check_sequence(cmds)
+    if any("SAFE STATE" in ln for ln in fw.out):
+        fail(f"{what} put drive-fw in the safe state: {fw.text()!r}")
+    if not all(b.torque > a.torque > 0 for a, b in zip(cmds, cmds[1:])):
+        fail(f"the PI's integral did not grow through {what}: {cmds}")
+    return fw.summary()
+
+
 class DriveFw:
     """drive-fw as a subprocess, its stdout collected line by line."""
 

@@ -7,7 +7,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from hilpeer import TD_CMD, TD_FB, Bus, DriveFw, answer_each, check_sequence, fail, recv_cmd, td_fb  # noqa: E402
+from hilpeer import TD_CMD, TD_FB, Bus, DriveFw, answer_each, check_driving, fail, recv_cmd, td_fb  # noqa: E402
 
 DT, N, DUPS = 0.01, 20, 3
 bus = Bus([TD_CMD])
@@ -21,15 +21,7 @@ for _ in range(DUPS):
     if extra is not None:
         fail(f"a duplicate TD_FB was answered: {extra}")
 cmds += answer_each(bus, [td_fb(i, 30.0, 1000.0) for i in range(N // 2, N)], "after: ")
-rc = fw.finish()
-if rc != 0:
-    fail(f"drive-fw exit {rc}: {fw.err}")
-check_sequence(cmds)
-if any("SAFE STATE" in ln for ln in fw.out):
-    fail(f"a duplicate put drive-fw in the safe state: {fw.text()!r}")
-if not all(b.torque > a.torque > 0 for a, b in zip(cmds, cmds[1:])):
-    fail(f"the PI's integral did not grow through the duplicates: {cmds}")
-s = fw.summary()
+s = check_driving(fw, cmds, "a duplicate")
 if s["duplicates"] != str(DUPS) or s["received"] != str(N) or s["rejected"] != "0" or s["stale"] != "0":
     fail(f"summary {s}")
 print(f"PASS drive-fw duplicate TD_FB: {DUPS} identical repeats not answered, counted, no fault")

@@ -24,7 +24,7 @@ wait_for() {   # file, pattern: at most 30 s of wall time
 
 check_run() {   # name: both exited 0, the summaries show no rejects and no fault
     local n=$1
-    grep -q "^drive-fw: summary sent=$((DUR * 100)) received=$((DUR * 100)) duplicates=[0-9]* rejected=0 stale=0 safe_entries=0 " \
+    grep -q "^drive-fw: summary sent=$((DUR * 100)) received=$((DUR * 100)) duplicates=[0-9]* late=0 rejected=0 stale=0 safe_entries=0 " \
         "$tmp/$n.fw" || fail "$n: drive-fw summary: $(cat "$tmp/$n.fw")"
     grep -q "^drillhil run: sim_time=$DUR.000 s periods=$((DUR * 100)) .* rejected=0 " "$tmp/$n.emu" ||
         fail "$n: emulator summary: $(cat "$tmp/$n.emu")"
@@ -72,6 +72,6 @@ rcf=0; "$BUILD/drive-fw" "${fw_args[@]}" --duration 1 >"$tmp/t.fw" 2>&1 || rcf=$
 rc=0; wait $runner || rc=$?
 [ $rc -eq 0 ] && [ $rcf -eq 0 ] && grep -q '^PASS late/no_fault' "$tmp/t.out" ||
     fail "drillhil test, controller late: exit $rc, drive-fw $rcf: $(cat "$tmp/t.out" "$tmp/t.fw")"
-grep -q "^drive-fw: summary sent=100 received=100 duplicates=[0-9]* rejected=0 stale=0 safe_entries=0 " "$tmp/t.fw" ||
+grep -q "^drive-fw: summary sent=100 received=100 duplicates=[0-9]* late=0 rejected=0 stale=0 safe_entries=0 " "$tmp/t.fw" ||
     fail "drillhil test: drive-fw summary: $(cat "$tmp/t.fw")"
 echo "PASS start beacon: drive-fw started after the emulator syncs at time 0, no E2E fault, the same trace"
