@@ -122,7 +122,9 @@ static const dfw_opt opts[] = {
         "[ms] TD_FB freshness: age beyond which feedback is stale (default 5 periods); realtime wall-clock, "
         "lockstep counted in periods (round(MS / period) periods without a TD_FB: deterministic)"),
     NUM("fb-wait-ms", fb_wait_ms, "MS", "ms", 0, 1e7, OPEN,
-        "[ms] lockstep: wall-clock wait for each TD_FB, then its period runs without one (default 1000)"),
+        "[ms] lockstep: wall-clock wait for a TD_FB after a good one, then its period runs without one (default 1000)"),
+    NUM("fb-silence-wait-ms", fb_silence_wait_ms, "MS", "ms", 0, 1e7, OPEN,
+        "[ms] lockstep: the same wait once a period went without TD_FB (the emulator silent; default --fb-wait-ms)"),
     NUM("start-timeout-ms", start_timeout_ms, "MS", "ms", 0, 1e7, OPEN,
         "[ms] wall-clock wait for the first TD_FB, then exit 1 (default 10000)"),
     WHOLE("max-delta", max_delta, 1, E2E_MAX_DELTA_LIMIT,
@@ -184,7 +186,7 @@ static void set_defaults(dfw_opts *o)
 static bool check_protocol(const dfw_opts *o, FILE *err)
 {
     static const char *const co_only[] = {"node-id", "mode", "master-id"};
-    static const char *const dbc_only[] = {"dbc", "max-delta", "fb-wait-ms"};
+    static const char *const dbc_only[] = {"dbc", "max-delta", "fb-wait-ms", "fb-silence-wait-ms"};
     const bool co = o->protocol == DFW_PROTOCOL_CIA402;
     const char *const *other = co ? dbc_only : co_only;
     const size_t n = co ? sizeof dbc_only / sizeof dbc_only[0] : sizeof co_only / sizeof co_only[0];

@@ -60,10 +60,11 @@ typedef struct dfw_opts {
     double kp, ki, j_comp_kgm2, kz, ft_hz;
     double torque_max_nm, torque_rate_nm_s, speed_ramp_rpm_s;
     /* timing */
-    double duration_s;    /* 0 = until SIGINT/SIGTERM */
-    double period_ms;     /* 0 = the DBC's TD_CMD GenMsgCycleTime */
-    double fb_timeout_ms; /* 0 = 5 periods; lockstep: counted in periods */
-    double fb_wait_ms;    /* lockstep: wall-clock wait for each TD_FB */
+    double duration_s;         /* 0 = until SIGINT/SIGTERM */
+    double period_ms;          /* 0 = the DBC's TD_CMD GenMsgCycleTime */
+    double fb_timeout_ms;      /* 0 = 5 periods; lockstep: counted in periods */
+    double fb_wait_ms;         /* lockstep: wall-clock wait for a TD_FB after a good one */
+    double fb_silence_wait_ms; /* lockstep: the wait after a period without one; 0 = fb_wait_ms */
     double start_timeout_ms;
     long max_delta;
     long auto_reset; /* good frames before leaving the safe state; 0 = never */

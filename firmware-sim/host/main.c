@@ -197,7 +197,9 @@ static int recv_fb_lockstep(dfw_run *r, hal_feedback *fb, uint64_t missing)
 /* Lockstep: one TD_CMD per TD_FB. A TD_FB not there after --fb-wait-ms of wall time (the emulator
  * silent, or a frame lost) lets the period run on the last measurement, so that the pair cannot
  * deadlock; the feedback is stale after fb_periods such periods in a row: counted in periods,
- * not in wall time, so a loaded machine does not make a late frame a fault. */
+ * not in wall time, so a loaded machine does not make a late frame a fault. Once a period went
+ * without one the emulator is most likely silent: the next waits are --fb-silence-wait-ms, so a
+ * long --fb-wait-ms (few late frames under load) does not stretch a silence. */
 static int run_lockstep(dfw_run *r)
 {
     const uint64_t n_periods = (uint64_t)llround(r->opt.duration_s / r->dt_s);
@@ -228,7 +230,8 @@ static int run_lockstep(dfw_run *r)
             fault = reason;
         }
         r->fb_expect = (uint8_t)(rc == 1 ? fb.counter + 1u : r->fb_expect + 1u);
-        wait_ns = (int64_t)(r->opt.fb_wait_ms * NS_PER_MS);
+        const double silence_ms = r->opt.fb_silence_wait_ms > 0.0 ? r->opt.fb_silence_wait_ms : r->opt.fb_wait_ms;
+        wait_ns = (int64_t)((missing > 0 ? silence_ms : r->opt.fb_wait_ms) * NS_PER_MS);
         if (dfw_period(r, rc == 1 ? &fb : NULL, fault) != 0) {
             return 1;
         }

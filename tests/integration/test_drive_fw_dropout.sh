@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The feedback-dropout scenario is deterministic (issue 12): drive-fw's feedback timeout is
-# counted in periods in lockstep, not in wall-clock ms, and a TD_FB later than --fb-wait-ms is
-# held over, not a fault (test_drive_fw_late.py). The stock scenario against drive-fw (Z-Torque)
+# counted in periods in lockstep, not in wall-clock ms, and a TD_FB later than --fb-wait-ms
+# (1000 ms; 100 ms in the silence) is held over, not a fault (test_drive_fw_late.py). The stock scenario against drive-fw (Z-Torque)
 # twice, the second time with two busy loops competing for the guest's one CPU: the same
 # verdicts and values, and the same trace. Before, one run at load 15 gave a 46 kN.m spike
 # where an unloaded run gave 27.6 (docs/testing.md).
@@ -13,7 +13,7 @@ tmp=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT   # the busy loops are the only jobs
 ctl="$BUILD/drive-fw --iface {iface} --law ztorque --speed-rpm {rpm} --setpoint bus --lockstep --string well-b
  --pipe-od 0.146529 --pipe-id 0.123024 --pipe-length 500 --bha-inertia 317.6 --zt-source torque-sub --kz 0.25
- --speed-ramp 47.75 --auto-reset 20 --start-timeout-ms 30000 --fb-wait-ms 100"
+ --speed-ramp 47.75 --auto-reset 20 --start-timeout-ms 30000 --fb-silence-wait-ms 100"
 run() {   # name
     local rc=0
     "$BUILD/drillhil" test --out "$tmp/$1" --controller "$(echo $ctl)" tests/scenarios/feedback-dropout.ini \

@@ -11,7 +11,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 help=$("$fw" --help) || fail "--help exit $?"
 for o in iface law speed-rpm lockstep dbc string pipe-od pipe-id pipe-length g rho bha-inertia \
          bha-od bha-id bha-length j-td kp ki j-comp kz ft-hz zt-source torque-max torque-rate \
-         speed-ramp duration period-ms fb-timeout-ms fb-wait-ms start-timeout-ms max-delta auto-reset csv quiet \
+         speed-ramp duration period-ms fb-timeout-ms fb-wait-ms fb-silence-wait-ms start-timeout-ms max-delta auto-reset csv quiet \
          protocol node-id mode master-id; do
     # pure bash matching: every fork is slow in the user-mode-linux guest
     line=
@@ -78,6 +78,7 @@ expect_bad --setpoint "${co[@]}" --setpoint bus
 expect_bad --zt-source "${co[@]}" --zt-source torque-sub
 expect_bad --fb-wait-ms "${co[@]}" --fb-wait-ms 100
 expect_bad --fb-wait-ms "${ok[@]}" --fb-wait-ms 0
+expect_bad --fb-silence-wait-ms "${co[@]}" --fb-silence-wait-ms 100
 
 err=$("$fw" --iface nosuch0 --law pi --speed-rpm 60 2>&1 >/dev/null); rc=$?
 [ $rc -eq 1 ] || fail "missing interface: exit $rc, expected 1"

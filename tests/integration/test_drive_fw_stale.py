@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """drive-fw --lockstep on vcan0 when the feedback stops: each TD_FB not there after --fb-wait-ms
-of wall time lets its period run on the last measurement (one TD_CMD, so the pair cannot
-deadlock); after --fb-timeout-ms counted in periods (30 ms = 3 periods) without a TD_FB the
+(then --fb-silence-wait-ms) of wall time lets its period run on the last measurement (one
+TD_CMD, so the pair cannot deadlock); after --fb-timeout-ms counted in periods (30 ms = 3 periods) without a TD_FB the
 feedback is stale: the safe state (one line) and the torque ramping to zero, one TD_CMD per
 wait, until --duration periods are sent; exit 0. Without any TD_FB it gives up after
 --start-timeout-ms with exit 1. Wall-clock is only an upper bound here."""
@@ -14,7 +14,7 @@ from hilpeer import TD_CMD, Bus, DriveFw, answer_each, check_sequence, fail, rec
 GOOD, HELD, STALE, SAFE_STEP = 10, 2, 3, 200.0
 bus = Bus([TD_CMD])
 fw = DriveFw(["--law", "pi", "--speed-rpm", "60", "--lockstep", "--duration", str((GOOD + HELD + STALE) * 0.01),
-              "--fb-timeout-ms", str((HELD + 1) * 10), "--fb-wait-ms", "300", "--kp", "1000", "--ki", "2000",
+              "--fb-timeout-ms", str((HELD + 1) * 10), "--fb-wait-ms", "300", "--fb-silence-wait-ms", "200", "--kp", "1000", "--ki", "2000",
               "--speed-ramp", "inf", "--torque-rate", "inf"])
 fw.wait_line("drive-fw: law=pi")
 cmds = answer_each(bus, [td_fb(i, 30.0, 0.0) for i in range(GOOD)])

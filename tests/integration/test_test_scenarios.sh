@@ -22,8 +22,9 @@ fw() {   # the stock scenarios' controller with law $1 (and extra options)
 }
 
 # The verdict table of docs/testing.md, "Verdicts of the shipped laws": law scenario/check verdict.
-# The dropout runs with a 150 ms wait (lockstep: drive-fw waits that long in wall time for each of
-# the 50 silent periods; the feedback timeout is counted in periods, test_drive_fw_dropout.sh).
+# The dropout waits 150 ms in a silence (lockstep: drive-fw waits that long in wall time for each
+# of the 50 silent periods but the first; the feedback timeout is counted in periods,
+# test_drive_fw_dropout.sh).
 expected=tests/scenarios/verdicts.txt
 [ -s "$expected" ] || fail "no $expected"
 scen=(tests/scenarios/formation-change.ini tests/scenarios/low-rpm-high-wob.ini
@@ -35,7 +36,7 @@ for law in pi softtorque ztorque; do
         $T --out "$tmp/out1" --controller "$(fw $law)" tests/scenarios/setpoint-step.ini >"$tmp/det1.out" 2>&1 ||
             [ $? -eq 1 ] || fail "determinism run 1: $(cat "$tmp/det1.out")"
     fi
-    $T --junit "$tmp/$law-dropout.xml" --controller "$(fw $law --fb-wait-ms 150)" \
+    $T --junit "$tmp/$law-dropout.xml" --controller "$(fw $law --fb-silence-wait-ms 150)" \
         tests/scenarios/feedback-dropout.ini >>"$tmp/$law.out" 2>>"$tmp/$law.err"
     rc2=$?
     grep -q '^scenarios: [0-9]* passed, [0-9]* failed$' "$tmp/$law.out" || fail "$law: no summary line: $(cat "$tmp/$law.out" "$tmp/$law.err")"
