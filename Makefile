@@ -4,9 +4,10 @@
 CC       ?= cc
 PREFIX   ?= /usr/local
 DESTDIR  ?=
-BUILD    ?= build
-OPT      ?= -O2 -g
 SAN      ?=
+# SAN=1 builds apart (build-san/) so that its objects never mix with the normal build's
+BUILD    ?= $(if $(filter 1,$(SAN)),build-san,build)
+OPT      ?= -O2 -g
 
 # Determinism: ISO C11 without GNU extensions, no fast-math, no FP contraction
 # (an FMA would change the last bits of every integrator step).
@@ -72,7 +73,7 @@ help:
 	@echo "make integration  integration tests only, through tests/harness/vcan-run"
 	@echo "make host-tests  the heavy host-side tests only (tests/host: no bus)"
 	@echo "make bench      HIL figures vs peers in one run: loop timing, response, footprint, throughput (docs/performance.md)"
-	@echo "make fuzz       each libFuzzer harness of tests/fuzz for FUZZ_SECONDS (default 60; clang)"
+	@echo "make fuzz       each libFuzzer harness of tests/fuzz for FUZZ_SECONDS (default 60; clang; FUZZ=sdo: that one only)"
 	@echo "make memcheck   valgrind memcheck on a short lockstep run (emulator and drive-fw on vcan0)"
 	@echo "make lint       clang-tidy, cppcheck and the clang-format check of FORMAT_SRC"
 	@echo "make format     clang-format -i on FORMAT_SRC (.clang-format)"
@@ -160,6 +161,7 @@ $(FUZZ_REPLAY_BIN): $(BUILD)/tests/test_fuzz_%: $(HOSTB)/obj/tests/fuzz/fuzz_%.o
 FUZZ_CC      ?= clang
 FUZZ_SECONDS ?= 60
 FUZZ_ARGS    ?= -max_len=16384
+FUZZ         ?= $(FUZZ_NAMES)
 FUZZ_SAN     := -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=undefined
 FUZZ_CFLAGS  := $(CSTD) -g -O1 -fno-omit-frame-pointer $(FUZZ_SAN)
 FUZZ_BIN     := $(patsubst %,$(BUILD)/fuzz/fuzz_%,$(FUZZ_NAMES))
@@ -174,8 +176,8 @@ $(FUZZ_BIN): $(BUILD)/fuzz/fuzz_%: $(BUILD)/fuzz/obj/tests/fuzz/fuzz_%.o $(BUILD
              $(BUILD)/fuzz/libdrillhil.a
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $^ $(LDLIBS) -o $@
 
-fuzz: $(FUZZ_BIN)
-	@for n in $(FUZZ_NAMES); do \
+fuzz: $(patsubst %,$(BUILD)/fuzz/fuzz_%,$(FUZZ))
+	@for n in $(FUZZ); do \
 	    mkdir -p $(BUILD)/fuzz/corpus/$$n; \
 	    echo "fuzz $$n: $(FUZZ_SECONDS) s"; \
 	    $(BUILD)/fuzz/fuzz_$$n -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 $(FUZZ_ARGS) \
@@ -208,7 +210,7 @@ test: all $(UNIT_BIN) $(ITEST_BIN) build-o0
 # The -O0 twin that test_batch_cli.sh compares bit for bit with $(BUILD): built here on the host,
 # not by the test inside the guest's one slow CPU.
 build-o0:
-	@$(MAKE) -s --no-print-directory BUILD=build-o0 OPT="-O0 -g" build-o0/drillhil
+	@$(MAKE) -s --no-print-directory SAN= BUILD=build-o0 OPT="-O0 -g" build-o0/drillhil
 
 unit: all $(UNIT_BIN)
 	@BUILD=$(BUILD) UNIT_TEST_TIMEOUT=$(UNIT_TEST_TIMEOUT) tests/run-tests.sh unit
