@@ -61,7 +61,7 @@ PROGRAMS := $(DRILLHIL) $(if $(FWH_SRC),$(DRIVEFW))
 BENCH_BIN := $(patsubst tests/bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC)) $(BUILD)/bench/malloc_count.so
 
 .SECONDARY:
-.PHONY: all deps demo test unit integration host-tests build-o0 bench lint format docs install uninstall clean help fuzz memcheck
+.PHONY: all deps demo test unit integration host-tests build-o0 bench lint format docs install uninstall clean help fuzz memcheck memcheck-selftest
 all: $(PROGRAMS)
 
 help:
@@ -75,6 +75,7 @@ help:
 	@echo "make bench      HIL figures vs peers in one run: loop timing, response, footprint, throughput (docs/performance.md)"
 	@echo "make fuzz       each libFuzzer harness of tests/fuzz for FUZZ_SECONDS (default 60; clang; FUZZ=sdo: that one only)"
 	@echo "make memcheck   valgrind memcheck on a short lockstep run (emulator and drive-fw on vcan0)"
+	@echo "make memcheck-selftest  memcheck must fail on a planted leak and invalid read (tests/memcheck_probe.c)"
 	@echo "make lint       clang-tidy, cppcheck and the clang-format check of FORMAT_SRC"
 	@echo "make format     clang-format -i on FORMAT_SRC (.clang-format)"
 	@echo "make docs       regenerate docs/protocol.md and docs/configuration.md"
@@ -235,6 +236,22 @@ bench: all $(BENCH_BIN)
 # valgrind memcheck over a short lockstep run: the emulator and drive-fw on vcan0 (docs/reliability.md)
 memcheck: all
 	@tests/harness/vcan-run -- env BUILD=$(BUILD) tests/memcheck.sh
+
+# memcheck-selftest: memcheck must fail on a definite leak in the emulator and on an invalid read
+# in drive-fw, planted at their start by tests/memcheck_probe.c (LD_PRELOAD; two guest runs).
+$(BUILD)/memcheck_probe.so: tests/memcheck_probe.c
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) -std=c11 -O0 -g -fPIC -shared $< -o $@
+
+memcheck-selftest: all $(BUILD)/memcheck_probe.so
+	@for c in "drillhil:leak|definitely lost: 16 bytes" "drive-fw:read|Invalid read of size 1"; do \
+	    probe=$${c%%|*}; want=$${c#*|}; \
+	    out=$$(LD_PRELOAD=$(abspath $(BUILD)/memcheck_probe.so) MEMCHECK_PROBE=$$probe \
+	        tests/harness/vcan-run -- env BUILD=$(BUILD) tests/memcheck.sh 2>&1); rc=$$?; \
+	    if [ $$rc -eq 0 ] || ! printf '%s\n' "$$out" | grep -q "$$want"; then \
+	        echo "memcheck-selftest: $$probe: exit $$rc, no '$$want'"; exit 1; fi; \
+	    echo "memcheck-selftest: $$probe: memcheck failed (exit $$rc) with '$$want'"; \
+	done
 
 # All three always run and lint fails if any finds anything: .clang-tidy makes every
 # clang-tidy warning an error (non-zero exit), cppcheck exits 1 on any finding, and

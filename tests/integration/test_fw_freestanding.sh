@@ -12,7 +12,8 @@ lib=$BUILD/libfwcore.a
 fail() { echo "FAIL: $*"; exit 1; }
 
 [ -s "$lib" ] || fail "$lib missing (run make)"
-allowed='^(acos|asin|atan|atan2|cos|sin|tan|cosh|sinh|tanh|exp|exp2|expm1|log|log2|log10|log1p|pow|sqrt|cbrt|hypot|fabs|floor|ceil|round|lround|trunc|fmod|fmin|fmax|copysign|nan|memcpy|memmove|memset|memcmp)$'
+# (a SAN=1 build's objects also call UBSan's report handlers: the sanitizer's runtime, not libc)
+allowed='^(acos|asin|atan|atan2|cos|sin|tan|cosh|sinh|tanh|exp|exp2|expm1|log|log2|log10|log1p|pow|sqrt|cbrt|hypot|fabs|floor|ceil|round|lround|trunc|fmod|fmin|fmax|copysign|nan|memcpy|memmove|memset|memcmp|__ubsan_handle_[a-z0-9_]+)$'
 
 check_undefined() { # $1: object or archive
     local syms bad
