@@ -30,6 +30,15 @@ CFLAGS   += $(SAN_UB) -fno-omit-frame-pointer
 LDFLAGS  += $(SAN_UB)
 HOST_SAN := -fsanitize=address
 HOSTB    := $(BUILD)/asan
+# Every report of a test run, host and guest (which shares the file system), is written to
+# $(BUILD)/san-reports/ and fails the run even where a test looked only at output, not at the
+# exit status. (test_unprivileged's setpriv --reset-env drops these: its reports go to stderr.)
+SAN_REPORTS := $(abspath $(BUILD))/san-reports
+export UBSAN_OPTIONS := print_stacktrace=1:log_path=$(SAN_REPORTS)/ubsan
+export ASAN_OPTIONS := log_path=$(SAN_REPORTS)/asan
+SAN_RESET := rm -rf $(SAN_REPORTS) && mkdir -p -m 1777 $(SAN_REPORTS) &&
+SAN_CHECK := ; rc=$$?; n=$$(ls $(SAN_REPORTS) | wc -l); if [ "$$n" -gt 0 ]; then \
+    head -n 20 $(SAN_REPORTS)/*; echo "SAN=1: $$n sanitizer reports in $(SAN_REPORTS)"; exit 1; fi; exit $$rc
 endif
 
 # Sources by role (see docs/architecture.md). New files are picked up by wildcard.
@@ -206,7 +215,7 @@ deps:
 TEST_TIMEOUT ?= 1800
 UNIT_TEST_TIMEOUT ?= $(if $(filter 1,$(SAN)),900,120)
 test: all $(UNIT_BIN) $(ITEST_BIN) build-o0
-	@BUILD=$(BUILD) TEST_TIMEOUT=$(TEST_TIMEOUT) UNIT_TEST_TIMEOUT=$(UNIT_TEST_TIMEOUT) tests/run-tests.sh all
+	@$(SAN_RESET) BUILD=$(BUILD) TEST_TIMEOUT=$(TEST_TIMEOUT) UNIT_TEST_TIMEOUT=$(UNIT_TEST_TIMEOUT) tests/run-tests.sh all $(SAN_CHECK)
 
 # The -O0 twin that test_batch_cli.sh compares bit for bit with $(BUILD): built here on the host,
 # not by the test inside the guest's one slow CPU.
@@ -214,13 +223,13 @@ build-o0:
 	@$(MAKE) -s --no-print-directory SAN= BUILD=build-o0 OPT="-O0 -g" build-o0/drillhil
 
 unit: all $(UNIT_BIN)
-	@BUILD=$(BUILD) UNIT_TEST_TIMEOUT=$(UNIT_TEST_TIMEOUT) tests/run-tests.sh unit
+	@$(SAN_RESET) BUILD=$(BUILD) UNIT_TEST_TIMEOUT=$(UNIT_TEST_TIMEOUT) tests/run-tests.sh unit $(SAN_CHECK)
 
 integration: all $(ITEST_BIN)
-	@BUILD=$(BUILD) TEST_TIMEOUT=$(TEST_TIMEOUT) tests/run-tests.sh integration
+	@$(SAN_RESET) BUILD=$(BUILD) TEST_TIMEOUT=$(TEST_TIMEOUT) tests/run-tests.sh integration $(SAN_CHECK)
 
 host-tests: all $(ITEST_BIN)
-	@BUILD=$(BUILD) tests/run-tests.sh host
+	@$(SAN_RESET) BUILD=$(BUILD) tests/run-tests.sh host $(SAN_CHECK)
 
 # --- the main job -------------------------------------------------------------
 DEMO_CLOCK ?= lockstep
@@ -260,7 +269,7 @@ memcheck-selftest: all $(BUILD)/memcheck_probe.so
 LINT_SRC  ?= $(LIB_SRC) $(CLI_SRC) $(FWC_SRC) $(FWH_SRC)
 LINT_HDR  ?= $(wildcard canbus/*.h dbc/*.h src/*.h src/*/*.h firmware-sim/*/*.h)
 # the tests' C sources get clang-tidy and cppcheck too (not the format check: they keep their layout)
-LINT_TEST_SRC ?= $(UNIT_SRC) $(TEST_HELPER_SRC) $(ITEST_SRC) $(wildcard tests/fuzz/*.c tests/bench/*.c)
+LINT_TEST_SRC ?= $(UNIT_SRC) $(TEST_HELPER_SRC) $(ITEST_SRC) $(wildcard tests/fuzz/*.c tests/bench/*.c tests/*.c)
 LINT_DIRS ?= canbus dbc src firmware-sim tests
 LINT_JOBS ?= $(shell nproc 2>/dev/null || echo 1)
 FORMAT_SRC ?= $(LINT_SRC) $(LINT_HDR)

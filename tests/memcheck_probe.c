@@ -22,8 +22,9 @@ __attribute__((constructor)) static void probe(void)
         return;
     }
     if (strcmp(&what[n + 1], "read") == 0) {
+        // NOLINTNEXTLINE(clang-analyzer-core.uninitialized.Assign): the planted invalid read
         sink = p[16];
         free(p);
     }
     /* leak: p goes out of scope unfreed, no pointer to it left */
-}
+} // NOLINT(clang-analyzer-unix.Malloc): the planted leak
