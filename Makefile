@@ -191,7 +191,7 @@ fuzz: $(patsubst %,$(BUILD)/fuzz/fuzz_%,$(FUZZ))
 	    mkdir -p $(BUILD)/fuzz/corpus/$$n; \
 	    echo "fuzz $$n: $(FUZZ_SECONDS) s"; \
 	    $(BUILD)/fuzz/fuzz_$$n -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 $(FUZZ_ARGS) \
-	        -artifact_prefix=tests/fuzz/$$n/crash- $(BUILD)/fuzz/corpus/$$n tests/fuzz/$$n \
+	        -artifact_prefix=tests/fuzz/$$n/ $(BUILD)/fuzz/corpus/$$n tests/fuzz/$$n \
 	        >$(BUILD)/fuzz/$$n.log 2>&1; rc=$$?; \
 	    grep -E '^stat::number_of_executed_units|^stat::peak_rss_mb|ERROR|SUMMARY' $(BUILD)/fuzz/$$n.log | sed 's/^/    /'; \
 	    if [ $$rc -ne 0 ]; then echo "fuzz $$n: FAILED (exit $$rc, see $(BUILD)/fuzz/$$n.log)"; exit 1; fi; \

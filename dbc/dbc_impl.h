@@ -71,6 +71,7 @@ typedef struct {
     const char *stmt; /* keyword of the statement being parsed, for diagnostics */
     bool orphan_sg;   /* the last BO_ failed: its SG_ lines are skipped without a word */
     bool sg_added;    /* the current SG_ has added its signal (to drop when it fails) */
+    bool bo_added;    /* the current BO_ has added its message (else a failure drops none) */
 } dbc_parser;
 
 /* --- dbc_lex.c ----------------------------------------------------------- */

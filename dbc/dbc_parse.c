@@ -124,6 +124,7 @@ static void parse_bo(dbc_parser *p)
     dbc_db *db = p->db;
     unsigned line = p->prev_line, idline = p->tok.line, idcol = p->tok.col;
     unsigned long long raw;
+    p->bo_added = false;
     if (db->n_messages >= DBC_MAX_MESSAGES) {
         dbc_set_diag(p, line, 1, "more than %u messages (the engine's limit): the rest of the file is not read",
                      DBC_MAX_MESSAGES);
@@ -142,6 +143,7 @@ static void parse_bo(dbc_parser *p)
     memset(m, 0, sizeof *m);
     p->attr[db->n_messages] = (dbc_msg_attr){.cycle_ms = -1, .e2e = -1, .line = line};
     db->n_messages++; /* counted now so that dbc_free releases what follows */
+    p->bo_added = true;
     m->extended = (raw & 0x80000000ull) != 0;
     m->id = (uint32_t)(raw & 0x7FFFFFFFull);
     unsigned nline = p->tok.line, ncol = p->tok.col;
@@ -700,8 +702,12 @@ void dbc_parse_statement(dbc_parser *p)
 void dbc_parse_drop_partial(dbc_parser *p, const dbc_token *kw)
 {
     dbc_db *db = p->db;
-    if (word_is("BO_", kw->start, kw->len) && db->n_messages > 0) {
-        dbc_free_message(&db->messages[--db->n_messages]);
+    if (word_is("BO_", kw->start, kw->len)) {
+        /* only the message this BO_ added: a bad ID fails before it adds one, and dropping the
+         * previous message instead left SG_MUL_VAL_ indices into freed signals (fuzz_dbc) */
+        if (p->bo_added) {
+            dbc_free_message(&db->messages[--db->n_messages]);
+        }
         p->orphan_sg = true;
     } else if (word_is("SG_", kw->start, kw->len) && db->n_messages > 0 && !p->orphan_sg) {
         dbc_message *m = &db->messages[db->n_messages - 1];

@@ -196,6 +196,9 @@ static const case_t cases[] = {
     {"bad_mux_two_switches.dbc",
      {"8:1: error: message M has 2 multiplexer switches (M) and no SG_MUL_VAL_ says which one signal X selects on"},
      NULL},
+    /* a BO_ that fails before adding its message drops no other (fuzz_dbc: M was dropped, and
+     * SG_MUL_VAL_'s indices then wrote past N's signals) */
+    {"bad_message_id_keeps_previous.dbc", {"16:5: error: expected message ID, found 'x'"}, NULL},
     {"bad_mux_without_switch.dbc", {"8:1: error: message M: signal A is multiplexed but there is no switch (M)"}, NULL},
     {"bad_several_errors.dbc",
      {"9:18: error: malformed number", "10:12: error: signal length must be 1..64",
