@@ -44,7 +44,7 @@ for p in seed-lab field-2dof field-lumped field-wave; do
     cmp -s "$tmp/$p.1" "$tmp/$p.2" || fail "$p: two runs differ"
 done
 if [ ! -x build-o0/drillhil ] || [ -n "$(find src -newer build-o0/drillhil -name '*.[ch]' | head -1)" ]; then
-    make -s BUILD=build-o0 OPT="-O0 -g" build-o0/drillhil >/dev/null
+    make -s SAN= BUILD=build-o0 OPT="-O0 -g" build-o0/drillhil >/dev/null   # SAN=: stays plain under make SAN=1 test
 fi
 for p in seed-lab field-2dof field-lumped field-wave; do
     build-o0/drillhil batch --preset "$p" --duration 5 --csv "$tmp/$p.o0" 2>/dev/null
