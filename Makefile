@@ -74,7 +74,7 @@ BENCH_BIN := $(patsubst tests/bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC)) $(BUILD)/
 all: $(PROGRAMS)
 
 help:
-	@echo "make            build everything into $(BUILD)/ (SAN=1: ASan+UBSan, OPT=-O0 -g: debug)"
+	@echo "make            build everything into $(BUILD)/ (SAN=1: UBSan, ASan too for host-only tests, into build-san/; OPT=-O0 -g: debug)"
 	@echo "make deps       install the Debian packages drillhil needs (as root)"
 	@echo "make demo       deps + build + the stick-slip demo on vcan0 (outputs under out/; DEMO_PROTOCOL=cia402: over CANopen)"
 	@echo "make test       unit tests + integration tests on a real vcan0 (native or user-mode-linux)"
