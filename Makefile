@@ -30,6 +30,12 @@ CFLAGS   += $(SAN_UB) -fno-omit-frame-pointer
 LDFLAGS  += $(SAN_UB)
 HOST_SAN := -fsanitize=address
 HOSTB    := $(BUILD)/asan
+ifneq (,$(findstring clang,$(CC)))
+# clang (CC=clang: its UBSan on the host side): glibc's NAN and INFINITY are float constants
+# there, so each `double x = NAN` is a promotion to it; GCC, the project's compiler, keeps
+# -Wdouble-promotion's real findings
+CFLAGS   += -Wno-double-promotion
+endif
 # Every report of a test run, host and guest (which shares the file system), is written to
 # $(BUILD)/san-reports/ and fails the run even where a test looked only at output, not at the
 # exit status. (test_unprivileged's setpriv --reset-env drops these: its reports go to stderr.)

@@ -14,6 +14,9 @@
 
 #define NUM_TEXT_MAX 64u
 
+static void add_diag(dbc_parser *p, dbc_severity sev, unsigned line, unsigned col, const char *fmt, va_list ap)
+    __attribute__((format(printf, 5, 0)));
+
 /* One diagnostic into db->diags (bounded by DBC_MAX_DIAGS; the counts go on). */
 static void add_diag(dbc_parser *p, dbc_severity sev, unsigned line, unsigned col, const char *fmt, va_list ap)
 {
