@@ -218,7 +218,7 @@ deps:
 	apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(DEPS_PKGS)
 
 # --- tests --------------------------------------------------------------------
-TEST_TIMEOUT ?= 1800
+TEST_TIMEOUT ?= $(if $(filter 1,$(SAN)),3600,1800)
 UNIT_TEST_TIMEOUT ?= $(if $(filter 1,$(SAN)),900,120)
 test: all $(UNIT_BIN) $(ITEST_BIN) build-o0
 	@$(SAN_RESET) BUILD=$(BUILD) TEST_TIMEOUT=$(TEST_TIMEOUT) UNIT_TEST_TIMEOUT=$(UNIT_TEST_TIMEOUT) tests/run-tests.sh all $(SAN_CHECK)
