@@ -4,9 +4,10 @@
 CC       ?= cc
 PREFIX   ?= /usr/local
 DESTDIR  ?=
-BUILD    ?= build
-OPT      ?= -O2 -g
 SAN      ?=
+# SAN=1 builds apart (build-san/) so that its objects never mix with the normal build's
+BUILD    ?= $(if $(filter 1,$(SAN)),build-san,build)
+OPT      ?= -O2 -g
 
 # Determinism: ISO C11 without GNU extensions, no fast-math, no FP contraction
 # (an FMA would change the last bits of every integrator step).
@@ -29,6 +30,21 @@ CFLAGS   += $(SAN_UB) -fno-omit-frame-pointer
 LDFLAGS  += $(SAN_UB)
 HOST_SAN := -fsanitize=address
 HOSTB    := $(BUILD)/asan
+ifneq (,$(findstring clang,$(CC)))
+# clang (CC=clang: its UBSan on the host side): glibc's NAN and INFINITY are float constants
+# there, so each `double x = NAN` is a promotion to it; GCC, the project's compiler, keeps
+# -Wdouble-promotion's real findings
+CFLAGS   += -Wno-double-promotion
+endif
+# Every report of a test run, host and guest (which shares the file system), is written to
+# $(BUILD)/san-reports/ and fails the run even where a test looked only at output, not at the
+# exit status. (test_unprivileged's setpriv --reset-env drops these: its reports go to stderr.)
+SAN_REPORTS := $(abspath $(BUILD))/san-reports
+export UBSAN_OPTIONS := print_stacktrace=1:log_path=$(SAN_REPORTS)/ubsan
+export ASAN_OPTIONS := log_path=$(SAN_REPORTS)/asan
+SAN_RESET := rm -rf $(SAN_REPORTS) && mkdir -p -m 1777 $(SAN_REPORTS) &&
+SAN_CHECK := ; rc=$$?; n=$$(ls $(SAN_REPORTS) | wc -l); if [ "$$n" -gt 0 ]; then \
+    head -n 20 $(SAN_REPORTS)/*; echo "SAN=1: $$n sanitizer reports in $(SAN_REPORTS)"; exit 1; fi; exit $$rc
 endif
 
 # Sources by role (see docs/architecture.md). New files are picked up by wildcard.
@@ -60,11 +76,11 @@ PROGRAMS := $(DRILLHIL) $(if $(FWH_SRC),$(DRIVEFW))
 BENCH_BIN := $(patsubst tests/bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC)) $(BUILD)/bench/malloc_count.so
 
 .SECONDARY:
-.PHONY: all deps demo test unit integration host-tests build-o0 bench lint format docs install uninstall clean help fuzz memcheck
+.PHONY: all deps demo test unit integration host-tests build-o0 bench lint format docs install uninstall clean help fuzz memcheck memcheck-selftest
 all: $(PROGRAMS)
 
 help:
-	@echo "make            build everything into $(BUILD)/ (SAN=1: ASan+UBSan, OPT=-O0 -g: debug)"
+	@echo "make            build everything into $(BUILD)/ (SAN=1: UBSan, ASan too for host-only tests, into build-san/; OPT=-O0 -g: debug)"
 	@echo "make deps       install the Debian packages drillhil needs (as root)"
 	@echo "make demo       deps + build + the stick-slip demo on vcan0 (outputs under out/; DEMO_PROTOCOL=cia402: over CANopen)"
 	@echo "make test       unit tests + integration tests on a real vcan0 (native or user-mode-linux)"
@@ -72,8 +88,9 @@ help:
 	@echo "make integration  integration tests only, through tests/harness/vcan-run"
 	@echo "make host-tests  the heavy host-side tests only (tests/host: no bus)"
 	@echo "make bench      HIL figures vs peers in one run: loop timing, response, footprint, throughput (docs/performance.md)"
-	@echo "make fuzz       each libFuzzer harness of tests/fuzz for FUZZ_SECONDS (default 60; clang)"
+	@echo "make fuzz       each libFuzzer harness of tests/fuzz for FUZZ_SECONDS (default 60; clang; FUZZ=sdo: that one only)"
 	@echo "make memcheck   valgrind memcheck on a short lockstep run (emulator and drive-fw on vcan0)"
+	@echo "make memcheck-selftest  memcheck must fail on a planted leak and invalid read (tests/memcheck_probe.c)"
 	@echo "make lint       clang-tidy, cppcheck and the clang-format check of FORMAT_SRC"
 	@echo "make format     clang-format -i on FORMAT_SRC (.clang-format)"
 	@echo "make docs       regenerate docs/protocol.md and docs/configuration.md"
@@ -160,6 +177,7 @@ $(FUZZ_REPLAY_BIN): $(BUILD)/tests/test_fuzz_%: $(HOSTB)/obj/tests/fuzz/fuzz_%.o
 FUZZ_CC      ?= clang
 FUZZ_SECONDS ?= 60
 FUZZ_ARGS    ?= -max_len=16384
+FUZZ         ?= $(FUZZ_NAMES)
 FUZZ_SAN     := -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=undefined
 FUZZ_CFLAGS  := $(CSTD) -g -O1 -fno-omit-frame-pointer $(FUZZ_SAN)
 FUZZ_BIN     := $(patsubst %,$(BUILD)/fuzz/fuzz_%,$(FUZZ_NAMES))
@@ -174,12 +192,12 @@ $(FUZZ_BIN): $(BUILD)/fuzz/fuzz_%: $(BUILD)/fuzz/obj/tests/fuzz/fuzz_%.o $(BUILD
              $(BUILD)/fuzz/libdrillhil.a
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $^ $(LDLIBS) -o $@
 
-fuzz: $(FUZZ_BIN)
-	@for n in $(FUZZ_NAMES); do \
+fuzz: $(patsubst %,$(BUILD)/fuzz/fuzz_%,$(FUZZ))
+	@for n in $(FUZZ); do \
 	    mkdir -p $(BUILD)/fuzz/corpus/$$n; \
 	    echo "fuzz $$n: $(FUZZ_SECONDS) s"; \
 	    $(BUILD)/fuzz/fuzz_$$n -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 $(FUZZ_ARGS) \
-	        -artifact_prefix=tests/fuzz/$$n/crash- $(BUILD)/fuzz/corpus/$$n tests/fuzz/$$n \
+	        -artifact_prefix=tests/fuzz/$$n/ $(BUILD)/fuzz/corpus/$$n tests/fuzz/$$n \
 	        >$(BUILD)/fuzz/$$n.log 2>&1; rc=$$?; \
 	    grep -E '^stat::number_of_executed_units|^stat::peak_rss_mb|ERROR|SUMMARY' $(BUILD)/fuzz/$$n.log | sed 's/^/    /'; \
 	    if [ $$rc -ne 0 ]; then echo "fuzz $$n: FAILED (exit $$rc, see $(BUILD)/fuzz/$$n.log)"; exit 1; fi; \
@@ -200,24 +218,24 @@ deps:
 	apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(DEPS_PKGS)
 
 # --- tests --------------------------------------------------------------------
-TEST_TIMEOUT ?= 1800
+TEST_TIMEOUT ?= $(if $(filter 1,$(SAN)),3600,1800)
 UNIT_TEST_TIMEOUT ?= $(if $(filter 1,$(SAN)),900,120)
 test: all $(UNIT_BIN) $(ITEST_BIN) build-o0
-	@BUILD=$(BUILD) TEST_TIMEOUT=$(TEST_TIMEOUT) UNIT_TEST_TIMEOUT=$(UNIT_TEST_TIMEOUT) tests/run-tests.sh all
+	@$(SAN_RESET) BUILD=$(BUILD) TEST_TIMEOUT=$(TEST_TIMEOUT) UNIT_TEST_TIMEOUT=$(UNIT_TEST_TIMEOUT) tests/run-tests.sh all $(SAN_CHECK)
 
 # The -O0 twin that test_batch_cli.sh compares bit for bit with $(BUILD): built here on the host,
 # not by the test inside the guest's one slow CPU.
 build-o0:
-	@$(MAKE) -s --no-print-directory BUILD=build-o0 OPT="-O0 -g" build-o0/drillhil
+	@$(MAKE) -s --no-print-directory SAN= BUILD=build-o0 OPT="-O0 -g" build-o0/drillhil
 
 unit: all $(UNIT_BIN)
-	@BUILD=$(BUILD) UNIT_TEST_TIMEOUT=$(UNIT_TEST_TIMEOUT) tests/run-tests.sh unit
+	@$(SAN_RESET) BUILD=$(BUILD) UNIT_TEST_TIMEOUT=$(UNIT_TEST_TIMEOUT) tests/run-tests.sh unit $(SAN_CHECK)
 
 integration: all $(ITEST_BIN)
-	@BUILD=$(BUILD) TEST_TIMEOUT=$(TEST_TIMEOUT) tests/run-tests.sh integration
+	@$(SAN_RESET) BUILD=$(BUILD) TEST_TIMEOUT=$(TEST_TIMEOUT) tests/run-tests.sh integration $(SAN_CHECK)
 
 host-tests: all $(ITEST_BIN)
-	@BUILD=$(BUILD) tests/run-tests.sh host
+	@$(SAN_RESET) BUILD=$(BUILD) tests/run-tests.sh host $(SAN_CHECK)
 
 # --- the main job -------------------------------------------------------------
 DEMO_CLOCK ?= lockstep
@@ -234,6 +252,22 @@ bench: all $(BENCH_BIN)
 memcheck: all
 	@tests/harness/vcan-run -- env BUILD=$(BUILD) tests/memcheck.sh
 
+# memcheck-selftest: memcheck must fail on a definite leak in the emulator and on an invalid read
+# in drive-fw, planted at their start by tests/memcheck_probe.c (LD_PRELOAD; two guest runs).
+$(BUILD)/memcheck_probe.so: tests/memcheck_probe.c
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) -std=c11 -O0 -g -fPIC -shared $< -o $@
+
+memcheck-selftest: all $(BUILD)/memcheck_probe.so
+	@for c in "drillhil:leak|definitely lost: 16 bytes" "drive-fw:read|Invalid read of size 1"; do \
+	    probe=$${c%%|*}; want=$${c#*|}; \
+	    out=$$(LD_PRELOAD=$(abspath $(BUILD)/memcheck_probe.so) MEMCHECK_PROBE=$$probe \
+	        tests/harness/vcan-run -- env BUILD=$(BUILD) tests/memcheck.sh 2>&1); rc=$$?; \
+	    if [ $$rc -eq 0 ] || ! printf '%s\n' "$$out" | grep -q "$$want"; then \
+	        echo "memcheck-selftest: $$probe: exit $$rc, no '$$want'"; exit 1; fi; \
+	    echo "memcheck-selftest: $$probe: memcheck failed (exit $$rc) with '$$want'"; \
+	done
+
 # All three always run and lint fails if any finds anything: .clang-tidy makes every
 # clang-tidy warning an error (non-zero exit), cppcheck exits 1 on any finding, and
 # clang-format --dry-run -Werror fails on a file of FORMAT_SRC that .clang-format would change.
@@ -241,7 +275,7 @@ memcheck: all
 LINT_SRC  ?= $(LIB_SRC) $(CLI_SRC) $(FWC_SRC) $(FWH_SRC)
 LINT_HDR  ?= $(wildcard canbus/*.h dbc/*.h src/*.h src/*/*.h firmware-sim/*/*.h)
 # the tests' C sources get clang-tidy and cppcheck too (not the format check: they keep their layout)
-LINT_TEST_SRC ?= $(UNIT_SRC) $(TEST_HELPER_SRC) $(ITEST_SRC) $(wildcard tests/fuzz/*.c tests/bench/*.c)
+LINT_TEST_SRC ?= $(UNIT_SRC) $(TEST_HELPER_SRC) $(ITEST_SRC) $(wildcard tests/fuzz/*.c tests/bench/*.c tests/*.c)
 LINT_DIRS ?= canbus dbc src firmware-sim tests
 LINT_JOBS ?= $(shell nproc 2>/dev/null || echo 1)
 FORMAT_SRC ?= $(LINT_SRC) $(LINT_HDR)
