@@ -5,19 +5,8 @@
 # then commanded by RPDO1 + SYNC while it answers with TPDOs; the emulator reaches its
 # --duration on the monotonic clock and exits 0. States and counts only: the guest's one
 # slow CPU makes the periods late and uneven (overruns, stale TPDOs are allowed).
-set -u
-cd "$(dirname "$0")/../.."
-BUILD=${BUILD:-build}
-IFACE=${DRILLHIL_IFACE:-vcan0}
+. "$(dirname "$0")/bus_test.sh"
 NODE=3
-tmp=$(mktemp -d)
-pids=()
-cleanup() {
-    for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
-    wait 2>/dev/null
-    rm -rf "$tmp"
-}
-trap cleanup EXIT
 fail() { echo "FAIL: $*"; tail -n 6 "$tmp/run.txt" "$tmp/fw.txt"; exit 1; }
 
 candump -L "$IFACE" > "$tmp/bus.log" &

@@ -4,18 +4,7 @@
 # from the monitor's start to its SIGINT, while the monitor shows the traffic it saw.
 # Any frame of the monitor's own would appear in candump's log as a frame the peer did
 # not send.
-set -u
-cd "$(dirname "$0")/../.."
-BUILD=${BUILD:-build}
-IFACE=${DRILLHIL_IFACE:-vcan0}
-tmp=$(mktemp -d)
-pids=()
-cleanup() {
-    for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
-    wait 2>/dev/null
-    rm -rf "$tmp"
-}
-trap cleanup EXIT
+. "$(dirname "$0")/bus_test.sh"
 fail() { echo "FAIL: $*"; exit 1; }
 
 candump -L "$IFACE" > "$tmp/bus.log" &
