@@ -17,6 +17,7 @@ the emulator stalled and killed. States and counts only, never latencies (one sl
 3. the emulator SIGKILLed mid-run (lockstep, a scripted controller): its trace ends with a
    whole line, decodes, and holds every command received."""
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -184,13 +185,22 @@ watch = Watch()
 emu = start_emulator("--preset", "field-2dof", "--clock", "lockstep", "--timeout", "10")
 i = watch.wait(OK, 0, count=50)
 fw.kill()
-held = len(watch.statuses)
+# In lockstep no period runs without a command: the time holds at the last command the
+# controller sent before it died (it may have sent one after the watcher's last TD_FB, and
+# the watcher may lag behind the bus: so the count is taken at the end, not at the kill).
+seen_at_kill = len(watch.statuses)
 rc, out, err = finish(emu, timeout=60)
 watch.close()
+held = len(watch.statuses)
 s = summary_fields(out, "drillhil run: ")
-if rc != 3 or abs(float(s["sim_time"]) - 0.01 * (held - 1)) > 0.0105 or s["watchdog_trips"] != "0":
-    fail(f"lockstep kill: exit {rc}, sim_time {s['sim_time']} (TD_FB seen {held}), watchdog_trips "
-         f"{s['watchdog_trips']}: expected 3, time held where the controller died, 0\n{out}{err}")
+commands = int(s["commands"]) - int(s["rejected"])
+beacon = re.search(r"time-0 frames repeated (\d+) times", out)  # repeats of TD_FB at time 0
+repeats = int(beacon.group(1)) if beacon else 0
+if rc != 3 or abs(float(s["sim_time"]) - 0.01 * commands) > 0.0005 or held != commands + 1 + repeats \
+        or held < seen_at_kill or s["watchdog_trips"] != "0":
+    fail(f"lockstep kill: exit {rc}, sim_time {s['sim_time']}, commands {commands}, TD_FB {seen_at_kill} at the kill "
+         f"and {held} in all, watchdog_trips {s['watchdog_trips']}: expected 3, the time of the last command "
+         f"(TD_FB = commands + 1 + {repeats} beacon repeats), 0\n{out}{err}")
 
 # --- 3. the emulator SIGKILLed ------------------------------------------------------------
 trace = os.path.join(tmp, "killed.log")
