@@ -1,4 +1,4 @@
-# bus_test.sh - sourced by the shell tests that start processes on the bus: from the
+# bus_test.sh - sourced by the shell bus tests (set -u): from the
 # repository's root, BUILD and IFACE set, a private $tmp, and every background process
 # whose PID is added to pids killed and reaped at exit (a failing test leaves nothing
 # running in the guest for the next one).

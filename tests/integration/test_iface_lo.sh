@@ -3,12 +3,8 @@
 # command that opens the bus says "lo is not a CAN interface" (can_socket_open_why, one text)
 # instead of the kernel's "No such device"; drillhil test says it before any controller starts,
 # exit 2, and writes no plot, trace or report.
-set -u
 fail() { echo "FAIL: $*"; exit 1; }
-cd "$(dirname "$0")/../.."
-BUILD=${BUILD:-build}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+. "$(dirname "$0")/bus_test.sh"
 want="--iface lo: lo is not a CAN interface (vcan0, can0: ip -details link)"
 expect() {   # name, exit status, command...
     local name=$1 st=$2; shift 2

@@ -6,12 +6,8 @@
 # WOB r_bit mu). A ramp of the same change starts from the old value (its first period is the
 # reference's) and then differs less than the step.
 # A key the model cannot change at run time is refused before anything runs (exit 2).
-set -u
 fail() { echo "FAIL: $*"; exit 1; }
-cd "$(dirname "$0")/../.."
-BUILD=${BUILD:-build}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+. "$(dirname "$0")/bus_test.sh"
 
 fw="$BUILD/drive-fw --iface {iface} --law pi --speed-rpm {rpm} --setpoint bus --lockstep --string well-b"
 fw="$fw --pipe-od 0.146529 --pipe-id 0.123024 --pipe-length 500 --bha-inertia 317.6 --speed-ramp 47.75"
