@@ -1,5 +1,6 @@
 /* scenario.c - see scenario.h. */
 #include "run/scenario.h"
+#include "run/scenario_impl.h"
 
 #include <errno.h>
 #include <ini.h>
@@ -8,8 +9,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-#define EPS_S 1e-9 /* times are compared on the period grid: a tolerance for rounding only */
 
 static const char *const clock_choices[] = {"lockstep", "realtime", NULL};
 static const char *const signal_choices[] = {"bit_rpm", "top_rpm", "torque_motor", "torque_string", "torque_bit",
@@ -115,8 +114,7 @@ const char *scn_quantity_key(scn_quantity q)
                                                  : "?";
 }
 
-static int fail(scn_diag *d, int line, int rc, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
-static int fail(scn_diag *d, int line, int rc, const char *fmt, ...)
+int scn_fail(scn_diag *d, int line, int rc, const char *fmt, ...)
 {
     d->line = line;
     va_list ap;
@@ -183,12 +181,12 @@ static long fixed_key(scn_reader *x, const char *section, const config_key *keys
     if (i < 0) {
         char list[300];
         key_list(keys, n, list, sizeof list);
-        return fail(x->d, x->line, -EINVAL, "unknown key '%s' in [%s] (keys: %s)", name, section, list);
+        return scn_fail(x->d, x->line, -EINVAL, "unknown key '%s' in [%s] (keys: %s)", name, section, list);
     }
     char why[200];
     const int rc = config_parse(&keys[i], target, value, why, sizeof why);
     if (rc < 0) {
-        return fail(x->d, x->line, rc, "%s: %s", name, why);
+        return scn_fail(x->d, x->line, rc, "%s: %s", name, why);
     }
     return i;
 }
@@ -218,12 +216,12 @@ static char *named_item(scn_reader *x, const item_kind *k, const char *name, cha
         }
     }
     if (name[0] == '\0' || strlen(name) >= SCN_NAME_MAX) {
-        x->rc = fail(x->d, x->line, -EINVAL, "[%s.NAME]: a name of 1..%u characters is needed", k->kind,
-                     SCN_NAME_MAX - 1u);
+        x->rc = scn_fail(x->d, x->line, -EINVAL, "[%s.NAME]: a name of 1..%u characters is needed", k->kind,
+                         SCN_NAME_MAX - 1u);
         return NULL;
     }
     if (*n == k->max) {
-        x->rc = fail(x->d, x->line, -ENOSPC, "more than %zu [%s.*] sections", k->max, k->kind);
+        x->rc = scn_fail(x->d, x->line, -ENOSPC, "more than %zu [%s.*] sections", k->max, k->kind);
         return NULL;
     }
     char *item = items + (*n)++ * k->size;
@@ -250,7 +248,7 @@ static long item_key(scn_reader *x, const item_kind *k, char *items, size_t *n, 
     unsigned given;
     memcpy(&given, item + k->given_off, sizeof given);
     if ((given & (1u << i)) != 0) {
-        return fail(x->d, x->line, -EINVAL, "%s given twice in [%s]", name, section);
+        return scn_fail(x->d, x->line, -EINVAL, "%s given twice in [%s]", name, section);
     }
     given |= 1u << i;
     memcpy(item + k->given_off, &given, sizeof given);
@@ -274,10 +272,10 @@ static int fault_key(scn_reader *x, const char *section, const char *name, const
     if (rc == 0) {
         char list[200];
         key_list(event_keys, N_KEYS(event_keys), list, sizeof list);
-        return fail(x->d, x->line, -EINVAL, "unknown key '%s' in [%s] (keys: %s; faults: %s; for, error_state)", name,
-                    section, list, fs_kind_list());
+        return scn_fail(x->d, x->line, -EINVAL, "unknown key '%s' in [%s] (keys: %s; faults: %s; for, error_state)",
+                        name, section, list, fs_kind_list());
     }
-    return rc < 0 ? fail(x->d, x->line, rc, "%s", why) : 1;
+    return rc < 0 ? scn_fail(x->d, x->line, rc, "%s", why) : 1;
 }
 
 static int on_event_key(scn_reader *x, const char *section, const char *name, const char *value)
@@ -313,12 +311,12 @@ static int on_config_line(scn_reader *x, const char *section, const char *name, 
 {
     scenario *s = x->s;
     if (s->n_lines == SCN_MAX_LINES) {
-        return fail(x->d, x->line, -ENOSPC, "more than %u configuration lines", SCN_MAX_LINES);
+        return scn_fail(x->d, x->line, -ENOSPC, "more than %u configuration lines", SCN_MAX_LINES);
     }
     scn_line *l = &s->lines[s->n_lines];
     const int n = snprintf(l->key, sizeof l->key, "%s.%s", section, name);
     if (n < 0 || (size_t)n >= sizeof l->key || strlen(value) >= sizeof l->value) {
-        return fail(x->d, x->line, -EINVAL, "%s.%s: too long", section, name);
+        return scn_fail(x->d, x->line, -EINVAL, "%s.%s: too long", section, name);
     }
     snprintf(l->value, sizeof l->value, "%s", value);
     l->line = x->line;
@@ -342,7 +340,7 @@ static bool append_line(scn_reader *x, const char *name, const char *value, int 
     const size_t used = strlen(text);
     const int n = snprintf(text + used, SCN_TEXT_MAX - used, " %s", value);
     *rc = n < 0 || (size_t)n >= SCN_TEXT_MAX - used
-        ? fail(x->d, x->line, -ERANGE, "%s: longer than %u characters", name, SCN_TEXT_MAX - 1u)
+        ? scn_fail(x->d, x->line, -ERANGE, "%s: longer than %u characters", name, SCN_TEXT_MAX - 1u)
         : 0;
     return true;
 }
@@ -365,7 +363,7 @@ static int on_key(void *user, const char *section, const char *name, const char 
     } else if (strncmp(section, "check.", 6) == 0) {
         rc = on_check_key(x, section, name, value);
     } else if (section[0] == '\0') {
-        rc = fail(x->d, x->line, -EINVAL, "key '%s' outside any [section]", name);
+        rc = scn_fail(x->d, x->line, -EINVAL, "key '%s' outside any [section]", name);
     } else {
         rc = on_config_line(x, section, name, value);
     }
@@ -410,7 +408,7 @@ static int check_trigger(scn_event *e, scn_diag *d)
     int line;
     const int rc = cond_trigger_check(&e->trig, given, &line, why, sizeof why);
     if (rc < 0) {
-        return fail(d, line > 0 ? line : e->line, rc, "[event.%s]: %s", e->name, why);
+        return scn_fail(d, line > 0 ? line : e->line, rc, "[event.%s]: %s", e->name, why);
     }
     e->at_s = (given & COND_GIVEN_WHEN) != 0 ? (double)INFINITY : e->at_s;
     return 0;
@@ -422,19 +420,19 @@ static int event_action(scn_event *e, scn_diag *d)
     const int a = one_of(e->given, EVENT_FIRST_ACTION, N_KEYS(event_keys));
     const unsigned faults = fs_kinds_given(&e->fault);
     if (a == -2 || (a >= 0 && faults > 0) || (a == -1 && faults == 0)) {
-        return fail(d, e->line, -EINVAL,
-                    "[event.%s]: %s action (set, setpoint_rpm, silence, drop, corrupt or a fault: %s)", e->name,
-                    a == -1 && faults == 0 ? "needs one" : "has more than one", fs_kind_list());
+        return scn_fail(d, e->line, -EINVAL,
+                        "[event.%s]: %s action (set, setpoint_rpm, silence, drop, corrupt or a fault: %s)", e->name,
+                        a == -1 && faults == 0 ? "needs one" : "has more than one", fs_kind_list());
     }
     const bool ramp = (e->given & (1u << EVENT_RAMP)) != 0;
     char why[300];
     const bool timed = a == (int)(SCN_ACT_DROP - SCN_ACT_SET); /* drop = P with for = S */
     if (fs_check(&e->fault, ramp, timed, why, sizeof why) < 0) {
-        return fail(d, e->line, -EINVAL, "[event.%s]: %s", e->name, why);
+        return scn_fail(d, e->line, -EINVAL, "[event.%s]: %s", e->name, why);
     }
     e->action = a >= 0 ? (scn_action)(a + (int)SCN_ACT_SET) : SCN_ACT_FAULT;
     if (ramp && e->action != SCN_ACT_SET && e->action != SCN_ACT_FAULT) {
-        return fail(d, e->line, -EINVAL, "[event.%s]: ramp goes with set, derate and formation only", e->name);
+        return scn_fail(d, e->line, -EINVAL, "[event.%s]: ramp goes with set, derate and formation only", e->name);
     }
     const double values[] = {0.0, e->setpoint_rpm, e->silence_s, e->drop_p, (double)e->corrupt_n};
     e->value = a >= 0 && (size_t)a < sizeof values / sizeof values[0] ? values[a] : e->fault.arg;
@@ -467,8 +465,8 @@ static int check_signal(scn_check *c, scn_diag *d)
     switch (c->crit) {
     case SCN_CRIT_SSI_MAX:
         if (c->have_signal && c->signal != SCN_SIG_SSI && c->signal != SCN_SIG_BIT_RPM) {
-            return fail(d, c->line, -EINVAL, "[check.%s]: ssi_max reads the SSI of bit_rpm: signal ssi or bit_rpm",
-                        c->name);
+            return scn_fail(d, c->line, -EINVAL, "[check.%s]: ssi_max reads the SSI of bit_rpm: signal ssi or bit_rpm",
+                            c->name);
         }
         c->signal = SCN_SIG_SSI;
         return 0;
@@ -480,7 +478,7 @@ static int check_signal(scn_check *c, scn_diag *d)
         break;
     case SCN_CRIT_OVERRUNS_MAX:
         if (c->have_signal) {
-            return fail(d, c->line, -EINVAL, "[check.%s]: overruns_max takes no signal", c->name);
+            return scn_fail(d, c->line, -EINVAL, "[check.%s]: overruns_max takes no signal", c->name);
         }
         return 0;
     case SCN_CRIT_NONE:
@@ -490,14 +488,14 @@ static int check_signal(scn_check *c, scn_diag *d)
     case SCN_CRIT_MEAN_MIN:
     case SCN_CRIT_SETTLE:
         if (!c->have_signal) {
-            return fail(d, c->line, -EINVAL, "[check.%s]: %s needs signal = NAME", c->name,
-                        scn_criterion_name(c->crit));
+            return scn_fail(d, c->line, -EINVAL, "[check.%s]: %s needs signal = NAME", c->name,
+                            scn_criterion_name(c->crit));
         }
         return 0;
     }
     if (c->have_signal && c->signal != only) {
-        return fail(d, c->line, -EINVAL, "[check.%s]: %s reads signal %s", c->name, scn_criterion_name(c->crit),
-                    scn_signal_name(only));
+        return scn_fail(d, c->line, -EINVAL, "[check.%s]: %s reads signal %s", c->name, scn_criterion_name(c->crit),
+                        scn_signal_name(only));
     }
     c->signal = only;
     return 0;
@@ -507,10 +505,10 @@ static int check_check(scn_check *c, scn_diag *d)
 {
     const int k = one_of(c->given, CHECK_FIRST_CRIT, N_KEYS(check_keys));
     if (k < 0) {
-        return fail(d, c->line, -EINVAL,
-                    "[check.%s]: %s criterion (max, min, mean_max, mean_min, ssi_max, "
-                    "stuck_time_max, settle, faults, overruns_max)",
-                    c->name, k == -1 ? "needs one" : "has more than one");
+        return scn_fail(d, c->line, -EINVAL,
+                        "[check.%s]: %s criterion (max, min, mean_max, mean_min, ssi_max, "
+                        "stuck_time_max, settle, faults, overruns_max)",
+                        c->name, k == -1 ? "needs one" : "has more than one");
     }
     c->crit = (scn_criterion)(k + (int)SCN_CRIT_MAX);
     c->have_signal = (c->given & (1u << CHECK_SIGNAL)) != 0;
@@ -519,15 +517,15 @@ static int check_check(scn_check *c, scn_diag *d)
     }
     const bool settle_max = (c->given & (1u << CHECK_SETTLE_MAX)) != 0;
     if (settle_max != (c->crit == SCN_CRIT_SETTLE)) {
-        return fail(d, c->line, -EINVAL, "[check.%s]: settle = TARGET:TOL and settle_max = S go together", c->name);
+        return scn_fail(d, c->line, -EINVAL, "[check.%s]: settle = TARGET:TOL and settle_max = S go together", c->name);
     }
     if (c->crit == SCN_CRIT_SETTLE && (!parse_pair(c->settle, &c->target, &c->tol) || !(c->tol > 0.0))) {
-        return fail(d, c->line, -EINVAL, "[check.%s]: settle = '%s': expected TARGET:TOL with TOL > 0", c->name,
-                    c->settle);
+        return scn_fail(d, c->line, -EINVAL, "[check.%s]: settle = '%s': expected TARGET:TOL with TOL > 0", c->name,
+                        c->settle);
     }
     if (c->window[0] != '\0' && (!parse_pair(c->window, &c->t0_s, &c->t1_s) || c->t0_s < 0.0 || c->t1_s <= c->t0_s)) {
-        return fail(d, c->line, -EINVAL, "[check.%s]: window = '%s': expected T0:T1 with 0 <= T0 < T1 (s)", c->name,
-                    c->window);
+        return scn_fail(d, c->line, -EINVAL, "[check.%s]: window = '%s': expected T0:T1 with 0 <= T0 < T1 (s)", c->name,
+                        c->window);
     }
     const double limits[] = {c->max,        c->min, c->mean_max,    c->mean_min, c->ssi_max, c->stuck_time_max,
                              c->settle_max, 0.0,    c->overruns_max};
@@ -542,7 +540,7 @@ static int check_after(const scenario *s, scn_check *c, scn_diag *d)
     if ((c->given & (1u << CHECK_AFTER)) == 0) {
         return (c->given & (1u << CHECK_NEVER_FIRED)) == 0
             ? 0
-            : fail(d, c->line, -EINVAL, "[check.%s]: never_fired goes with after = EVENT", c->name);
+            : scn_fail(d, c->line, -EINVAL, "[check.%s]: never_fired goes with after = EVENT", c->name);
     }
     for (size_t i = 0; i < s->n_events; i++) {
         if (strcmp(s->events[i].name, c->after) == 0) {
@@ -550,8 +548,8 @@ static int check_after(const scenario *s, scn_check *c, scn_diag *d)
             return 0;
         }
     }
-    return fail(d, c->after_line, -EINVAL, "[check.%s]: after = %s: no [event.%s] in the scenario", c->name, c->after,
-                c->after);
+    return scn_fail(d, c->after_line, -EINVAL, "[check.%s]: after = %s: no [event.%s] in the scenario", c->name,
+                    c->after, c->after);
 }
 
 static const char *base_name(const char *path, char *buf, size_t len)
@@ -568,7 +566,7 @@ static const char *base_name(const char *path, char *buf, size_t len)
 static int check_all(scenario *s, scn_diag *d)
 {
     if (!s->have_duration) {
-        return fail(d, 0, -EINVAL, "[scenario] duration = S is required");
+        return scn_fail(d, 0, -EINVAL, "[scenario] duration = S is required");
     }
     if (s->name[0] == '\0') {
         base_name(s->path, s->name, sizeof s->name);
@@ -618,13 +616,13 @@ int scn_load(scenario *s, const char *path, scn_diag *d)
     snprintf(d->file, sizeof d->file, "%s", path);
     FILE *f = fopen(path, "r");
     if (f == NULL) {
-        return fail(d, 0, -EIO, "cannot open: %s", strerror(errno));
+        return scn_fail(d, 0, -EIO, "cannot open: %s", strerror(errno));
     }
     const int nul = nul_line(f);
     if (nul != 0) {
         fclose(f);
-        return nul < 0 ? fail(d, 0, -EIO, "cannot read")
-                       : fail(d, nul, -EINVAL, "NUL byte in the line (a scenario is a text file)");
+        return nul < 0 ? scn_fail(d, 0, -EIO, "cannot read")
+                       : scn_fail(d, nul, -EINVAL, "NUL byte in the line (a scenario is a text file)");
     }
     scn_reader x = {s, d, f, 0, 0, 0, 0, 0};
     const int line = ini_parse_stream(read_line, &x, on_key, &x);
@@ -634,202 +632,15 @@ int scn_load(scenario *s, const char *path, scn_diag *d)
         return x.rc;
     }
     if (x.too_long) {
-        return fail(d, x.line, -EINVAL, "line longer than %d characters (the INI parser's limit)", x.max_line);
+        return scn_fail(d, x.line, -EINVAL, "line longer than %d characters (the INI parser's limit)", x.max_line);
     }
     if (line < 0 || read_error) {
-        return fail(d, 0, -EIO, "cannot read");
+        return scn_fail(d, 0, -EIO, "cannot read");
     }
     if (line > 0) {
-        return fail(d, line, -EINVAL, "syntax error (expected [section] or key = value)");
+        return scn_fail(d, line, -EINVAL, "syntax error (expected [section] or key = value)");
     }
     return check_all(s, d);
-}
-
-static bool section_known(const config *cfg, const char *key)
-{
-    const size_t len = strcspn(key, ".") + 1u;
-    for (size_t i = 0; i < config_key_count(cfg); i++) {
-        if (strncmp(config_key_at(cfg, i)->name, key, len) == 0) {
-            return true;
-        }
-    }
-    return false;
-}
-
-static int apply_lines(const scenario *s, config *cfg, scn_diag *d)
-{
-    for (size_t i = 0; i < s->n_lines; i++) {
-        const scn_line *l = &s->lines[i];
-        if (!section_known(cfg, l->key)) {
-            return fail(d, l->line, -EINVAL,
-                        "unknown section [%.*s] (scenario, event.NAME, check.NAME or a "
-                        "configuration section: drillhil config)",
-                        (int)strcspn(l->key, "."), l->key);
-        }
-        char origin[CONFIG_ORIGIN_MAX], msg[400];
-        const int n = snprintf(origin, sizeof origin, "%s:%d", s->path, l->line);
-        const int rc = config_set(cfg, l->key, l->value, origin, msg, sizeof msg);
-        if (rc < 0) {
-            const size_t skip = n > 0 && (size_t)n + 2u <= strlen(msg) ? (size_t)n + 2u : 0u;
-            return fail(d, l->line, rc, "%s", msg + skip);
-        }
-    }
-    return 0;
-}
-
-/* The plant parameter whose configuration key is the klen characters of key, or PLANT_PARAM_NONE. */
-static plant_param plant_param_named(const char *key, size_t klen)
-{
-    for (int p = 1; p < PLANT_PARAM_COUNT; p++) {
-        const char *name = plant_param_key((plant_param)p);
-        if (strlen(name) == klen && strncmp(name, key, klen) == 0) {
-            return (plant_param)p;
-        }
-    }
-    return PLANT_PARAM_NONE;
-}
-
-/* "bit.wob, bit.friction_scale" and the run-time parameters of model m. */
-static void runtime_keys(plant_model m, char *buf, size_t len)
-{
-    int used = snprintf(buf, len, "%s, %s", scn_quantity_key(SCN_QTY_WOB), scn_quantity_key(SCN_QTY_FRICTION_SCALE));
-    for (int p = 1; p < PLANT_PARAM_COUNT && used > 0 && (size_t)used < len; p++) {
-        if (plant_param_runtime(m, (plant_param)p)) {
-            used += snprintf(buf + used, len - (size_t)used, ", %s", plant_param_key((plant_param)p));
-        }
-    }
-}
-
-/* What the klen characters of e->set name: an input (qty) or a run-time plant parameter. */
-static int set_target(scn_event *e, size_t klen, const sim_config *sc, scn_diag *d)
-{
-    for (size_t q = 0; q < SCN_QTY_PLANT; q++) {
-        const char *key = scn_quantity_key((scn_quantity)q);
-        if (klen == strlen(key) && strncmp(e->set, key, klen) == 0) {
-            e->qty = (scn_quantity)q;
-            return 0;
-        }
-    }
-    e->qty = SCN_QTY_PLANT;
-    e->param = klen > 0 ? plant_param_named(e->set, klen) : PLANT_PARAM_NONE;
-    if (e->param != PLANT_PARAM_NONE && plant_param_runtime(sc->plant.model, e->param)) {
-        return 0;
-    }
-    char keys[300];
-    runtime_keys(sc->plant.model, keys, sizeof keys);
-    return fail(d, e->set_line, -EINVAL,
-                "set = '%s': expected section.key=value with a key that can change during a run of the %s "
-                "model: %s",
-                e->set, plant_model_name(sc->plant.model), keys);
-}
-
-const char *scn_event_key(const scn_event *e)
-{
-    return e->qty == SCN_QTY_PLANT ? plant_param_key(e->param) : scn_quantity_key(e->qty);
-}
-
-/* A set event's key (one that can change during a run) and its value through the key's own parser. */
-static int resolve_set(scn_event *e, const config *cfg, const sim_config *sc, scn_diag *d)
-{
-    const char *eq = strchr(e->set, '=');
-    int rc = set_target(e, eq != NULL ? (size_t)(eq - e->set) : 0u, sc, d);
-    if (rc < 0) {
-        return rc;
-    }
-    const config_key *k = config_find(cfg, scn_event_key(e));
-    sim_config scratch = *sc;
-    char why[200];
-    rc = k != NULL ? config_parse(k, &scratch, eq + 1, why, sizeof why) : -ENOENT;
-    if (rc < 0) {
-        return fail(d, e->set_line, rc, "set = %s: %s", e->set, k != NULL ? why : "no such key");
-    }
-    memcpy(&e->value, (const char *)&scratch + k->offset, sizeof e->value); /* a double key */
-    return 0;
-}
-
-/* The plant's own rules on its parameters as the set events leave them, taken in the order of
- * their times (a ramp passes between two valid values only: the rules are bounds). */
-static int check_plant_sets(const scenario *s, const config *cfg, const sim_config *sc, scn_diag *d)
-{
-    size_t order[SCN_MAX_EVENTS], n = 0;
-    for (size_t i = 0; i < s->n_events; i++) {
-        if (s->events[i].action == SCN_ACT_SET && s->events[i].qty == SCN_QTY_PLANT) {
-            size_t j = n++;
-            for (; j > 0 && s->events[order[j - 1]].at_s > s->events[i].at_s; j--) {
-                order[j] = order[j - 1];
-            }
-            order[j] = i;
-        }
-    }
-    sim_config q = *sc;
-    for (size_t i = 0; i < n; i++) {
-        const scn_event *e = &s->events[order[i]];
-        memcpy((char *)&q + config_find(cfg, scn_event_key(e))->offset, &e->value, sizeof e->value);
-        plant_diag pd;
-        if (plant_validate(&q.plant, q.dt_s, &pd) < 0) {
-            char why[256];
-            plant_diag_format(&pd, why, sizeof why);
-            return isfinite(e->at_s)
-                ? fail(d, e->set_line, -EINVAL, "set = %s (at %g s): %s", e->set, e->at_s, why)
-                : fail(d, e->set_line, -EINVAL, "set = %s (when: after the at events): %s", e->set, why);
-        }
-    }
-    return 0;
-}
-
-/* A fault the configured model can do (fault_spec.h: twist_off, pack_off, the drive's faults). */
-static int resolve_fault(const scn_event *e, const sim_config *sc, scn_diag *d)
-{
-    char why[300];
-    const int rc = fs_resolve(&e->fault, sc->plant.model, why, sizeof why);
-    return rc < 0 ? fail(d, e->line, rc, "[event.%s]: %s", e->name, why) : 0;
-}
-
-int scn_resolve(scenario *s, config *cfg, sim_config *sc, scn_diag *d)
-{
-    memset(d, 0, sizeof *d);
-    snprintf(d->file, sizeof d->file, "%s", s->path);
-    int rc = apply_lines(s, cfg, d);
-    if (rc < 0) {
-        return rc;
-    }
-    char msg[400];
-    /* the well's text ([well], [string], [section.NAME]) into the plant, as every other source */
-    if ((rc = sim_config_resolve(cfg, sc, msg, sizeof msg)) < 0 ||
-        (rc = sim_config_check(cfg, sc, msg, sizeof msg)) < 0) {
-        return fail(d, 0, rc, "%s", msg);
-    }
-    const double end = s->duration_s;
-    for (size_t i = 0; i < s->n_events; i++) {
-        scn_event *e = &s->events[i];
-        if (isfinite(e->at_s) && e->at_s > end + EPS_S) {
-            return fail(d, e->line, -EINVAL, "[event.%s]: at = %g s is after the end of the run (duration %g s)",
-                        e->name, e->at_s, end);
-        }
-        if (e->action == SCN_ACT_SET && (rc = resolve_set(e, cfg, sc, d)) < 0) {
-            return rc;
-        }
-        if (e->action == SCN_ACT_FAULT && (rc = resolve_fault(e, sc, d)) < 0) {
-            return rc;
-        }
-    }
-    if ((rc = check_plant_sets(s, cfg, sc, d)) < 0) {
-        return rc;
-    }
-    for (size_t i = 0; i < s->n_checks; i++) {
-        scn_check *c = &s->checks[i];
-        if (c->window[0] == '\0') {
-            c->t0_s = 0.0;
-            c->t1_s = end;
-        } else if (c->after_event < 0 && c->t1_s > end + EPS_S) {
-            return fail(d, c->line, -EINVAL, "[check.%s]: window %s ends after the run (duration %g s)", c->name,
-                        c->window, end);
-        }
-    }
-    if (s->n_checks == 0) {
-        return fail(d, 0, -EINVAL, "no [check.NAME] section: a scenario without a check would pass whatever happens");
-    }
-    return 0;
 }
 
 const char *scn_diag_format(const scn_diag *d, char *buf, size_t len)
