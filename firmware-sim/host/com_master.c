@@ -314,8 +314,12 @@ static unsigned on_boot(com_master *m, const can_msg *f)
     if (f->len != 1 || f->data[0] != 0u) {
         return 0; /* a heartbeat: the state byte is not needed here */
     }
-    if (m->phase != COM_PH_BOOT) {
-        return fail(m, COM_ERR_REBOOT, NULL, 0);
+    if (m->phase != COM_PH_BOOT) { /* a reset node: configured again from the start (CiA 302-2's boot slave) */
+        m->reboots++;
+        m->walking = true;
+        m->sync_due_now = false;
+        m->got_tpdo1 = m->got_tpdo2 = false;
+        m->fb.state = COM_DS_UNKNOWN;
     }
     m->phase = COM_PH_SDO;
     m->phase_us = 0;
@@ -620,9 +624,6 @@ char *com_error_text(const com_master *m, char *buf, size_t size)
     case COM_ERR_ENABLE_TIMEOUT:
         snprintf(buf, size, "OPERATION ENABLED not reached within %u ms (stuck in %s)",
                  (unsigned)(m->cfg.enable_timeout_us / 1000u), com_state_name(e->state));
-        break;
-    case COM_ERR_REBOOT:
-        snprintf(buf, size, "node %u booted again (reset) while configured", m->cfg.node_id);
         break;
     case COM_ERR_NONE:
         snprintf(buf, size, "no error");

@@ -69,7 +69,7 @@ typedef enum {
 } com_phase;
 
 /* What a com_rx or com_process call found: a mask of these bits (0 = nothing). */
-#define COM_EV_BOOTED 0x01u   /* the node's boot-up arrived; the SDO sequence starts */
+#define COM_EV_BOOTED 0x01u   /* the node's boot-up arrived; the SDO sequence starts (again after a reset of the node: reboots) */
 #define COM_EV_STARTED 0x02u  /* configured; NMT start is among this call's frames */
 #define COM_EV_ENABLED 0x04u  /* statusword OPERATION ENABLED (first time or again after a fault) */
 #define COM_EV_FAULT 0x08u    /* statusword FAULT: the fault reset begins */
@@ -84,8 +84,7 @@ typedef enum {
     COM_ERR_SDO_TIMEOUT,    /* no SDO response within sdo_timeout_us (the master sent abort 0x05040000) */
     COM_ERR_SDO_ABORT,      /* the node aborted a transfer (abort_code) */
     COM_ERR_SDO_BAD_REPLY,  /* a response that does not answer the request */
-    COM_ERR_ENABLE_TIMEOUT, /* OPERATION ENABLED not reached within enable_timeout_us */
-    COM_ERR_REBOOT          /* the node booted again while configured or running */
+    COM_ERR_ENABLE_TIMEOUT /* OPERATION ENABLED not reached within enable_timeout_us */
 } com_error_kind;
 
 typedef struct com_error {
@@ -148,6 +147,7 @@ typedef struct com_master {
     uint8_t emcy_register;
     /* counters */
     uint64_t syncs, tpdo_rx, rx_rejected, emcys, fault_resets, enables, saturated;
+    uint64_t reboots; /* boot-ups after the first: the node was reset and configured again */
 } com_master;
 
 /* Defaults: CST, master id 127, period 10 ms, node heartbeat 100 ms, master heartbeat 100 ms,

@@ -57,7 +57,10 @@ static int send_all(dfw_co *c, const com_tx *tx)
 static int report(const dfw_co *c, unsigned ev)
 {
     const com_master *m = &c->m;
-    if ((ev & COM_EV_BOOTED) != 0u && !c->o->quiet) {
+    if ((ev & COM_EV_BOOTED) != 0u && m->reboots > 0) {
+        printf("drive-fw: node %u booted again (reset, %" PRIu64 " so far) at t=%.3f s; configuring it again\n",
+               m->cfg.node_id, m->reboots, c->t_s);
+    } else if ((ev & COM_EV_BOOTED) != 0u && !c->o->quiet) {
         printf("drive-fw: node %u booted; configuring it by SDO\n", m->cfg.node_id);
     }
     if ((ev & COM_EV_STARTED) != 0u && !c->o->quiet) {
@@ -143,6 +146,12 @@ static int end_period(dfw_co *c, const char *fault, uint64_t n_periods)
         return 1;
     }
     com_tx tx;
+    if (c->o->hb_sim) { /* the period's share of the heartbeat before its RPDO and SYNC: a fixed order */
+        com_heartbeat(&c->m, c->m.cfg.period_us, &tx);
+        if (send_all(c, &tx) != 0) {
+            return -1;
+        }
+    }
     const unsigned ev = com_process(&c->m, c->m.cfg.period_us, &tx);
     if (send_all(c, &tx) != 0 || report(c, ev) != 0) {
         return -1;
@@ -152,9 +161,13 @@ static int end_period(dfw_co *c, const char *fault, uint64_t n_periods)
     return 0;
 }
 
-/* The master's heartbeat on the wall clock, whatever paces the periods. 0, or 1 to stop. */
+/* The master's heartbeat on the wall clock, whatever paces the periods (--heartbeat-clock sim:
+ * end_period's). 0, or 1 to stop. */
 static int heartbeat(dfw_co *c)
 {
+    if (c->o->hb_sim) {
+        return 0;
+    }
     const int64_t now = now_ns(c);
     const int64_t dt_us = (now - c->hb_ns) / 1000;
     c->hb_ns += dt_us * 1000;
@@ -175,6 +188,10 @@ static int take_frame(dfw_co *c, const can_msg *f, unsigned *ev)
     }
     com_tx tx;
     const unsigned got = com_rx(&c->m, f, &tx);
+    if ((got & COM_EV_BOOTED) != 0u) { /* (again, after a reset): no SYNC of the old node awaited */
+        c->awaiting = false;
+        c->law_running = false;
+    }
     if (send_all(c, &tx) != 0 || report(c, got) != 0) {
         return 1;
     }
@@ -202,7 +219,7 @@ static int run_lockstep(dfw_co *c, uint64_t n_periods)
             return 1;
         }
         int end = 0;
-        if (!cyclic) {
+        if (c->m.phase != COM_PH_CYCLIC) { /* again after the frame: a node's reset ends the cyclic phase */
             const int64_t t = now_ns(c);
             com_tx tx;
             const unsigned pev = com_process(&c->m, (uint64_t)((t - last_ns) / 1000), &tx);

@@ -33,6 +33,7 @@ static const char *const setpoint_choices[] = {"cli", "bus", NULL};
 /* in enum dfw_protocol / enum dfw_co_mode order */
 static const char *const protocol_choices[] = {"dbc", "cia402", NULL};
 static const char *const co_mode_choices[] = {"cst", "csv", NULL};
+static const char *const hb_clock_choices[] = {"wall", "sim", NULL};
 /* --string NAME: the rows of config/wells.h, in enum dfw_string order */
 static const char *const string_choices[] = {"5in-dp", "field-2dof", "well-b", NULL};
 static const well_data *const string_wells[] = {&well_5in_dp, &well_field_2dof, &well_b};
@@ -75,6 +76,9 @@ static const dfw_opt opts[] = {
            "cia402: cst (law torque as target torque, RPDO1; default) | csv (law as speed setpoint, RPDO2)"),
     WHOLE("master-id", master_id, 1, 127,
           "[-] cia402: the master's heartbeat id 0x700+N that the node watches, 1..127 (default 127)"),
+    CHOICE("heartbeat-clock", hb_sim, hb_clock_choices, "CLOCK",
+           "cia402: the master's heartbeat on the wall clock (default) | sim: counted in SYNC periods, for a node "
+           "whose supervision runs on simulated time (drillhil test's lockstep CANopen scenarios)"),
     FLAG("lockstep", lockstep,
          "wait for each TD_FB and answer it with exactly one TD_CMD; cia402: the next SYNC as soon as the "
          "TPDOs of the last are in (default: realtime)"),

@@ -44,6 +44,7 @@ typedef struct dfw_opts {
     long node_id;    /* cia402: the drive node, 1..127 (default 1) */
     long master_id;  /* cia402: the master's own heartbeat id, 1..127 (default 127) */
     int co_mode;     /* cia402: enum dfw_co_mode */
+    int hb_sim;      /* cia402: 0 the master's heartbeat on the wall clock, 1 counted in SYNC periods */
     const char *dbc; /* NULL: the default search (see dfw_opts_dbc_path) */
     const char *csv; /* NULL: no CSV */
     enum fw_law law;

@@ -32,6 +32,9 @@
 
 /* Error register (0x1001) bits. */
 #define CO_ERR_REG_GENERIC 0x01u
+#define CO_ERR_REG_CURRENT 0x02u
+#define CO_ERR_REG_VOLTAGE 0x04u
+#define CO_ERR_REG_TEMPERATURE 0x08u
 #define CO_ERR_REG_COMM 0x10u
 #define CO_ERR_REG_PROFILE 0x20u
 

@@ -43,13 +43,18 @@ static size_t bootup(co_node *n, can_msg *out, size_t max)
     return 1;
 }
 
+size_t co_node_reset(co_node *n, can_msg *out, size_t max)
+{
+    power_on(n);
+    return bootup(n, out, max);
+}
+
 static size_t nmt(co_node *n, const can_msg *f, can_msg *out, size_t max)
 {
     const co_nmt_state before = n->nmt.state;
     switch (co_nmt_command(&n->nmt, f)) {
     case CO_NMT_RESET_NODE:
-        power_on(n);
-        return bootup(n, out, max);
+        return co_node_reset(n, out, max);
     case CO_NMT_RESET_COMM:
         co_od_reset_comm(&n->od, n->cfg.node_id);
         co_sdo_reset(&n->sdo);
@@ -139,10 +144,28 @@ static void fault(co_node *n, uint16_t code)
     cia402_fault(&n->drive, &n->od);
 }
 
+/* The error register's bit for an error code's class (CiA 301 table 21: 0x2xxx current, 0x3xxx
+ * voltage, 0x4xxx temperature, 0x8xxx communication); the generic bit alone for the others. */
+static uint8_t register_bit(uint16_t code)
+{
+    switch (code >> 12) {
+    case 0x2:
+        return CO_ERR_REG_CURRENT;
+    case 0x3:
+        return CO_ERR_REG_VOLTAGE;
+    case 0x4:
+        return CO_ERR_REG_TEMPERATURE;
+    case 0x8:
+        return CO_ERR_REG_COMM;
+    default:
+        return 0;
+    }
+}
+
 void co_node_fault(co_node *n, uint16_t code, can_msg *out)
 {
     n->od.error_code = code;
-    n->od.error_register |= CO_ERR_REG_GENERIC | CO_ERR_REG_COMM;
+    n->od.error_register |= (uint8_t)(CO_ERR_REG_GENERIC | register_bit(code));
     co_emcy_frame(&n->od, n->cfg.node_id, code, out);
     co_emcy_sent(&n->emcy);
     cia402_fault(&n->drive, &n->od);

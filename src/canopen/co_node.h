@@ -103,9 +103,17 @@ size_t co_node_process(co_node *n, const loop_report *r, can_msg *out, size_t ma
 size_t co_node_tick(co_node *n, uint32_t dt_us, can_msg *out, size_t max);
 
 /**
- * Raises a fault with code (CO_EMCY_*): its EMCY into *out, which the caller sends at once
- * (the EMCY inhibit time starts from it); the drive enters FAULT REACTION ACTIVE.
+ * Raises a fault with code (CO_EMCY_*, or any CiA 301/402 error code such as 0x4310 excess
+ * temperature of the drive): 0x603F and 0x1001 (the generic bit and the code's class: current,
+ * voltage, temperature, communication), its EMCY into *out, which the caller sends at once (the
+ * EMCY inhibit time starts from it); the drive enters FAULT REACTION ACTIVE.
  */
 void co_node_fault(co_node *n, uint16_t code, can_msg *out);
+
+/**
+ * The node reset as power is cycled (the NMT reset node command's effect, without the
+ * command): every object back to its default, the boot-up into out (1, or 0 when max is 0).
+ */
+size_t co_node_reset(co_node *n, can_msg *out, size_t max);
 
 #endif

@@ -47,6 +47,10 @@ typedef struct {
 /** Clears every PDO's state (start, NMT reset, entering OPERATIONAL). */
 void co_pdo_init(co_pdo *p);
 
+/* The predefined connection set's PDO COB-IDs (+ node ID): PDO n at base + 0x100 (n - 1). */
+#define CO_TPDO1_ID 0x180u
+#define CO_RPDO1_ID 0x200u
+
 #define CO_PDO_RX_NONE (-1)    /* not an RPDO of this node */
 #define CO_PDO_RX_SHORT (-2)   /* shorter than its mapping, the first of a run: dropped, to report */
 #define CO_PDO_RX_DROPPED (-3) /* shorter than its mapping again: dropped */

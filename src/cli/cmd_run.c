@@ -367,18 +367,6 @@ static int serve(run_state *st, drive *internal)
     return bus_outcome(st, rc, last);
 }
 
-/* --protocol cia402: the node is the bus protocol; the I/O map stays for the observe bus. */
-static int use_cia402(run_state *st, const sim_config *sc, const hil_config *hc, char *msg, size_t msg_len)
-{
-    const co_node_config cc = {
-        .node_id = (uint8_t)st->opt.node_id,
-        .rated_torque_mnm = (uint32_t)llround(fmin(sc->drive.torque_max_nm * 1000.0, 4294967295.0)),
-        .velocity_unit_rpm = hc->co_velocity_unit_rpm,
-        .sdo_timeout_us = (uint32_t)llround(hc->co_sdo_timeout_s * 1e6),
-    };
-    return rig_use_cia402(&st->rig, &cc, msg, msg_len);
-}
-
 int cmd_run(int argc, char **argv)
 {
     static run_state st; /* large (histogram): kept off the stack, owned by this command */
@@ -408,7 +396,7 @@ int cmd_run(int argc, char **argv)
     drive internal;
     int rc = rig_open(&st.rig, &sc, &hc, st.opt.dbc_path, msg, sizeof msg);
     if (rc == 0 && st.opt.protocol == RUN_CIA402) {
-        rc = use_cia402(&st, &sc, &hc, msg, sizeof msg);
+        rc = rig_use_cia402(&st.rig, &sc, &hc, (unsigned)st.opt.node_id, false, msg, sizeof msg); /* the I/O map stays for the observe bus */
     }
     if (rc == 0) {
         rc = control_open(&st.control, st.opt.control, &st.rig.db, &cfg, sc.plant.model, &st.rig.lp, st.rig.plant, msg,

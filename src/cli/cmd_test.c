@@ -89,6 +89,18 @@ static int controller_line(test_case *t, const test_options *o, char *msg, size_
 }
 
 /* Reads, configures and trial-opens one scenario; prints FILE:LINE: message on a problem. */
+/* The rig as `drillhil run` sets it up, with the scenario's bus protocol: the catalog's frames,
+ * or a CiA 402 node whose supervision runs on simulated time in lockstep (a reproducible run). */
+static int open_rig(rig *rg, const test_case *t, const test_options *o, char *msg, size_t len)
+{
+    int rc = rig_open(rg, &t->sc, &t->hc, o->dbc, msg, len);
+    if (rc == 0 && t->scn.protocol == SCN_PROTOCOL_CIA402) {
+        rc = rig_use_cia402(rg, &t->sc, &t->hc, (unsigned)t->scn.node_id, t->scn.clock == SCN_CLOCK_LOCKSTEP, msg,
+                            len);
+    }
+    return rc;
+}
+
 static int prepare(test_case *t, const char *path, const test_options *o)
 {
     scn_diag d;
@@ -122,7 +134,7 @@ static int prepare(test_case *t, const char *path, const test_options *o)
     }
     static rig trial;
     static trg_set conditions; /* bound once here for the refusals: FILE:LINE before anything runs */
-    const int rc = rig_open(&trial, &t->sc, &t->hc, o->dbc, msg, sizeof msg);
+    const int rc = open_rig(&trial, t, o, msg, sizeof msg);
     const int trc = rc == 0 ? trg_init(&conditions, &t->scn, &trial.db, &d) : 0;
     rig_close(&trial);
     if (rc < 0) {
@@ -415,7 +427,7 @@ static void test_scenario(test_case *t, const test_options *o, tr_outcome *out)
     const double t0 = wall_s();
     *out = (tr_outcome){.scn = &t->scn};
     int rc = make_files(o, &t->scn, &rf, out->why, sizeof out->why);
-    if (rc == 0 && (rc = rig_open(&rg, &t->sc, &t->hc, o->dbc, msg, sizeof msg)) < 0) {
+    if (rc == 0 && (rc = open_rig(&rg, t, o, msg, sizeof msg)) < 0) {
         snprintf(out->why, sizeof out->why, "%s", msg);
     }
     if (rc == 0 && (rc = vrd_init(&rec, tb_capacity(t->scn.duration_s, rg.map.period_s), rg.map.period_s)) < 0) {

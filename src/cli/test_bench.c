@@ -8,6 +8,8 @@
 #include <sys/wait.h>
 
 #include "canbus/can_socket.h"
+#include "canopen/co_nmt.h"
+#include "canopen/co_pdo.h"
 #include "cli/test_proc.h"
 #include "sim/bus_driver.h"
 #include "sim/clock.h"
@@ -36,6 +38,7 @@ typedef struct {
     ramp_state ramp[SCN_QTY_PLANT + PLANT_PARAM_COUNT]; /* the inputs, then per plant parameter */
     restore_state restore[SCN_MAX_EVENTS];
     bus_fault faults; /* the bus's (sim/bus_fault.h), applied by the bus driver */
+    bus_driver *driver; /* the run's: the protocol's faults (a CANopen node's EMCY, reset) */
     char *msg;        /* the run's message buffer, for the hooks */
     size_t msg_len;
 } bench;
@@ -67,6 +70,14 @@ static void start_set(bench *b, const scn_event *e, const loop_report *r, double
 static int start_fault(bench *b, size_t i, const scn_event *e, const loop_report *r, double from_s)
 {
     const fs_action a = fs_action_of(&e->fault);
+    if (a.target == FS_ON_PROTOCOL) {
+        const int rc = bd_protocol_fault(b->driver, &a.node);
+        if (rc < 0) {
+            snprintf(b->msg, b->msg_len, "[event.%s] at %g s: %s: %s", e->name, from_s, fs_kind_name(e->fault.kind),
+                     rc == -ENOTSUP ? "the bus protocol has no such fault" : strerror(-rc));
+        }
+        return rc;
+    }
     if (a.target == FS_ON_BUS) {
         const int rc = bf_start(&b->faults, &a.bus, from_s);
         if (rc < 0) {
@@ -225,7 +236,8 @@ static int open_bus(bench *b, clk_state *clock, char *msg, size_t msg_len)
 {
     const frontend *fe = &b->run->rig->fe;
     const bool lockstep = b->run->scn->clock == SCN_CLOCK_LOCKSTEP;
-    (void)bd_clock_init(clock, lockstep ? CLK_LOCKSTEP : CLK_REALTIME, b->run->overrun, fe,
+    const clk_mode step = b->run->scn->protocol == SCN_PROTOCOL_CIA402 ? CLK_SYNC : CLK_LOCKSTEP;
+    (void)bd_clock_init(clock, lockstep ? step : CLK_REALTIME, b->run->overrun, fe,
                         NULL); /* period checked by the rig */
     const int rc = bd_port_socket_open(&b->sock, b->run->iface, fe, true, 0);
     if (rc < 0) {
@@ -278,6 +290,27 @@ static int outcome(const tb_run *r, const bus_driver *d, int rc, char *msg, size
     return 0;
 }
 
+/* The messages the bus faults act on: on the catalog's bus TD_FB and BIT_STATE; on a CANopen bus
+ * TPDO1 (the drive's feedback), the node's heartbeat and the RPDOs (fault_spec.h). */
+static void fault_ids(bus_fault *f, const tb_run *r)
+{
+    const iomap *map = &r->rig->map;
+    bf_config fc = {map->fb_msg->id,
+                    map->port[IOMAP_BIT_SPEED].msg != NULL ? map->port[IOMAP_BIT_SPEED].msg->id : UINT32_MAX,
+                    frontend_period_s(&r->rig->fe),
+                    DROP_SEED,
+                    {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
+    if (r->scn->protocol == SCN_PROTOCOL_CIA402) {
+        const uint32_t n = (uint32_t)r->scn->node_id;
+        fc.fb_id = CO_TPDO1_ID + n;
+        fc.mute_id = CO_HEARTBEAT_ID + n;
+        for (uint32_t i = 0; i < BF_RX_LOSS_IDS; i++) {
+            fc.rx_loss_id[i] = CO_RPDO1_ID + 0x100u * i + n;
+        }
+    }
+    (void)bf_init(f, &fc); /* the period checked by the rig */
+}
+
 double tb_wall_limit_s(const scenario *s, double stall_s)
 {
     return stall_s + (s->clock == SCN_CLOCK_LOCKSTEP ? TB_LOCKSTEP_SLOWDOWN : 2.0) * s->duration_s + TB_WALL_MARGIN_S;
@@ -291,11 +324,7 @@ int tb_run_scenario(tb_run *r, char *msg, size_t msg_len)
     memset(&b, 0, sizeof b);
     b.run = r;
     b.lp = &r->rig->lp;
-    const iomap *map = &r->rig->map;
-    const bf_config fc = {map->fb_msg->id,
-                          map->port[IOMAP_BIT_SPEED].msg != NULL ? map->port[IOMAP_BIT_SPEED].msg->id : UINT32_MAX,
-                          frontend_period_s(&r->rig->fe), DROP_SEED};
-    (void)bf_init(&b.faults, &fc); /* the period checked by the rig */
+    fault_ids(&b.faults, r);
     b.msg = msg;
     b.msg_len = msg_len;
     int rc = open_bus(&b, &clock, msg, msg_len);
@@ -313,7 +342,9 @@ int tb_run_scenario(tb_run *r, char *msg, size_t msg_len)
         .hooks = {.before_period = apply_events, .after_period = record, .poll = controller_alive, .ctx = &b},
         .trace = r->trace,
         .trace_iface = r->iface,
-        .beacon = true, /* both clocks: a controller switched on late finds the run at time 0 */
+        /* both clocks: a controller switched on late finds the run at time 0; not a CANopen node,
+         * whose repeated boot-up would be a reset to its master */
+        .beacon = r->scn->protocol != SCN_PROTOCOL_CIA402,
         .duration_s = r->scn->duration_s,
         .wall_end_ns = clock.time.now_ns(clock.time.ctx) + (int64_t)llround(r->wall_limit_s * 1e9),
         .idle_limit_ns = (int64_t)llround(r->stall_s * 1e9),
@@ -321,6 +352,7 @@ int tb_run_scenario(tb_run *r, char *msg, size_t msg_len)
         .faults = &b.faults,
     };
     bd_init(&d, &s);
+    b.driver = &d;
     rc = outcome(r, &d, bd_run(&d), msg, msg_len);
     r->counts = d.n;
     r->stall = clock;

@@ -15,6 +15,7 @@
 #define BIT_STATE (FS_KIND_COUNT + 1)
 
 static const char *const state_choices[] = {"warning", "passive", "bus-off", NULL};
+static const char *const yes_choices[] = {"yes", NULL};
 
 /* What each kind takes and does: its key, bounds, whether `for` applies, its action. */
 typedef struct {
@@ -51,6 +52,11 @@ static const kind_row kinds[FS_KIND_COUNT] = {
     [FS_BIT_STUCK] = {"bit_stuck", CONFIG_DOUBLE, 0.0, DAY_S, CONFIG_MIN_OPEN, false, false, FS_ON_FRICTION, 0},
     [FS_PACK_OFF] = {"pack_off", CONFIG_DOUBLE, 0.0, 1e3, 0, true, false, FS_ON_PLANT, PLANT_PARAM_PACK_OFF},
     [FS_TWIST_OFF] = {"twist_off", CONFIG_DOUBLE, 0.0, BIG, 0, false, false, FS_ON_PLANT, PLANT_PARAM_PART_DEPTH},
+    [FS_HEARTBEAT_STOP] = {"heartbeat_stop", CONFIG_DOUBLE, 0.0, DAY_S, CONFIG_MIN_OPEN, false, false, FS_ON_BUS,
+                           BF_MUTE},
+    [FS_RPDO_LOSS] = {"rpdo_loss", CONFIG_DOUBLE, 0.0, DAY_S, CONFIG_MIN_OPEN, false, false, FS_ON_BUS, BF_RX_LOSS},
+    [FS_EMCY] = {"emcy", CONFIG_DOUBLE, 0x1000, 0xFFFF, 0, false, false, FS_ON_PROTOCOL, FE_FAULT_EMCY},
+    [FS_NODE_RESET] = {"node_reset", CONFIG_ENUM, 0, 0, 0, false, false, FS_ON_PROTOCOL, FE_FAULT_RESET},
 };
 /* clang-format on */
 
@@ -62,7 +68,8 @@ const char *fs_kind_name(fs_kind k)
 const char *fs_kind_list(void)
 {
     return "delay, duplicate, reorder, error_frames, bus_off, sensor_dropout, encoder_frozen, encoder_noise, "
-           "encoder_loss, torque_limit, derate, vfd_trip, formation, bit_stuck, pack_off, twist_off";
+           "encoder_loss, torque_limit, derate, vfd_trip, formation, bit_stuck, pack_off, twist_off, "
+           "heartbeat_stop, rpdo_loss, emcy, node_reset";
 }
 
 /* The key row of name: a kind's (into arg), for, error_state; *bit its given bit. */
@@ -90,7 +97,8 @@ static bool key_of(const char *name, config_key *k, unsigned *bit)
     for (unsigned i = 1; i < FS_KIND_COUNT; i++) {
         if (strcmp(name, kinds[i].key) == 0) {
             k->type = kinds[i].type;
-            k->offset = offsetof(fs_event, arg);
+            k->offset = kinds[i].type == CONFIG_ENUM ? offsetof(fs_event, yes) : offsetof(fs_event, arg);
+            k->choices = kinds[i].type == CONFIG_ENUM ? yes_choices : NULL;
             k->min = kinds[i].lo;
             k->max = kinds[i].hi;
             k->flags = kinds[i].flags;
@@ -160,6 +168,10 @@ int fs_check(fs_event *e, bool ramp, bool timed, char *why, size_t len)
     if (!has_state) {
         e->error_state = 1;
     }
+    if (e->kind == FS_EMCY && fabs(e->arg - floor(e->arg)) > 0.0) {
+        snprintf(why, len, "emcy = %g: an error code is a whole number (0x1000..0xFFFF, e.g. 0x4310)", e->arg);
+        return -EINVAL;
+    }
     if (ramp && e->kind != FS_NONE && !r->takes_ramp) {
         snprintf(why, len, "ramp goes with set, derate and formation only");
         return -EINVAL;
@@ -181,9 +193,22 @@ static void models_with(unsigned caps, char *buf, size_t len)
     }
 }
 
-int fs_resolve(const fs_event *e, plant_model m, char *why, size_t len)
+static bool canopen_only(fs_kind k)
+{
+    return k == FS_HEARTBEAT_STOP || k == FS_RPDO_LOSS || k == FS_EMCY || k == FS_NODE_RESET;
+}
+
+int fs_resolve(const fs_event *e, plant_model m, bool canopen, char *why, size_t len)
 {
     const kind_row *r = &kinds[e->kind];
+    if (canopen_only(e->kind) && !canopen) {
+        snprintf(why, len, "%s: a CANopen fault: the scenario needs protocol = cia402 ([scenario])", r->key);
+        return -EINVAL;
+    }
+    if (e->kind == FS_SENSOR_DROPOUT && canopen) {
+        snprintf(why, len, "sensor_dropout: BIT_STATE is not on a CANopen bus (protocol = cia402)");
+        return -EINVAL;
+    }
     if (e->kind == FS_NONE || r->target != FS_ON_PLANT || plant_param_runtime(m, (plant_param)r->what)) {
         return 0;
     }
@@ -207,6 +232,10 @@ fs_action fs_action_of(const fs_event *e)
         if (e->kind == FS_ENCODER_NOISE) {
             a.bus.value = units_rad_s(e->arg);
         }
+        return a;
+    }
+    if (r->target == FS_ON_PROTOCOL) {
+        a.node = (fe_fault){(fe_fault_kind)r->what, (uint16_t)e->arg};
         return a;
     }
     a.param = r->target == FS_ON_PLANT ? (plant_param)r->what : PLANT_PARAM_NONE;

@@ -23,6 +23,15 @@
  *   bit_stuck       S                         friction: bit.friction_scale x FS_STUCK_FACTOR for S
  *   pack_off        FACTOR (>= 0)             plant: string.pack_off (friction along the string)
  *   twist_off       DEPTH m (>= 0)            plant: string.part_depth (the string parts)
+ * and, on a CANopen bus (protocol = cia402: the emulator is a CiA 402 node; fs_resolve refuses
+ * them elsewhere, and sensor_dropout there: BIT_STATE is not on a CANopen bus):
+ *   heartbeat_stop  S                         bus: the node's heartbeat (0x700 + N) not sent for S
+ *   rpdo_loss       S                         bus: the master's RPDOs (0x200..0x500 + N) lost for S
+ *   emcy            CODE 0x1000..0xFFFF       node: an EMCY with that error code (e.g. 0x4310 drive
+ *                                             over-temperature), the drive in FAULT
+ *   node_reset      yes                       node: reset as at power-on: boot-up, every object at
+ *                                             its default (the master must configure it again)
+ * (on CANopen the bus faults that name TD_FB - drop, corrupt, duplicate, reorder - hit TPDO1)
  *
  * with `for = S` (how long: delay, duplicate, reorder, encoder_noise, torque_limit, derate,
  * formation, pack_off, and the scenario's own drop; default to the end of the run; the others take their length as the
@@ -42,6 +51,7 @@
 
 #include "plant/plant.h"
 #include "sim/bus_fault.h"
+#include "sim/frontend.h"
 
 #define FS_STUCK_FACTOR 20.0 /* bit_stuck: the bit's friction x this: no drive frees it */
 
@@ -63,6 +73,10 @@ typedef enum {
     FS_BIT_STUCK,
     FS_PACK_OFF,
     FS_TWIST_OFF,
+    FS_HEARTBEAT_STOP,
+    FS_RPDO_LOSS,
+    FS_EMCY,
+    FS_NODE_RESET,
     FS_KIND_COUNT
 } fs_kind;
 
@@ -72,15 +86,17 @@ typedef struct {
     double arg;      /* the kind's value as written (rpm for encoder_noise) */
     double for_s;    /* fs_check: HUGE_VAL when not given */
     int error_state; /* 0 warning, 1 passive, 2 bus-off */
+    int yes;         /* node_reset = yes */
     unsigned given;  /* the keys seen (fs_key) */
 } fs_event;
 
-typedef enum { FS_ON_BUS, FS_ON_PLANT, FS_ON_FRICTION } fs_target;
+typedef enum { FS_ON_BUS, FS_ON_PLANT, FS_ON_FRICTION, FS_ON_PROTOCOL } fs_target;
 
 /** What the runner does at the event's time. */
 typedef struct {
     fs_target target;
     bf_request bus;    /* FS_ON_BUS */
+    fe_fault node;     /* FS_ON_PROTOCOL: raised through the front end (sim/frontend.h) */
     plant_param param; /* FS_ON_PLANT */
     double value;      /* FS_ON_PLANT: the parameter's value; FS_ON_FRICTION: the factor on the friction */
     double for_s;      /* FS_ON_PLANT, FS_ON_FRICTION: then the value before comes back; HUGE_VAL: never */
@@ -105,9 +121,10 @@ unsigned fs_kinds_given(const fs_event *e);
  * that takes `for` as well, drop). 0 or -EINVAL with why. */
 int fs_check(fs_event *e, bool ramp, bool timed, char *why, size_t len);
 
-/** Whether model m can do e (twist_off, pack_off, the drive's faults need a model with the
- * parameter at run time). 0 or -EINVAL with why naming the model and the models that can. */
-int fs_resolve(const fs_event *e, plant_model m, char *why, size_t len);
+/** Whether model m on the scenario's bus (canopen: protocol = cia402) can do e (twist_off,
+ * pack_off, the drive's faults need a model with the parameter at run time; the CANopen faults a
+ * CANopen bus). 0 or -EINVAL with why naming the model and the models that can, or the protocol. */
+int fs_resolve(const fs_event *e, plant_model m, bool canopen, char *why, size_t len);
 
 /** The action of e (resolved) in SI units. */
 fs_action fs_action_of(const fs_event *e);

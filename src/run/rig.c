@@ -2,6 +2,7 @@
 #include "run/rig.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -54,12 +55,19 @@ int rig_open(rig *r, const sim_config *sc, const hil_config *hc, const char *dbc
     return 0;
 }
 
-int rig_use_cia402(rig *r, const co_node_config *cfg, char *msg, size_t msg_len)
+int rig_use_cia402(rig *r, const sim_config *sc, const hil_config *hc, unsigned node_id, bool sim_supervision,
+                   char *msg, size_t msg_len)
 {
-    const int rc = frontend_cia402(&r->fe, &r->co, *cfg, r->map.period_s);
+    const co_node_config cfg = {
+        .node_id = (uint8_t)(node_id <= 127u ? node_id : 0u),
+        .rated_torque_mnm = (uint32_t)llround(fmin(sc->drive.torque_max_nm * 1000.0, 4294967295.0)),
+        .velocity_unit_rpm = hc->co_velocity_unit_rpm,
+        .sdo_timeout_us = (uint32_t)llround(hc->co_sdo_timeout_s * 1e6),
+    };
+    const int rc = frontend_cia402(&r->fe, &r->co, cfg, r->map.period_s, sim_supervision);
     if (rc < 0) {
         snprintf(msg, msg_len, "--protocol cia402: node ID %u (1..127) or period %.9g s (whole microseconds) refused",
-                 (unsigned)cfg->node_id, r->map.period_s);
+                 node_id, r->map.period_s);
     }
     return rc;
 }

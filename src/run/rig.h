@@ -42,11 +42,13 @@ typedef struct {
 int rig_open(rig *r, const sim_config *sc, const hil_config *hc, const char *dbc_path, char *msg, size_t msg_len);
 
 /**
- * After rig_open: the bus protocol becomes the CiA 402 drive node cfg (sim/frontend_cia402.h)
- * with the loop's period as 0x1006. The I/O map stays bound for the test tool's messages.
- * 0, or -EINVAL with msg (node ID, period).
+ * After rig_open: the bus protocol becomes the CiA 402 drive node node_id (sim/frontend_cia402.h)
+ * with the loop's period as 0x1006, sc's drive.torque_max as the rated torque 0x6076, hc's
+ * velocity unit and SDO timeout; sim_supervision: its timers on simulated time. The I/O map stays
+ * bound for the test tool's messages. 0, or -EINVAL with msg (node ID, period).
  */
-int rig_use_cia402(rig *r, const co_node_config *cfg, char *msg, size_t msg_len);
+int rig_use_cia402(rig *r, const sim_config *sc, const hil_config *hc, unsigned node_id, bool sim_supervision,
+                   char *msg, size_t msg_len);
 
 /**
  * The computation one command period costs, measured on a scratch plant of sc's configuration

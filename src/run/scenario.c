@@ -11,6 +11,7 @@
 #include <string.h>
 
 static const char *const clock_choices[] = {"lockstep", "realtime", NULL};
+static const char *const protocol_choices[] = {"dbc", "cia402", NULL};
 static const char *const signal_choices[] = {"bit_rpm", "top_rpm", "torque_motor", "torque_string", "torque_bit",
                                              "wob",     "ssi",     "stuck",        "state",         NULL};
 static const char *const faults_choices[] = {"none", NULL};
@@ -43,6 +44,8 @@ static const config_key scenario_keys[] = {
     S_TEXT("ready", ready),
     KEY(CONFIG_ENUM, scenario, "expect", expect, 0, 0, 0, 0, expect_choices, ""),
     S_TEXT("reason", reason),
+    KEY(CONFIG_ENUM, scenario, "protocol", protocol, 0, 0, 0, 0, protocol_choices, ""),
+    KEY(CONFIG_INT, scenario, "node_id", node_id, 0, 1, 127, 0, NULL, ""),
 };
 
 /* The first key is `at`, then `ramp`, the trigger's keys (run/condition.h); the rest are the
@@ -613,6 +616,7 @@ int scn_load(scenario *s, const char *path, scn_diag *d)
     memset(d, 0, sizeof *d);
     snprintf(s->path, sizeof s->path, "%s", path);
     snprintf(s->preset, sizeof s->preset, "field-wave");
+    s->node_id = 1;
     snprintf(d->file, sizeof d->file, "%s", path);
     FILE *f = fopen(path, "r");
     if (f == NULL) {

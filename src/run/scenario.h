@@ -5,7 +5,9 @@
  *     [scenario]   name, description, preset, duration (s), clock (lockstep|realtime),
  *                  setpoint_rpm, controller (a command line, no shell), ready (TEXT),
  *                  expect (pass|fail: fail = the scenario is known to fail, XFAIL; a pass of it
- *                  is XPASS, which fails the run, as pytest's strict xfail), reason (TEXT: why)
+ *                  is XPASS, which fails the run, as pytest's strict xfail), reason (TEXT: why),
+ *                  protocol (dbc|cia402: the emulator a CiA 402 node, node_id N, default 1;
+ *                  lockstep is then CANopen's sync clock: each SYNC a period)
  *     [event.NAME] a trigger: at (s), or when = CONDITION (run/condition.h; with repeat = yes
  *                  and holdoff = S), and one action: set = section.key=value (with ramp = s),
  *                  setpoint_rpm = N, silence = S, drop = P, corrupt = N, or a fault of the
@@ -53,6 +55,7 @@
 
 typedef enum { SCN_CLOCK_LOCKSTEP = 0, SCN_CLOCK_REALTIME = 1 } scn_clock;
 typedef enum { SCN_EXPECT_PASS = 0, SCN_EXPECT_FAIL = 1 } scn_expect;
+typedef enum { SCN_PROTOCOL_DBC = 0, SCN_PROTOCOL_CIA402 = 1 } scn_protocol;
 /* A check whose after event never fired: a failure, or skipped (not measured, not failed). */
 typedef enum { SCN_NEVER_FAIL = 0, SCN_NEVER_SKIP = 1 } scn_never;
 
@@ -155,6 +158,8 @@ typedef struct {
     char ready[SCN_NAME_MAX];      /* "" = do not wait for a line */
     int expect;                    /* scn_expect */
     char reason[SCN_TEXT_MAX];     /* why it is expected to fail ("" = not said) */
+    int protocol;                  /* scn_protocol */
+    int node_id;                   /* cia402: 1..127 (default 1) */
     bool have_duration;
     scn_line lines[SCN_MAX_LINES];
     size_t n_lines;

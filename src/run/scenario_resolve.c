@@ -140,11 +140,12 @@ static int check_plant_sets(const scenario *s, const config *cfg, const sim_conf
     return 0;
 }
 
-/* A fault the configured model can do (fault_spec.h: twist_off, pack_off, the drive's faults). */
-static int resolve_fault(const scn_event *e, const sim_config *sc, scn_diag *d)
+/* A fault the configured model and the scenario's bus can do (fault_spec.h: twist_off, pack_off,
+ * the drive's faults, the CANopen ones). */
+static int resolve_fault(const scn_event *e, const sim_config *sc, bool canopen, scn_diag *d)
 {
     char why[300];
-    const int rc = fs_resolve(&e->fault, sc->plant.model, why, sizeof why);
+    const int rc = fs_resolve(&e->fault, sc->plant.model, canopen, why, sizeof why);
     return rc < 0 ? scn_fail(d, e->line, rc, "[event.%s]: %s", e->name, why) : 0;
 }
 
@@ -172,7 +173,7 @@ int scn_resolve(scenario *s, config *cfg, sim_config *sc, scn_diag *d)
         if (e->action == SCN_ACT_SET && (rc = resolve_set(e, cfg, sc, d)) < 0) {
             return rc;
         }
-        if (e->action == SCN_ACT_FAULT && (rc = resolve_fault(e, sc, d)) < 0) {
+        if (e->action == SCN_ACT_FAULT && (rc = resolve_fault(e, sc, s->protocol == SCN_PROTOCOL_CIA402, d)) < 0) {
             return rc;
         }
     }

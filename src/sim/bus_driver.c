@@ -390,6 +390,9 @@ static int handle_frame(bus_driver *d, const can_msg *f, const bd_rx_info *info)
         bus_error_frame(d, f);
         return 0;
     }
+    if (d->s.faults != NULL && bf_lost_rx(d->s.faults, loop_last_report(d->s.lp)->t_s, f)) {
+        return 0; /* lost on its way: the front end never sees it */
+    }
     fe_event ev;
     can_msg replies[FE_MAX_FRAMES];
     const size_t n = frontend_consume(d->s.fe, f, &ev, replies, FE_MAX_FRAMES);
@@ -574,6 +577,13 @@ static int run_free(bus_driver *d)
         }
     }
     return 0;
+}
+
+int bd_protocol_fault(bus_driver *d, const fe_fault *f)
+{
+    can_msg out[FE_MAX_FRAMES];
+    const int n = frontend_fault(d->s.fe, f, out, FE_MAX_FRAMES);
+    return n < 0 ? n : send_frames(d, out, (size_t)n, false);
 }
 
 int bd_run(bus_driver *d)

@@ -188,6 +188,13 @@ void bd_init(bus_driver *d, const bd_setup *s);
 int bd_run(bus_driver *d);
 
 /**
+ * During bd_run (from a hook): the front end raises f (frontend_fault: a CANopen node's EMCY or
+ * reset) and its frames go out at once, traced, past the faults as a reply's do. 0, -ENOTSUP
+ * (the protocol has no such fault), or the send's negative errno.
+ */
+int bd_protocol_fault(bus_driver *d, const fe_fault *f);
+
+/**
  * What the host's stalls cost a realtime run, from the clock's counters, into buf (returned):
  * "policy=catch-up|skip caught_up=N compressed=S s skipped=N lost=S s longest_late=S s"
  * (caught up: periods run late at once, simulated time compressed; skipped: never run, lost).

@@ -14,6 +14,7 @@
 static const char *const kind_names[BF_KIND_COUNT] = {
     "silence",      "drop",    "corrupt", "delay",          "duplicate",     "reorder",
     "error_frames", "bus_off", "mute",    "encoder_frozen", "encoder_noise", "encoder_loss",
+    "rx_loss",
 };
 
 int bf_init(bus_fault *f, const bf_config *cfg)
@@ -84,6 +85,7 @@ static bool value_ok(const bf_request *r)
     case BF_MUTE:
     case BF_ENCODER_FROZEN:
     case BF_ENCODER_LOSS:
+    case BF_RX_LOSS:
     case BF_KIND_COUNT:
         break;
     }
@@ -123,6 +125,20 @@ int bf_start(bus_fault *f, const bf_request *r, double at_s)
 bool bf_deaf(const bus_fault *f, double t_s)
 {
     return in_force(f, BF_BUS_OFF, t_s);
+}
+
+bool bf_lost_rx(bus_fault *f, double t_s, const can_msg *m)
+{
+    if (!in_force(f, BF_RX_LOSS, t_s) || (m->flags & (CAN_MSG_ERR | CAN_MSG_EXT)) != 0) {
+        return false;
+    }
+    for (unsigned i = 0; i < BF_RX_LOSS_IDS; i++) {
+        if (m->id == f->cfg.rx_loss_id[i]) {
+            f->n.rx_lost++;
+            return true;
+        }
+    }
+    return false;
 }
 
 void bf_report(bus_fault *f, loop_report *r)

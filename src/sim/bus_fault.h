@@ -34,6 +34,9 @@
  *   BF_ENCODER_NOISE  Gaussian noise of standard deviation value [rad/s] on that speed
  *   BF_ENCODER_LOSS   that speed 0 and TD_FbStatus LOOP_FB_ENCODER_FAULT (the drive's encoder
  *                     lost: the feedback says so)
+ *   BF_RX_LOSS        received frames of the messages bf_config.rx_loss_id[] not heard (never
+ *                     reach the front end; traced, counted in rx_lost): a CANopen node's RPDOs
+ *                     lost on their way (bf_lost_rx)
  *
  * Errors: bf_init -EINVAL (period not > 0); bf_start -EINVAL (a kind out of range, a value
  * outside what the kind takes, for_s not > 0), -ERANGE (a delay beyond BF_MAX_DELAY_PERIODS).
@@ -51,6 +54,7 @@
 #include "sim/frontend.h"
 
 #define BF_MAX_DELAY_PERIODS 50u
+#define BF_RX_LOSS_IDS 4u
 #define BF_MAX_PERIOD_FRAMES ((size_t)2 * FE_MAX_FRAMES)                             /* a period's, duplicates too */
 #define BF_MAX_OUT ((size_t)(BF_MAX_DELAY_PERIODS + 2u) * BF_MAX_PERIOD_FRAMES + 1u) /* frames one period may send */
 
@@ -67,6 +71,7 @@ typedef enum {
     BF_ENCODER_FROZEN,
     BF_ENCODER_NOISE,
     BF_ENCODER_LOSS,
+    BF_RX_LOSS,
     BF_KIND_COUNT
 } bf_kind;
 
@@ -79,13 +84,14 @@ typedef struct {
 
 typedef struct {
     uint32_t fb_id;   /* the feedback message (TD_FB) */
-    uint32_t mute_id; /* BF_MUTE's message (BIT_STATE) */
+    uint32_t mute_id; /* BF_MUTE's message (BIT_STATE; a CANopen node's heartbeat) */
     double period_s;  /* the command period: a delay in periods */
     uint64_t seed;    /* the drop generator's (the others derive from it) */
+    uint32_t rx_loss_id[BF_RX_LOSS_IDS]; /* BF_RX_LOSS's messages (a CANopen node's RPDOs); UINT32_MAX: none */
 } bf_config;
 
 typedef struct {
-    uint64_t dropped, corrupted, delayed, duplicated, reordered, error_frames, deaf, muted, lost;
+    uint64_t dropped, corrupted, delayed, duplicated, reordered, error_frames, deaf, muted, lost, rx_lost;
 } bf_counters;
 
 typedef struct {
@@ -124,6 +130,9 @@ int bf_start(bus_fault *f, const bf_request *r, double at_s);
 
 /** Whether the emulator is off the bus at t_s (BF_BUS_OFF): what it receives is not acted on. */
 bool bf_deaf(const bus_fault *f, double t_s);
+
+/** Whether received frame m goes unheard at t_s (BF_RX_LOSS; counted in rx_lost when it does). */
+bool bf_lost_rx(bus_fault *f, double t_s, const can_msg *m);
 
 /** The encoder faults on a copy of the report the frames are made from (r->t_s the time). */
 void bf_report(bus_fault *f, loop_report *r);

@@ -1,6 +1,8 @@
 /* frontend.c - see frontend.h. */
 #include "sim/frontend.h"
 
+#include <errno.h>
+
 size_t frontend_consume(const frontend *fe, const can_msg *frame, fe_event *ev, can_msg *replies, size_t max)
 {
     return fe->ops->consume(fe->state, frame, ev, replies, max);
@@ -59,4 +61,9 @@ void frontend_deliver(const fe_event *ev, loop *lp)
     case FE_IGNORED:
         break;
     }
+}
+
+int frontend_fault(const frontend *fe, const fe_fault *f, can_msg *out, size_t max)
+{
+    return fe->ops->fault != NULL ? fe->ops->fault(fe->state, f, out, max) : -ENOTSUP;
 }

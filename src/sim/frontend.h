@@ -33,6 +33,10 @@
  *   filters      the receive filters the socket needs (can_socket.h rules).
  *   period_s     the period in force [s].
  *   saturated    output values clamped to their signal's range so far.
+ *   fault        (optional; NULL: the protocol has none) a fault of the protocol's own raised
+ *                now (fe_fault: a CANopen node's EMCY with an error code, its reset) and the
+ *                frames it sends at once (the EMCY, the boot-up); -ENOTSUP for a kind the
+ *                protocol does not have.
  *
  * None of them allocates, blocks or looks anything up by name: they run in the
  * real-time path.
@@ -61,6 +65,17 @@ typedef struct {
     loop_control ctrl;   /* CONTROL, when valid */
 } fe_event;
 
+/* A fault of the protocol's own (frontend_fault). */
+typedef enum {
+    FE_FAULT_EMCY,  /* a CANopen node raises an emergency with an error code and enters FAULT */
+    FE_FAULT_RESET  /* a CANopen node resets as when its power is cycled: boot-up, defaults */
+} fe_fault_kind;
+
+typedef struct {
+    fe_fault_kind kind;
+    uint16_t code; /* FE_FAULT_EMCY: the error code (CiA 301 / 402, e.g. 0x4310) */
+} fe_fault;
+
 typedef struct {
     const char *name;
     size_t (*consume)(void *state, const can_msg *frame, fe_event *ev, can_msg *replies, size_t max);
@@ -70,6 +85,7 @@ typedef struct {
     size_t (*filters)(const void *state, can_filter_rule *out, size_t max);
     double (*period_s)(const void *state);
     uint64_t (*saturated)(const void *state);
+    int (*fault)(void *state, const fe_fault *f, can_msg *out, size_t max);
 } fe_ops;
 
 typedef struct {
@@ -108,6 +124,9 @@ double frontend_period_s(const frontend *fe);
 
 /** Output values clamped so far. */
 uint64_t frontend_saturated(const frontend *fe);
+
+/** Raises f (see fault above): the number of frames to send now in out, or -ENOTSUP. */
+int frontend_fault(const frontend *fe, const fe_fault *f, can_msg *out, size_t max);
 
 /**
  * Hands an event to the loop: a command (valid or rejected) to loop_command_received,

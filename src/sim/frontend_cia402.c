@@ -25,7 +25,12 @@ static size_t co_consume(void *state, const can_msg *frame, fe_event *ev, can_ms
 static size_t co_frames_due(void *state, const loop_report *report, can_msg *out, size_t max)
 {
     fe_cia402 *st = state;
-    return co_node_process(&st->node, report, out, max);
+    const bool first = !st->node.booted;
+    size_t k = co_node_process(&st->node, report, out, max);
+    if (st->sim_supervision && !first) { /* the supervision's period of simulated time */
+        k += co_node_tick(&st->node, st->period_us, &out[k], max - k);
+    }
+    return k;
 }
 
 static size_t co_tick(void *state, int64_t now_ns, can_msg *out, size_t max, int64_t *next_ns)
@@ -71,6 +76,22 @@ static uint64_t co_saturated(const void *state)
     return ((const fe_cia402 *)state)->limited;
 }
 
+static int co_fault(void *state, const fe_fault *f, can_msg *out, size_t max)
+{
+    fe_cia402 *st = state;
+    if (max == 0) {
+        return 0;
+    }
+    switch (f->kind) {
+    case FE_FAULT_EMCY:
+        co_node_fault(&st->node, f->code, out);
+        return 1;
+    case FE_FAULT_RESET:
+        return (int)co_node_reset(&st->node, out, max);
+    }
+    return -ENOTSUP;
+}
+
 static const fe_ops cia402_ops = {
     .name = "cia402",
     .consume = co_consume,
@@ -80,9 +101,22 @@ static const fe_ops cia402_ops = {
     .filters = co_filters,
     .period_s = co_period_s,
     .saturated = co_saturated,
+    .fault = co_fault,
 };
 
-int frontend_cia402(frontend *fe, fe_cia402 *st, co_node_config cfg, double period_s)
+/* The same node with its supervision on simulated time: no wall-clock timers. */
+static const fe_ops cia402_sim_ops = {
+    .name = "cia402",
+    .consume = co_consume,
+    .frames_due = co_frames_due,
+    .final_frames = co_final_frames,
+    .filters = co_filters,
+    .period_s = co_period_s,
+    .saturated = co_saturated,
+    .fault = co_fault,
+};
+
+int frontend_cia402(frontend *fe, fe_cia402 *st, co_node_config cfg, double period_s, bool sim_supervision)
 {
     const double us = round(period_s * 1e6);
     if (!(us >= 1.0 && us <= 4294967295.0) || fabs(us - period_s * 1e6) > 1e-6) {
@@ -98,6 +132,7 @@ int frontend_cia402(frontend *fe, fe_cia402 *st, co_node_config cfg, double peri
     st->limited = 0;
     st->wall_started = false;
     st->wall_ns = 0;
-    *fe = (frontend){&cia402_ops, st};
+    st->sim_supervision = sim_supervision;
+    *fe = (frontend){sim_supervision ? &cia402_sim_ops : &cia402_ops, st};
     return 0;
 }

@@ -11,7 +11,14 @@
  *                and sends what is due (TPDOs after a SYNC, event TPDOs, EMCYs).
  *   tick         the monotonic wall clock: heartbeat, SDO timeout, EMCY inhibit and the
  *                heartbeat consumer (co_node_tick, in every clock mode); the first call
- *                starts the wall clock; call again within CO_NODE_TICK_US.
+ *                starts the wall clock; call again within CO_NODE_TICK_US. With simulated-time
+ *                supervision there is no tick: each period's frames_due advances the same
+ *                timers by one period (0x1006), so that a lockstep run, its heartbeats and
+ *                its supervision's verdicts included, is the same every time (the master
+ *                must then count its own heartbeat in periods too: drive-fw
+ *                --heartbeat-clock sim).
+ *   fault        FE_FAULT_EMCY (co_node_fault: the EMCY at once, FAULT) and FE_FAULT_RESET
+ *                (co_node_reset: the boot-up at once).
  *   final_frames none.
  *   filters      every 11-bit frame (the node's COB-IDs can be remapped at run time).
  *   period_s     the period (0x1006).
@@ -34,13 +41,15 @@ typedef struct {
     uint64_t limited;
     bool wall_started; /* tick was called once */
     int64_t wall_ns;   /* the wall time co_node_tick has been told of */
+    bool sim_supervision;
 } fe_cia402;
 
 /**
  * Sets st up as node cfg->node_id with a period of period_s (a whole number of
- * microseconds; cfg->cycle_us is set from it) and makes fe its front end.
+ * microseconds; cfg->cycle_us is set from it) and makes fe its front end; sim_supervision:
+ * the node's timers run on simulated time (see tick above), else on the wall clock.
  * -EINVAL for a configuration co_node_init refuses or a period outside 1 us .. 4294 s.
  */
-int frontend_cia402(frontend *fe, fe_cia402 *st, co_node_config cfg, double period_s);
+int frontend_cia402(frontend *fe, fe_cia402 *st, co_node_config cfg, double period_s, bool sim_supervision);
 
 #endif

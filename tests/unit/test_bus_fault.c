@@ -17,11 +17,13 @@
 #define POS 0x182u
 #define BIT 0x201u
 #define PERIOD 0.01
+#define RPDO1 0x201u /* BF_RX_LOSS's first message */
+#define RPDO2 0x301u
 
 static bus_fault *fresh(void)
 {
     static bus_fault f;
-    const bf_config c = {FB, BIT, PERIOD, 0x9E3779B97F4A7C15ull};
+    const bf_config c = {FB, BIT, PERIOD, 0x9E3779B97F4A7C15ull, {RPDO1, RPDO2, UINT32_MAX, UINT32_MAX}};
     assert_int_equal(bf_init(&f, &c), 0);
     return &f;
 }
@@ -166,6 +168,18 @@ static void test_error_frames_bus_off_mute(void **state)
     assert_int_equal(n, 2u);
     assert_int_equal(count_id(f, n, BIT), 0u);
     assert_int_equal(f->n.muted, 1u);
+    /* the RPDOs lost on their way for 0.02 s from 0.08; other frames and error frames still heard */
+    const can_msg rpdo1 = {.id = RPDO1, .len = 8}, rpdo2 = {.id = RPDO2, .len = 8}, sync = {.id = 0x080, .len = 0};
+    const can_msg err = {.id = RPDO1, .len = 8, .flags = CAN_MSG_ERR};
+    assert_false(bf_lost_rx(f, 0.08, &rpdo1));
+    start(f, BF_RX_LOSS, 0.02, 0.02, 0.08);
+    assert_true(bf_lost_rx(f, 0.08, &rpdo1)); /* heard after the periods that end in [0.08, 0.10) */
+    assert_true(bf_lost_rx(f, 0.09, &rpdo1));
+    assert_true(bf_lost_rx(f, 0.09, &rpdo2));
+    assert_false(bf_lost_rx(f, 0.09, &sync));
+    assert_false(bf_lost_rx(f, 0.09, &err));
+    assert_false(bf_lost_rx(f, 0.10, &rpdo1));
+    assert_int_equal(f->n.rx_lost, 3u);
 }
 
 static void test_encoder(void **state)
@@ -208,7 +222,7 @@ static void test_refusals(void **state)
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         assert_int_equal(bf_start(f, &bad[i], 0.0), -EINVAL);
     }
-    const bf_config zero = {FB, BIT, 0.0, 1};
+    const bf_config zero = {FB, BIT, 0.0, 1, {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
     assert_int_equal(bf_init(f, &zero), -EINVAL);
     assert_string_equal(bf_kind_name(BF_ENCODER_LOSS), "encoder_loss");
 }

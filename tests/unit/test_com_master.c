@@ -304,8 +304,30 @@ static void test_boot_timeout_and_reboot(void **state)
     const uint8_t preop = 0x7F; /* a heartbeat is no boot-up */
     const can_msg hb = frame(0x700 + NODE, 1, &preop);
     assert_int_equal(com_rx(&m, &hb, &tx), 0);
-    assert_int_equal(boot(&m, &tx), COM_EV_ERROR);
-    assert_int_equal(m.error.kind, COM_ERR_REBOOT);
+    assert_int_equal(m.reboots, 0);
+    /* a second boot-up (the node was reset): configured again from the first SDO request */
+    assert_int_equal(boot(&m, &tx), COM_EV_BOOTED);
+    assert_int_equal(m.phase, COM_PH_SDO);
+    assert_int_equal(m.sdo_step, 0);
+    assert_int_equal(m.reboots, 1);
+    assert_int_equal(m.fb.state, COM_DS_UNKNOWN);
+}
+
+/* A node reset while running: the master configures it again and walks it back to enabled. */
+static void test_reset_node_configured_again(void **state)
+{
+    rig *r = *state;
+    assert_true(com_enabled(&r->m));
+    assert_int_equal(boot(&r->m, &r->tx), COM_EV_BOOTED);
+    assert_int_equal(r->m.reboots, 1);
+    assert_int_equal(r->m.phase, COM_PH_SDO);
+    assert_false(com_enabled(&r->m));
+    configure(&r->m, COM_MODE_CST, &r->tx);
+    cycle(&r->m, &r->tx, 0x0000); /* no statusword of the new incarnation yet: disable voltage */
+    walk_from_disabled(&r->m, &r->tx);
+    assert_int_equal(r->m.enables, 2);
+    assert_int_equal(r->m.phase, COM_PH_CYCLIC);
+    assert_true(com_enabled(&r->m));
 }
 
 static void test_emcy_fault_reset_and_walk_back(void **state)
@@ -392,6 +414,7 @@ int main(void)
         cmocka_unit_test_setup(test_foreign_and_bad_replies, booted_cst),
         cmocka_unit_test(test_boot_timeout_and_reboot),
         cmocka_unit_test_setup(test_emcy_fault_reset_and_walk_back, enabled_cst),
+        cmocka_unit_test_setup(test_reset_node_configured_again, enabled_cst),
         cmocka_unit_test(test_enable_timeout_names_the_state),
         cmocka_unit_test_setup(test_bad_frames_and_config, enabled_cst),
     };

@@ -43,7 +43,7 @@ static int setup(void **state)
 {
     static fixture f;
     memset(&f, 0, sizeof f);
-    assert_int_equal(frontend_cia402(&f.fe, &f.st, node_config(), 0.01), 0);
+    assert_int_equal(frontend_cia402(&f.fe, &f.st, node_config(), 0.01, false), 0);
     const uint8_t upload_1000[8] = {0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0};
     assert_int_equal(consume(&f, 0x600 + ID, 8, upload_1000), 0); /* not booted: silent */
     f.at_boot = frontend_frames_due(&f.fe, &f.r, f.out, FE_MAX_FRAMES);
@@ -71,14 +71,14 @@ static void period_must_be_whole_microseconds(void **state)
     (void)state;
     static frontend fe;
     static fe_cia402 st;
-    assert_int_equal(frontend_cia402(&fe, &st, node_config(), 0.0), -EINVAL);
-    assert_int_equal(frontend_cia402(&fe, &st, node_config(), 1e-7), -EINVAL);
-    assert_int_equal(frontend_cia402(&fe, &st, node_config(), 0.0100005), -EINVAL);
-    assert_int_equal(frontend_cia402(&fe, &st, node_config(), 5000.0), -EINVAL);
+    assert_int_equal(frontend_cia402(&fe, &st, node_config(), 0.0, false), -EINVAL);
+    assert_int_equal(frontend_cia402(&fe, &st, node_config(), 1e-7, false), -EINVAL);
+    assert_int_equal(frontend_cia402(&fe, &st, node_config(), 0.0100005, false), -EINVAL);
+    assert_int_equal(frontend_cia402(&fe, &st, node_config(), 5000.0, false), -EINVAL);
     co_node_config bad = node_config();
     bad.node_id = 0;
-    assert_int_equal(frontend_cia402(&fe, &st, bad, 0.01), -EINVAL);
-    assert_int_equal(frontend_cia402(&fe, &st, node_config(), 0.002), 0);
+    assert_int_equal(frontend_cia402(&fe, &st, bad, 0.01, false), -EINVAL);
+    assert_int_equal(frontend_cia402(&fe, &st, node_config(), 0.002, false), 0);
     assert_int_equal(st.node.cfg.cycle_us, 2000);
     assert_true(frontend_period_s(&fe) == 0.002);
 }
