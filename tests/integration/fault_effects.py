@@ -150,6 +150,47 @@ def twist_off():
     assert max(col("twist-off", "bit_rpm", 5.0, 6.0)) < 1.0, "the bit turns"
 
 
+# CANopen (protocol = cia402, node 1): the node's heartbeat, EMCY, TPDO1; the master's RPDO1, SDO
+HB, EMCY, TPDO1, RPDO1, SDO_RX = 0x701, 0x081, 0x181, 0x201, 0x601
+
+
+def emcy_codes(rows, t0, t1):
+    return [(r[0], int.from_bytes(r[2][0:2], "little"), r[2][2]) for r in sent(rows, EMCY, t0, t1)]
+
+
+def canopen_heartbeat_stop():
+    r = frames("canopen-heartbeat-stop")
+    beats = [x[0] for x in sent(r, HB, 0.0, 6.01) if x[2] == b"\x05"]
+    assert [t for t in beats if 3.0 < t < 5.0] == [], "a heartbeat while stopped"
+    assert any(t < 3.0 for t in beats) and any(t > 5.0 for t in beats), "no heartbeat before or after"
+    assert len(sent(r, TPDO1, 3.0, 5.0)) >= 199, "the PDOs stopped too"
+
+
+def canopen_rpdo_loss():
+    r = frames("canopen-rpdo-loss")
+    assert len(sent(r, RPDO1, 3.0, 3.5)) >= 49, "the master stopped sending: the loss is the node's"
+    codes = emcy_codes(r, 3.0, 3.5)
+    assert codes and codes[0][1] == 0x8250 and codes[0][2] & 0x10, f"no RPDO timeout EMCY: {codes}"
+    assert 3.05 < codes[0][0] < 3.2, f"the EMCY at {codes[0][0]}, not after the 100 ms deadline"
+    assert max(col("canopen-rpdo-loss", "torque_motor", 3.2, 3.5)) == 0.0, "torque while in FAULT"
+
+
+def canopen_emcy():
+    r = frames("canopen-emcy")
+    codes = emcy_codes(r, 2.99, 6.01)
+    assert codes and codes[0][1] == 0x4310 and codes[0][2] == 0x09, f"not 0x4310 with temperature: {codes}"
+    assert [c for c in codes[1:2] if c[1] == 0] != [], f"no 'no error' EMCY after the reset: {codes}"
+    assert emcy_codes(r, 0.0, 2.99) == [], "an EMCY before"
+
+
+def canopen_node_reset():
+    r = frames("canopen-node-reset")
+    boots = [x[0] for x in sent(r, HB, -1.0, 6.01) if x[2] == b"\x00"]
+    assert len(boots) == 2 and abs(boots[1] - 3.0) < 1e-9, f"boot-ups at {boots}"
+    assert len(sent(r, SDO_RX, 2.99, 3.02)) >= 5, "the master did not configure the node again"
+    assert min(col("canopen-node-reset", "top_rpm", 5.5, 6.0)) > 45, "not back"
+
+
 def main():
     bad = 0
     for name in sys.argv[2:]:
