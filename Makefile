@@ -316,6 +316,8 @@ install: all
 	install -m 644 dbc/*.dbc $(DESTDIR)$(PREFIX)/share/drillhil/
 	install -d $(DESTDIR)$(PREFIX)/share/drillhil/scenarios
 	install -m 644 tests/scenarios/*.ini $(DESTDIR)$(PREFIX)/share/drillhil/scenarios/
+	install -d $(DESTDIR)$(PREFIX)/share/drillhil/scenarios/faults
+	install -m 644 tests/scenarios/faults/*.ini $(DESTDIR)$(PREFIX)/share/drillhil/scenarios/faults/
 	install -m 755 tests/harness/vcan-run $(DESTDIR)$(PREFIX)/bin/drillhil-vcan-run
 	install -m 644 README.md docs/*.md $(DESTDIR)$(PREFIX)/share/doc/drillhil/
 

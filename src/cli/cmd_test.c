@@ -237,13 +237,9 @@ static int print_controllers(const test_case *cases, size_t n, const test_option
 }
 
 /* --list: NAME PATH of each stock scenario, in the order of their file names. */
-static int list_scenarios(void)
+/* The scenarios of dir, NAME PATH a line, in name order (files that do not load are not named). */
+static int list_dir(const char *dir)
 {
-    char dir[4096], err[600];
-    if (tpl_scenario_dir(dir, sizeof dir, err, sizeof err) < 0) {
-        fprintf(stderr, PROG ": %s\n", err);
-        return 2;
-    }
     struct dirent **names;
     const int n = scandir(dir, &names, NULL, alphasort);
     if (n < 0) {
@@ -263,6 +259,20 @@ static int list_scenarios(void)
     }
     free(names);
     return 0;
+}
+
+/* The stock scenarios, then the fault catalogue's (DIR/faults). */
+static int list_scenarios(void)
+{
+    char dir[4096], err[600];
+    if (tpl_scenario_dir(dir, sizeof dir, err, sizeof err) < 0) {
+        fprintf(stderr, PROG ": %s\n", err);
+        return 2;
+    }
+    char faults[4096 + 8];
+    snprintf(faults, sizeof faults, "%s/faults", dir);
+    const int rc = list_dir(dir);
+    return rc != 0 ? rc : list_dir(faults);
 }
 
 /* Starts the controller (if any) and waits for its ready line. */

@@ -40,6 +40,8 @@ done
     fail "installed drillhil test --list: $(cat "$tmp/list.txt")"
 [ "$(grep -c "^[a-z-]* $tmp/root/usr/bin/../share/drillhil/scenarios/[a-z-]*\.ini\$" "$tmp/list.txt")" -eq \
     "$(ls "$here"/tests/scenarios/*.ini | wc -l)" ] || fail "--list does not name the installed scenarios: $(cat "$tmp/list.txt")"
+[ "$(grep -c "^fault-[a-z-]* $tmp/root/usr/bin/../share/drillhil/scenarios/faults/[a-z-]*\.ini\$" "$tmp/list.txt")" -eq \
+    "$(ls "$here"/tests/scenarios/faults/*.ini | wc -l)" ] || fail "--list does not name the installed fault scenarios: $(cat "$tmp/list.txt")"
 (cd "$tmp/elsewhere" && "$tmp/root/usr/bin/drillhil" test --print-controller --dbc "$tmp/root/usr/share/drillhil/drillstring.dbc" \
     "$tmp/root/usr/share/drillhil/scenarios/wob-step.ini") > "$tmp/ctl.txt" 2>&1 || fail "--print-controller: $(cat "$tmp/ctl.txt")"
 grep -q "^wob-step: $tmp/root/usr/bin/drive-fw --iface vcan0 .* --string well-b --pipe-od 0.1465 " "$tmp/ctl.txt" ||

@@ -37,8 +37,10 @@ rc=0; $D test --print-controller "$work/lumped.ini" >"$work/lumped.out" 2>&1 || 
 check "{string} on the 2-DOF plant: exit 2, the file named" \
     '[ $rc -eq 2 ] && grep -q "lumped.ini: \[scenario\] controller: {string}: " "$work/lumped.out"'
 $D test --list >"$work/list.out" 2>&1
-check "--list: the $stock stock scenarios of the tree" \
-    '[ "$(grep -c " .*/tests/scenarios/[a-z-]*\.ini$" "$work/list.out")" -eq $stock ] && grep -q "^wellb-offbottom " "$work/list.out"'
+check "--list: the $stock stock scenarios of the tree, then the fault catalogue's" \
+    '[ "$(grep -c " .*/tests/scenarios/[a-z-]*\.ini$" "$work/list.out")" -eq $stock ] && grep -q "^wellb-offbottom " "$work/list.out" &&
+     [ "$(grep -c " .*/tests/scenarios/faults/[a-z-]*\.ini$" "$work/list.out")" -eq "$(ls tests/scenarios/faults/*.ini | wc -l)" ] &&
+     grep -q "^fault-canopen-node-reset " "$work/list.out"'
 rc=0; $D test --list tests/scenarios/wob-step.ini >/dev/null 2>&1 || rc=$?
 check "--list with a scenario: exit 2" '[ $rc -eq 2 ]'
 [ $fails -eq 0 ] && echo "PASS" || { echo "$fails failed"; exit 1; }
