@@ -69,7 +69,8 @@ typedef enum {
 } com_phase;
 
 /* What a com_rx or com_process call found: a mask of these bits (0 = nothing). */
-#define COM_EV_BOOTED 0x01u   /* the node's boot-up arrived; the SDO sequence starts (again after a reset of the node: reboots) */
+#define COM_EV_BOOTED \
+    0x01u /* the node's boot-up arrived; the SDO sequence starts (again after a reset of the node: reboots) */
 #define COM_EV_STARTED 0x02u  /* configured; NMT start is among this call's frames */
 #define COM_EV_ENABLED 0x04u  /* statusword OPERATION ENABLED (first time or again after a fault) */
 #define COM_EV_FAULT 0x08u    /* statusword FAULT: the fault reset begins */
@@ -80,10 +81,10 @@ typedef enum {
 /* Why the master stopped. */
 typedef enum {
     COM_ERR_NONE,
-    COM_ERR_BOOT_TIMEOUT,   /* no boot-up within boot_timeout_us */
-    COM_ERR_SDO_TIMEOUT,    /* no SDO response within sdo_timeout_us (the master sent abort 0x05040000) */
-    COM_ERR_SDO_ABORT,      /* the node aborted a transfer (abort_code) */
-    COM_ERR_SDO_BAD_REPLY,  /* a response that does not answer the request */
+    COM_ERR_BOOT_TIMEOUT,  /* no boot-up within boot_timeout_us */
+    COM_ERR_SDO_TIMEOUT,   /* no SDO response within sdo_timeout_us (the master sent abort 0x05040000) */
+    COM_ERR_SDO_ABORT,     /* the node aborted a transfer (abort_code) */
+    COM_ERR_SDO_BAD_REPLY, /* a response that does not answer the request */
     COM_ERR_ENABLE_TIMEOUT /* OPERATION ENABLED not reached within enable_timeout_us */
 } com_error_kind;
 

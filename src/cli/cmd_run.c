@@ -396,7 +396,8 @@ int cmd_run(int argc, char **argv)
     drive internal;
     int rc = rig_open(&st.rig, &sc, &hc, st.opt.dbc_path, msg, sizeof msg);
     if (rc == 0 && st.opt.protocol == RUN_CIA402) {
-        rc = rig_use_cia402(&st.rig, &sc, &hc, (unsigned)st.opt.node_id, false, msg, sizeof msg); /* the I/O map stays for the observe bus */
+        rc = rig_use_cia402(&st.rig, &sc, &hc, (unsigned)st.opt.node_id, false, msg,
+                            sizeof msg); /* the I/O map stays for the observe bus */
     }
     if (rc == 0) {
         rc = control_open(&st.control, st.opt.control, &st.rig.db, &cfg, sc.plant.model, &st.rig.lp, st.rig.plant, msg,

@@ -95,8 +95,7 @@ static int open_rig(rig *rg, const test_case *t, const test_options *o, char *ms
 {
     int rc = rig_open(rg, &t->sc, &t->hc, o->dbc, msg, len);
     if (rc == 0 && t->scn.protocol == SCN_PROTOCOL_CIA402) {
-        rc = rig_use_cia402(rg, &t->sc, &t->hc, (unsigned)t->scn.node_id, t->scn.clock == SCN_CLOCK_LOCKSTEP, msg,
-                            len);
+        rc = rig_use_cia402(rg, &t->sc, &t->hc, (unsigned)t->scn.node_id, t->scn.clock == SCN_CLOCK_LOCKSTEP, msg, len);
     }
     return rc;
 }

@@ -37,9 +37,9 @@ typedef struct {
     bd_port bus; /* the socket's, tapped for the conditions (tap_recv, tap_send) */
     ramp_state ramp[SCN_QTY_PLANT + PLANT_PARAM_COUNT]; /* the inputs, then per plant parameter */
     restore_state restore[SCN_MAX_EVENTS];
-    bus_fault faults; /* the bus's (sim/bus_fault.h), applied by the bus driver */
+    bus_fault faults;   /* the bus's (sim/bus_fault.h), applied by the bus driver */
     bus_driver *driver; /* the run's: the protocol's faults (a CANopen node's EMCY, reset) */
-    char *msg;        /* the run's message buffer, for the hooks */
+    char *msg;          /* the run's message buffer, for the hooks */
     size_t msg_len;
 } bench;
 

@@ -12,9 +12,8 @@
 #define RNG_SALT 0xD1B54A32D192ED03ull /* the second generator's seed from the first's */
 
 static const char *const kind_names[BF_KIND_COUNT] = {
-    "silence",      "drop",    "corrupt", "delay",          "duplicate",     "reorder",
-    "error_frames", "bus_off", "mute",    "encoder_frozen", "encoder_noise", "encoder_loss",
-    "rx_loss",
+    "silence", "drop", "corrupt",        "delay",         "duplicate",    "reorder", "error_frames",
+    "bus_off", "mute", "encoder_frozen", "encoder_noise", "encoder_loss", "rx_loss",
 };
 
 int bf_init(bus_fault *f, const bf_config *cfg)

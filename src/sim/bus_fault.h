@@ -83,10 +83,10 @@ typedef struct {
 } bf_request;
 
 typedef struct {
-    uint32_t fb_id;   /* the feedback message (TD_FB) */
-    uint32_t mute_id; /* BF_MUTE's message (BIT_STATE; a CANopen node's heartbeat) */
-    double period_s;  /* the command period: a delay in periods */
-    uint64_t seed;    /* the drop generator's (the others derive from it) */
+    uint32_t fb_id;                      /* the feedback message (TD_FB) */
+    uint32_t mute_id;                    /* BF_MUTE's message (BIT_STATE; a CANopen node's heartbeat) */
+    double period_s;                     /* the command period: a delay in periods */
+    uint64_t seed;                       /* the drop generator's (the others derive from it) */
     uint32_t rx_loss_id[BF_RX_LOSS_IDS]; /* BF_RX_LOSS's messages (a CANopen node's RPDOs); UINT32_MAX: none */
 } bf_config;
 

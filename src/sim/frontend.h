@@ -67,8 +67,8 @@ typedef struct {
 
 /* A fault of the protocol's own (frontend_fault). */
 typedef enum {
-    FE_FAULT_EMCY,  /* a CANopen node raises an emergency with an error code and enters FAULT */
-    FE_FAULT_RESET  /* a CANopen node resets as when its power is cycled: boot-up, defaults */
+    FE_FAULT_EMCY, /* a CANopen node raises an emergency with an error code and enters FAULT */
+    FE_FAULT_RESET /* a CANopen node resets as when its power is cycled: boot-up, defaults */
 } fe_fault_kind;
 
 typedef struct {
