@@ -5,9 +5,10 @@ the operator. AXIAL_STATE, decoded from the catalogue's layout: off bottom (the 
 no WOB and the string's and the BHA's buoyed weight on the hook; the auto-driller lowers the
 block, the bit tags bottom and the mean WOB over 20-30 s is its 100 kN setpoint, the hook
 carrying its off-bottom load minus the WOB; an EMU_CTRL WOB setpoint of 130 kN at 30 s moves
-the mean WOB over 50-65 s to it, the hook load down and the ROP up (the mean ROP from the depth
-drilled in each window: BIT_ROP samples a spiky ROP once a period and saturates at 204.75 m/h in
-the slip phases, so its mean over a window is not the rate the bit drilled)."""
+the mean WOB over 50-65 s to it, the hook load down and the ROP up (the rate drilled from
+BIT_Depth at each window's ends). BIT_ROP samples the spiky slip-phase ROP once a period; its
+range (1023.75 m/h, issue 25) holds those spikes at 130 kN (470 m/h), so its mean over each window
+is the rate drilled to 5 % (with the old 204.75 m/h it clipped: 35.3 m/h against 52.8 at 130 kN)."""
 import os
 import struct
 import sys
@@ -20,10 +21,10 @@ STEP_AT = 3000  # the EMU_CTRL of 130 kN before period 3000 (t = 30 s)
 
 
 def axial(data):
-    """AXIAL_STATE 0x202: BIT_WOB 0|18 (2 N), BIT_ROP 18|12 (0.05 m/h), BIT_Depth 30|20 (0.01 m),
+    """AXIAL_STATE 0x202: BIT_WOB 0|18 (2 N), BIT_ROP 18|12 (0.25 m/h), BIT_Depth 30|20 (0.01 m),
     HOOK_Load 50|14 (500 N), Intel."""
     raw = struct.unpack("<Q", data)[0]
-    return ((raw & 0x3FFFF) * 2.0, ((raw >> 18) & 0xFFF) * 0.05, ((raw >> 30) & 0xFFFFF) * 0.01,
+    return ((raw & 0x3FFFF) * 2.0, ((raw >> 18) & 0xFFF) * 0.25, ((raw >> 30) & 0xFFFFF) * 0.01,
             ((raw >> 50) & 0x3FFF) * 500.0)
 
 
@@ -78,7 +79,7 @@ print(f"off bottom: WOB max {max(r[1] for r in off):.0f} N, hook {hook_off / 1e3
 print(f"20-30 s: WOB {wob_a / 1e3:.2f} kN, hook {hook_a / 1e3:.2f} kN, ROP {rop_a:.2f} m/h, drilled {rate_a:.2f} m/h")
 print(f"50-65 s (130 kN asked at 30 s): WOB {wob_b / 1e3:.2f} kN, hook {hook_b / 1e3:.2f} kN, ROP {rop_b:.2f} m/h, "
       f"drilled {rate_b:.2f} m/h")
-print(f"depth {rows[0][3]:.2f} -> {rows[-1][3]:.2f} m")
+print(f"depth {rows[0][3]:.2f} -> {rows[-1][3]:.2f} m, BIT_ROP max {max(r[2] for r in rows):.2f} m/h")
 fails = []
 if max(r[1] for r in off) != 0.0 or not 550e3 < hook_off < 565e3:
     fails.append("off bottom: the WOB must be 0 and the hook carry about 557 kN")
@@ -88,6 +89,11 @@ if abs(wob_a - 100e3) > 3e3 or abs(hook_a - (hook_off - wob_a)) > 2e3:
     fails.append("20-30 s: the mean WOB must be 100 kN and the hook its off-bottom load minus the WOB")
 if abs(wob_b - 130e3) > 4e3 or not hook_b < hook_a - 20e3 or not rate_b > 1.2 * rate_a:
     fails.append("the EMU_CTRL setpoint of 130 kN did not move the WOB, the hook load and the ROP")
+for what, rop, rate in (("20-30 s", rop_a, rate_a), ("50-65 s", rop_b, rate_b)):
+    if abs(rop - rate) > 0.05 * rate:
+        fails.append(f"{what}: the mean BIT_ROP {rop:.2f} m/h is not the rate drilled {rate:.2f} m/h (5 %)")
+if max(r[2] for r in rows) >= 1023.75:
+    fails.append("BIT_ROP reached the top of its range (saturated)")
 if not rows[-1][3] > rows[0][3] + 0.2:
     fails.append("the depth did not grow")
 for m in fails:
