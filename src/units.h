@@ -31,4 +31,10 @@ static inline double units_rad_s(double rpm)
     return rpm * UNITS_PI / 30.0;
 }
 
+/** m/s -> m/h, the unit of ROP in every output (BIT_ROP, CSV columns, reports). */
+static inline double units_m_h(double v_m_s)
+{
+    return v_m_s * 3600.0;
+}
+
 #endif

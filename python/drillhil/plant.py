@@ -1,5 +1,6 @@
 """The plant and the SSI meter of libdrillhil: drillhil.Plant is `drillhil batch`'s plant, bit for bit."""
 import ctypes
+import math
 
 from ._lib import ENERGY_FIELDS, OUTPUT_FIELDS, Diag, Energy, Handle, Outputs, lib
 from .errors import ConfigError, DrillhilError
@@ -68,9 +69,13 @@ class Plant(Handle):
         return self.outputs()
 
     def outputs(self):
-        """The state after the last step as a dict (SI units: t_s, omega_bit_rad_s, torque_bit_nm, stuck, ...)."""
+        """The state after the last step as a dict (SI units: t_s, omega_bit_rad_s, torque_bit_nm, stuck, ...;
+        the names of `drillhil batch`'s CSV columns); hook_load_n only where a hook is modelled."""
         self._lib.dh_plant_outputs(self._h, ctypes.byref(self._y))
-        return {n: getattr(self._y, n) for n in OUTPUT_FIELDS}
+        out = {n: getattr(self._y, n) for n in OUTPUT_FIELDS}
+        if math.isnan(out["hook_load_n"]):  # no hook (libdrillhil 1.2): absent, as from the batch CSV
+            del out["hook_load_n"]
+        return out
 
     def energy(self):
         """Energy bookkeeping [J]: stored_j, work_in_j, dissipated_j, numerical_j, axial_work_j."""

@@ -12,6 +12,7 @@
 #include "config/hil.h"
 #include "config/preset.h"
 #include "plant/plant.h"
+#include "run/batch.h"
 #include "run/control.h"
 #include "sim/drive.h"
 #include "sim/iomap.h"
@@ -180,7 +181,7 @@ int dh_plant_outputs(const dh_plant *p, dh_outputs *out)
                         stuck_below(y->omega_bit_rad_s, p->sc.stuck_speed_rad_s) ? 1 : 0,
                         y->depth_m,
                         y->rop_m_s,
-                        y->hook_load_n};
+                        batch_hooked(&p->sc) ? y->hook_load_n : (double)NAN};
     return 0;
 }
 

@@ -39,7 +39,7 @@ extern "C" {
 /* The API's version: MAJOR changes when a program built against an older header may break
  * (the shared library's soname is libdrillhil.so.MAJOR); MINOR when functions are added. */
 #define DH_VERSION_MAJOR 1
-#define DH_VERSION_MINOR 1
+#define DH_VERSION_MINOR 2
 #define DH_VERSION_PATCH 0
 
 /** "MAJOR.MINOR.PATCH" of the library actually loaded (compare with the DH_VERSION_* built against). */
@@ -186,8 +186,9 @@ typedef struct dh_outputs {
     double torque_string_nm; /* just below the top: what a torque sub reads */
     double torque_bit_nm;
     double wob_n;
-    int stuck; /* 1 while |omega_bit| < sim.stuck_speed (since 1.1; 1.0: the bit law's stick flag) */
-    double depth_m, rop_m_s, hook_load_n; /* axial models (rgd2dof, rgdwave); 0 otherwise */
+    int stuck;               /* 1 while |omega_bit| < sim.stuck_speed (since 1.1; 1.0: the bit law's stick flag) */
+    double depth_m, rop_m_s; /* axial models (rgd2dof, rgdwave); 0 otherwise */
+    double hook_load_n;      /* where a hook is modelled (hook.mode = driller); NaN elsewhere (since 1.2; 1.1 said 0) */
 } dh_outputs;
 
 /** Energy bookkeeping since the start [J]. */

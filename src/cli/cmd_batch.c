@@ -21,6 +21,7 @@
 #include "run/batch.h"
 #include "run/replay.h"
 #include "sim/stuck.h"
+#include "units.h"
 
 static void batch_usage(FILE *out)
 {
@@ -36,10 +37,11 @@ static void batch_usage(FILE *out)
             "  --dbc FILE      catalog for a trace (default dbc/drillstring.dbc, or the installed one)\n"
             "  --set K=V       one override, repeatable, applied after --config\n"
             "  --duration S    same as --set sim.duration=S (applied last)\n"
-            "  --csv FILE|-    write t,phi_top,phi_bit,omega_top,omega_bit,torque_motor,\n"
-            "                  torque_string,torque_bit,wob,stuck after every step (SI units;\n"
-            "                  stuck: 1 while |omega_bit| < sim.stuck_speed);\n"
-            "                  the axial models (rgd2dof, rgdwave) add depth,rop,hook_load\n"
+            "  --csv FILE|-    write t_s,phi_top_rad,phi_bit_rad,omega_top_rad_s,omega_bit_rad_s,\n"
+            "                  torque_motor_nm,torque_string_nm,torque_bit_nm,wob_n,stuck after\n"
+            "                  every step (each name ends in its unit; stuck: 1 while |omega_bit|\n"
+            "                  < sim.stuck_speed); the axial models (rgd2dof, rgdwave) add\n"
+            "                  depth_m,rop_m_h, and hook_load_n where hook.mode = driller\n"
             "A progress bar is drawn on a terminal stderr for runs longer than 2e6 steps.\n"
             "Prints a summary line: max/min top and bit speeds, the final and largest SSI (n/a\n"
             "until sim.ssi_window is full), the share of steps stuck and the longest time stuck.\n"
@@ -51,7 +53,8 @@ typedef struct csv_ctx {
     FILE *csv;        /* stdout, or file.f */
     cli_file_tx file; /* --csv FILE: written whole, renamed over FILE when the run succeeded */
     int progress;
-    int axial;                /* batch_axial: the depth, ROP and hook load columns */
+    int axial;                /* batch_axial: the depth and ROP columns */
+    int hooked;               /* batch_hooked: the hook load column */
     double stuck_speed_rad_s; /* sim.stuck_speed: the stuck column (sim/stuck.h) */
     uint64_t next_tick;
     int err; /* -errno of the failed open or row write */
@@ -67,8 +70,10 @@ static int open_csv(csv_ctx *c)
         return -1;
     }
     c->csv = to_stdout ? stdout : c->file.f;
-    fprintf(c->csv, "t,phi_top,phi_bit,omega_top,omega_bit,torque_motor,torque_string,torque_bit,wob,stuck%s\n",
-            c->axial ? ",depth,rop,hook_load" : "");
+    fprintf(c->csv,
+            "t_s,phi_top_rad,phi_bit_rad,omega_top_rad_s,omega_bit_rad_s,torque_motor_nm,torque_string_nm,"
+            "torque_bit_nm,wob_n,stuck%s%s\n",
+            c->axial ? ",depth_m,rop_m_h" : "", c->hooked ? ",hook_load_n" : "");
     return 0;
 }
 
@@ -104,8 +109,8 @@ static int on_row(void *ctx, const plant_outputs *y, uint64_t step, uint64_t ste
         (fprintf(c->csv, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d", y->t_s, y->phi_top_rad,
                  y->phi_bit_rad, y->omega_top_rad_s, y->omega_bit_rad_s, y->torque_motor_nm, y->torque_string_nm,
                  y->torque_bit_nm, y->wob_n, stuck_below(y->omega_bit_rad_s, c->stuck_speed_rad_s) ? 1 : 0) < 0 ||
-         (c->axial && fprintf(c->csv, ",%.17g,%.17g,%.17g", y->depth_m, y->rop_m_s, y->hook_load_n) < 0) ||
-         fputc('\n', c->csv) == EOF)) {
+         (c->axial && fprintf(c->csv, ",%.17g,%.17g", y->depth_m, units_m_h(y->rop_m_s)) < 0) ||
+         (c->hooked && fprintf(c->csv, ",%.17g", y->hook_load_n) < 0) || fputc('\n', c->csv) == EOF)) {
         c->err = -errno;
         fprintf(stderr, "drillhil batch: --csv %s: write failed: %s\n", c->path, cli_file_why(c->err));
         return 1;
@@ -175,7 +180,10 @@ int cmd_batch(int argc, char **argv)
         return 2;
     }
 
-    csv_ctx ctx = {.path = csv_path, .axial = batch_axial(&sc), .stuck_speed_rad_s = sc.stuck_speed_rad_s};
+    csv_ctx ctx = {.path = csv_path,
+                   .axial = batch_axial(&sc),
+                   .hooked = batch_hooked(&sc),
+                   .stuck_speed_rad_s = sc.stuck_speed_rad_s};
     ctx.progress = isatty(STDERR_FILENO) && batch_steps(&sc) > 2000000u;
     if (csv_path != NULL && open_csv(&ctx) < 0) {
         return 1;

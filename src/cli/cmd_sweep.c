@@ -449,7 +449,7 @@ static int run_point(const sweep *sw, size_t k, char *row, size_t len)
     }
     const int n = sw->n_laws > 1 ? snprintf(row, len, "%s,", fw_law_name(law)) : 0;
     snprintf(row + n, len - (size_t)n, "%.6g,%.6g,%.4f,%.2f,%.2f,%.4f,%.4f,%.1f", rpm, wob_kn, r.ssi, r.bit_rpm_min,
-             r.bit_rpm_max, r.stuck_fraction, r.rop_mean_m_s * 3600.0, r.torque_mean_nm);
+             r.bit_rpm_max, r.stuck_fraction, units_m_h(r.rop_mean_m_s), r.torque_mean_nm);
     return 0;
 }
 

@@ -335,12 +335,22 @@ static int write_whole(int dir_fd, const char *dir, const char *name, void (*bod
     return commit_out(&out, msg, msg_len);
 }
 
+/* The unit that ends each trace.csv column's name (docs/traces.md, "Units"): a scenario's signal
+ * name, whose unit the scenario language implies (N.m, N), or that already says it (bit_rpm); ""
+ * for a ratio, a flag or a state. */
+static const char *const csv_unit[SCN_SIG_COUNT] = {
+    [SCN_SIG_TORQUE_MOTOR] = "_nm",
+    [SCN_SIG_TORQUE_STRING] = "_nm",
+    [SCN_SIG_TORQUE_BIT] = "_nm",
+    [SCN_SIG_WOB] = "_n",
+};
+
 static void csv_body(FILE *f, const void *ctx)
 {
     const vrd_record *rec = ctx;
-    fputs("t", f);
+    fputs("t_s", f);
     for (size_t k = 0; k < SCN_SIG_COUNT; k++) {
-        fprintf(f, ",%s", scn_signal_name((scn_signal)k));
+        fprintf(f, ",%s%s", scn_signal_name((scn_signal)k), csv_unit[k] ? csv_unit[k] : "");
     }
     fputc('\n', f);
     for (size_t i = 0; i < rec->n; i++) {
@@ -364,7 +374,7 @@ int tr_write_csv(int dir_fd, const char *dir, const vrd_record *rec, char *msg, 
 static void events_body(FILE *f, const void *ctx)
 {
     const tr_outcome *o = ctx;
-    fputs("event,trigger,n,t\n", f);
+    fputs("event,trigger,n,t_s\n", f);
     for (size_t i = 0; i < o->scn->n_events; i++) {
         const scn_event *e = &o->scn->events[i];
         const trg_fires *fired = &o->fired[i];

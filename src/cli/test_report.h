@@ -94,15 +94,16 @@ int tr_write_junit(const char *path, const tr_outcome *o, size_t n, char *msg, s
 
 /**
  * DIR/trace.csv (dir_fd: the directory DIR, named so in messages): the recorded columns as
- * CSV, t,bit_rpm,top_rpm,... (scn_signal order); a value not available (the SSI before its
- * window is full) is an empty field. 0 or -errno.
+ * CSV, t_s,bit_rpm,top_rpm,torque_motor_nm,... (scn_signal order, each name ending in its
+ * unit, docs/traces.md "Units"); a value not available (the SSI before its window is full) is
+ * an empty field. 0 or -errno.
  */
 int tr_write_csv(int dir_fd, const char *dir, const vrd_record *rec, char *msg, size_t msg_len);
 
 /**
- * DIR/events.csv, the companion of trace.csv: event,trigger,n,t — one row per firing (trigger at
- * or when, n from 1, t the simulated time [s]), one row n = 0 with t empty for an event that
- * never fired. 0 or -errno.
+ * DIR/events.csv, the companion of trace.csv: event,trigger,n,t_s — one row per firing (trigger
+ * at or when, n from 1, t_s the simulated time [s]), one row n = 0 with t_s empty for an event
+ * that never fired. 0 or -errno.
  */
 int tr_write_events(int dir_fd, const char *dir, const tr_outcome *o, char *msg, size_t msg_len);
 

@@ -13,6 +13,11 @@ int batch_axial(const sim_config *sc)
     return plant_model_has(sc->plant.model, PLANT_CAP_AXIAL);
 }
 
+int batch_hooked(const sim_config *sc)
+{
+    return batch_axial(sc) && sc->plant.hook_mode == PLANT_HOOK_DRILLER;
+}
+
 uint64_t batch_steps(const sim_config *sc)
 {
     return (uint64_t)llround(sc->duration_s / sc->dt_s) + 1u;

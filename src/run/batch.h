@@ -60,9 +60,14 @@ void batch_tally_finish(batch_tally *t, const plant *p);
 
 typedef int (*batch_row_fn)(void *ctx, const plant_outputs *y, uint64_t step, uint64_t steps);
 
-/** Nonzero for a model with an axial degree of freedom (rgd2dof, rgdwave): its depth, ROP and
- * hook load are outputs (plant_outputs), a batch CSV has their columns. */
+/** Nonzero for a model with an axial degree of freedom (rgd2dof, rgdwave): its depth and ROP
+ * are outputs (plant_outputs), a batch CSV has their columns. */
 int batch_axial(const sim_config *sc);
+
+/** Nonzero when sc models a hook (an axial model with hook.mode = driller): only then is
+ * plant_outputs.hook_load_n a hook load (elsewhere 0, not a measurement), and only then does a
+ * batch CSV have a hook_load_n column (docs/traces.md, "Units"). */
+int batch_hooked(const sim_config *sc);
 
 /** Number of steps of a run. */
 uint64_t batch_steps(const sim_config *sc);

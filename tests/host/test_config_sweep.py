@@ -62,11 +62,11 @@ def not_finite(text):
 
 
 def csv_speeds_beyond(path):
-    """The first speed in the CSV beyond the bound (columns omega_top, omega_bit), or None."""
+    """The first speed in the CSV beyond the bound (columns omega_top_rad_s, omega_bit_rad_s), or None."""
     try:
         with open(path) as f:
             header = f.readline().strip().split(",")
-            cols = [header.index(c) for c in ("omega_top", "omega_bit") if c in header]
+            cols = [header.index(c) for c in ("omega_top_rad_s", "omega_bit_rad_s") if c in header]
             for line in f:
                 fields = line.split(",")
                 for c in cols:

@@ -43,7 +43,7 @@ def metrics(rows):
 
 
 def read(path):
-    cols = ("t", "omega_top", "omega_bit", "torque_motor")
+    cols = ("t_s", "omega_top_rad_s", "omega_bit_rad_s", "torque_motor_nm")
     with open(path) as f:
         return [tuple(float(x[c]) for c in cols) for x in csv.DictReader(f)]
 

@@ -5,7 +5,7 @@ along the string, the stiff PI every 10 ms on a 1 s filtered setpoint, as their 
 torsionalWaveStep define it (one wave speed sqrt(Gp/rho) in both sections, the damping term
 dt * kt * 2 w applied once more times dt, cells at linspace nodes, g = 9.81, no torque limit).
 
-    wellb_peer.py [--duration S] [--rpm N] [--mu MU] [--ratio R]  ->  CSV t,omega_top,omega_bit,torque_motor
+    wellb_peer.py [--duration S] [--rpm N] [--mu MU] [--ratio R]  ->  CSV t_s,omega_top_rad_s,omega_bit_rad_s,torque_motor_nm
 """
 import argparse
 import math
@@ -96,7 +96,7 @@ def main():
     ap.add_argument("--ratio", type=float, default=0.65)
     a = ap.parse_args()
     out = sys.stdout
-    out.write("t,omega_top,omega_bit,torque_motor\n")
+    out.write("t_s,omega_top_rad_s,omega_bit_rad_s,torque_motor_nm\n")
     for r in run(wellb(mu=a.mu, ratio=a.ratio), a.duration, a.rpm):
         out.write("%.2f,%.9g,%.9g,%.9g\n" % r)
 

@@ -41,7 +41,7 @@ def crc_ok(ident, data):  # CRC-8/SAE-J1850 over the ID (low byte first) and dat
 
 def col(name, c, t0, t1):
     rows = csv.DictReader(open(os.path.join(OUT, "fault-" + name, "trace.csv")))
-    return [float(x[c]) for x in rows if t0 < float(x["t"]) < t1]
+    return [float(x[c]) for x in rows if t0 < float(x["t_s"]) < t1]
 
 
 def drop():
@@ -116,17 +116,17 @@ def encoder_loss():
 
 
 def torque_limit():
-    assert max(abs(v) for v in col("torque-limit", "torque_motor", 3.005, 4.5)) <= 8000, "beyond the limit"
-    assert max(abs(v) for v in col("torque-limit", "torque_motor", 0, 3.0)) > 8000, "never above"
+    assert max(abs(v) for v in col("torque-limit", "torque_motor_nm", 3.005, 4.5)) <= 8000, "beyond the limit"
+    assert max(abs(v) for v in col("torque-limit", "torque_motor_nm", 0, 3.0)) > 8000, "never above"
 
 
 def derate():
-    assert max(abs(v) for v in col("derate", "torque_motor", 4.0, 4.5)) <= 6000, "beyond the derated limit"
+    assert max(abs(v) for v in col("derate", "torque_motor_nm", 4.0, 4.5)) <= 6000, "beyond the derated limit"
 
 
 def vfd_trip():
-    assert max(col("vfd-trip", "torque_motor", 3.005, 3.5)) == 0.0, "torque during the trip"
-    assert max(col("vfd-trip", "torque_motor", 3.6, 6.0)) > 1000, "no torque after"
+    assert max(col("vfd-trip", "torque_motor_nm", 3.005, 3.5)) == 0.0, "torque during the trip"
+    assert max(col("vfd-trip", "torque_motor_nm", 3.6, 6.0)) > 1000, "no torque after"
 
 
 def mean(v):
@@ -134,7 +134,7 @@ def mean(v):
 
 
 def formation():  # the bit's friction x 1.4: its torque follows
-    before, after = mean(col("formation", "torque_bit", 2.5, 3.0)), mean(col("formation", "torque_bit", 4.5, 6.0))
+    before, after = mean(col("formation", "torque_bit_nm", 2.5, 3.0)), mean(col("formation", "torque_bit_nm", 4.5, 6.0))
     assert after > 1.3 * before, f"bit torque {before:.0f} -> {after:.0f} N.m"
 
 
@@ -143,7 +143,7 @@ def bit_stuck():
 
 
 def pack_off():
-    assert mean(col("pack-off", "torque_motor", 3.5, 6.0)) > 24000, "no torque added"
+    assert mean(col("pack-off", "torque_motor_nm", 3.5, 6.0)) > 24000, "no torque added"
 
 
 def twist_off():

@@ -14,7 +14,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 "$D" presets | awk '{ c = length($1) + match(substr($0, length($1) + 1), /[^ ]/); if (NR > 1 && c != col) bad = 1; col = c } END { exit bad }' || fail "presets: the summaries do not line up"
 
 "$D" batch --preset seed-lab --csv "$tmp/seed.csv" 2>"$tmp/summary"
-[ "$(head -1 "$tmp/seed.csv")" = "t,phi_top,phi_bit,omega_top,omega_bit,torque_motor,torque_string,torque_bit,wob,stuck" ] || fail "CSV header"
+[ "$(head -1 "$tmp/seed.csv")" = "t_s,phi_top_rad,phi_bit_rad,omega_top_rad_s,omega_bit_rad_s,torque_motor_nm,torque_string_nm,torque_bit_nm,wob_n,stuck" ] || fail "CSV header"
 [ "$(($(wc -l <"$tmp/seed.csv") - 1))" -eq 2401 ] || fail "seed-lab rows"
 grep -q 'top -0.3654..0.3578 rad/s, bit -0.0630..0.0641 rad/s' "$tmp/summary" || fail "case 5 summary: $(cat "$tmp/summary")"
 

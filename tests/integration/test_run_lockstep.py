@@ -70,7 +70,7 @@ res = subprocess.run([os.path.join(os.environ.get("BUILD", "build"), "drillhil")
                       "--csv", replay], capture_output=True, text=True)
 if res.returncode != 0:
     fail(f"batch replay exit {res.returncode}: {res.stderr}")
-by_ms = {round(float(r["t"]) * 1000): r for r in csv.DictReader(open(replay))}
+by_ms = {round(float(r["t_s"]) * 1000): r for r in csv.DictReader(open(replay))}
 rpm = 30 / math.pi
 compared = 0
 for line in trace1:
@@ -86,14 +86,14 @@ for line in trace1:
     if ident == "181":  # TD_Speed 0.01 rpm, TD_Torque 0.001 N.m: within half an LSB
         speed = struct.unpack_from("<h", raw, 2)[0] * 0.01
         torque = struct.unpack_from("<i", raw, 4)[0] * 0.001
-        if abs(speed - float(row["omega_top"]) * rpm) > 0.005 + 1e-9 or \
-                abs(torque - float(row["torque_string"])) > 0.0005 + 1e-9:
-            fail(f"t={t_ms} ms: TD_FB {speed} rpm {torque} N.m vs replay {float(row['omega_top']) * rpm} rpm "
-                 f"{row['torque_string']} N.m")
+        if abs(speed - float(row["omega_top_rad_s"]) * rpm) > 0.005 + 1e-9 or \
+                abs(torque - float(row["torque_string_nm"])) > 0.0005 + 1e-9:
+            fail(f"t={t_ms} ms: TD_FB {speed} rpm {torque} N.m vs replay {float(row['omega_top_rad_s']) * rpm} rpm "
+                 f"{row['torque_string_nm']} N.m")
     else:  # BIT_Speed 0.05 rpm
         bit = struct.unpack_from("<h", raw, 0)[0] * 0.05
-        if abs(bit - float(row["omega_bit"]) * rpm) > 0.025 + 1e-9:
-            fail(f"t={t_ms} ms: BIT_Speed {bit} rpm vs replay {float(row['omega_bit']) * rpm} rpm")
+        if abs(bit - float(row["omega_bit_rad_s"]) * rpm) > 0.025 + 1e-9:
+            fail(f"t={t_ms} ms: BIT_Speed {bit} rpm vs replay {float(row['omega_bit_rad_s']) * rpm} rpm")
     compared += 1
 if compared != 2 * PERIODS:
     fail(f"compared {compared} frames with the replay, expected {2 * PERIODS}")

@@ -72,7 +72,7 @@ rows2 = list(csv.DictReader(open(f"{tmp}/out2/wellb-offbottom/trace.csv")))
 want2 = longest(rows2, lambda r: abs(float(r["bit_rpm"])) < 2.0 * rpm)
 assert abs(got2 - want2) < 1e-9 and got2 > got, (got2, want2, got)
 # the SSI: not available before the 20 s window is full
-early = [r["ssi"] for r in rows if float(r["t"]) < 19.995]
+early = [r["ssi"] for r in rows if float(r["t_s"]) < 19.995]
 assert early and all(s == "" for s in early), set(early)
 props = {}
 for c in ET.parse(f"{tmp}/wb.xml").getroot().iter("testcase"):

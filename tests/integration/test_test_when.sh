@@ -27,15 +27,15 @@ cmp -s "$tmp/out1/tag-on-speed/events.csv" "$tmp/out2/tag-on-speed/events.csv" |
 import csv, json, sys, xml.etree.ElementTree as ET
 d, t = sys.argv[1], float(sys.argv[2])
 rows = list(csv.DictReader(open(f"{d}/out1/tag-on-speed/events.csv")))
-assert rows == [{"event": "tag", "trigger": "when", "n": "1", "t": f"{t:.3f}"}], rows
+assert rows == [{"event": "tag", "trigger": "when", "n": "1", "t_s": f"{t:.3f}"}], rows
 trace = [{k: float(v) if v != "" else float("nan") for k, v in r.items()} for r in csv.DictReader(open(f"{d}/out1/tag-on-speed/trace.csv"))]
-dt = trace[1]["t"] - trace[0]["t"]
+dt = trace[1]["t_s"] - trace[0]["t_s"]
 # a ramp from the firing at t: the period from t still has the old WOB (as a ramp from `at` does)
-before = [r for r in trace if r["t"] <= t + dt + 1e-9]
-after = [r for r in trace if r["t"] > t + dt + 1e-9]
-assert all(r["wob"] == 0.0 for r in before), "the WOB moved before the firing"
-assert after[0]["wob"] > 0.0, ("the ramp does not start at the firing", after[0])
-held = [r for r in trace if t - 0.4 <= r["t"] <= t]
+before = [r for r in trace if r["t_s"] <= t + dt + 1e-9]
+after = [r for r in trace if r["t_s"] > t + dt + 1e-9]
+assert all(r["wob_n"] == 0.0 for r in before), "the WOB moved before the firing"
+assert after[0]["wob_n"] > 0.0, ("the ramp does not start at the firing", after[0])
+held = [r for r in trace if t - 0.4 <= r["t_s"] <= t]
 assert held and all(r["bit_rpm"] > 59.0 for r in held), ("fired without the bit above 60 rpm for 0.5 s", held)
 suite = ET.parse(f"{d}/j1.xml").getroot().find("testsuite")
 props = {p.get("name"): p.get("value") for p in suite.find("properties")}

@@ -11,13 +11,17 @@ COLUMNS = ("t_s", "phi_top_rad", "phi_bit_rad", "omega_top_rad_s", "omega_bit_ra
            "torque_string_nm", "torque_bit_nm", "wob_n", "stuck")
 
 
-def batch_rows(preset, sets):
-    argv = [DRILLHIL, "batch", "--preset", preset, "--duration", "10", "--csv", "-"]
+def batch_csv(preset, sets, duration="10"):
+    argv = [DRILLHIL, "batch", "--preset", preset, "--duration", duration, "--csv", "-"]
     for s in sets:
         argv += ["--set", s]
-    out = subprocess.run(argv, cwd=REPO, capture_output=True, text=True, check=True).stdout.splitlines()
-    assert out[0].startswith("t,phi_top,phi_bit,omega_top,omega_bit,torque_motor")
-    return [[float(x) for x in line.split(",")[:len(COLUMNS)]] for line in out[1:]]
+    return subprocess.run(argv, cwd=REPO, capture_output=True, text=True, check=True).stdout.splitlines()
+
+
+def batch_rows(preset, sets):
+    out = batch_csv(preset, sets)
+    assert out[0] == ",".join(COLUMNS), out[0]  # the CSV's columns are the outputs' names (docs/traces.md)
+    return [[float(x) for x in line.split(",")] for line in out[1:]]
 
 
 @pytest.mark.parametrize("preset,sets,step", [
@@ -52,3 +56,20 @@ def test_plant_refuses_a_bad_key_or_value():
     assert not_runtime.value.key == "plant.k" and "cannot change during a run" in str(not_runtime.value)
     p.set("plant.mu_static", 0.9)
     assert float(p.get("plant.mu_static")) == 0.9
+
+
+@pytest.mark.parametrize("preset,hooked", [("rgd-2dof", False), ("rgd-hook", True)])
+def test_axial_columns_and_the_hook_only_where_modelled(preset, hooked):
+    """depth_m, rop_m_h (the outputs' m/s times 3600) and, only on a hook, hook_load_n: absent elsewhere
+    (not 0), from the CSV and from Plant.outputs() alike."""
+    out = batch_csv(preset, [], duration="0.5")
+    names = out[0].split(",")
+    assert names == list(COLUMNS) + ["depth_m", "rop_m_h"] + (["hook_load_n"] if hooked else []), names
+    with drillhil.Plant(preset, set=["sim.duration=0.5"]) as p:
+        for k, line in enumerate(out[1:]):
+            row = dict(zip(names, (float(x) for x in line.split(","))))
+            y = p.step()
+            assert ("hook_load_n" in y) == hooked, y
+            assert row["rop_m_h"] == y["rop_m_s"] * 3600.0 and row["depth_m"] == y["depth_m"], (k, row, y)
+            if hooked:
+                assert row["hook_load_n"] == y["hook_load_n"] > 0.0, (k, row, y)
