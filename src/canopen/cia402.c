@@ -30,8 +30,8 @@ static const uint16_t state_bits[] = {
 static void statusword(const cia402 *d, co_objs *o)
 {
     o->statusword = (uint16_t)(state_bits[d->state] | SW_REMOTE | (d->target_reached ? SW_TARGET_REACHED : 0u) |
-                               (d->limited ? SW_INTERNAL_LIMIT : 0u) | (d->bit12 ? SW_MODE_BIT12 : 0u) |
-                               (d->bit13 ? SW_MODE_BIT13 : 0u));
+                               (d->limited || d->plant_limited ? SW_INTERNAL_LIMIT : 0u) |
+                               (d->bit12 ? SW_MODE_BIT12 : 0u) | (d->bit13 ? SW_MODE_BIT13 : 0u));
 }
 
 void cia402_init(cia402 *d, const cia402_config *cfg, co_objs *o)
@@ -454,7 +454,6 @@ static void pp_following(cia402 *d, co_objs *o)
     d->pp_following = held_for(&d->follow_s, lagging, d->pp_dt, o->following_ms);
     d->pp_dt = 0.0;
     d->bit13 = d->pp_following;
-    statusword(d, o);
 }
 
 void cia402_actuals(cia402 *d, co_objs *o, const loop_report *r)
@@ -469,7 +468,9 @@ void cia402_actuals(cia402 *d, co_objs *o, const loop_report *r)
     /* bounded so that the home shift (a difference of such counts and an I32) cannot overflow */
     d->raw_position = clamp_round(revs * inc, -4.0e18, 4.0e18);
     o->position = wrap_i32(d->raw_position + d->home_shift);
+    d->plant_limited = r->fb_status == LOOP_FB_LIMITED;
     pp_following(d, o);
+    statusword(d, o);
 }
 
 static void reaction_done(cia402 *d, co_objs *o)

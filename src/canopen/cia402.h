@@ -4,7 +4,9 @@
  * modes of operation, and the drive's actual values, on the dictionary (co_od.h).
  *
  * States and statusword (bits 0-3, 5, 6; bit 4 voltage enabled, bit 9 remote, bit 10
- * target reached, bit 11 internal limit active, i.e. the torque was clamped by 0x6072):
+ * target reached, bit 11 internal limit active: the torque was clamped by 0x6072, or the plant's
+ * top drive clipped it to its envelope in the period last reported, TD_FbStatus LIMITED on the
+ * DBC path, cia402_actuals):
  *   NOT READY TO SWITCH ON 0x00 -> SWITCH ON DISABLED 0x40 (at once)
  *   READY TO SWITCH ON 0x21, SWITCHED ON 0x23, OPERATION ENABLED 0x27,
  *   QUICK STOP ACTIVE 0x07, FAULT REACTION ACTIVE 0x0F, FAULT 0x08.
@@ -86,7 +88,8 @@ typedef struct {
     double ramp_rad_s;  /* PV and quick stop: the speed setpoint in force */
     double torque_pm;   /* PT: the torque setpoint in force [per mille] */
     double speed_rad_s; /* the last actual speed */
-    bool limited;       /* the torque was clamped this period */
+    bool limited;       /* the torque was clamped this period (0x6072, PP: 0x607D) */
+    bool plant_limited; /* the top drive's envelope clipped the command in the period last reported */
     bool target_reached;
     bool bit12, bit13;          /* the mode-specific statusword bits of this period */
     bool homed;                 /* homing attained (since the last start of a homing) */
@@ -131,7 +134,8 @@ void cia402_disable_voltage(cia402 *d, co_objs *o);
  */
 loop_command cia402_command(cia402 *d, co_objs *o, double elapsed_s);
 
-/** Takes the actual values of report into 0x6064, 0x606C, 0x6077. */
+/** Takes the actual values of report into 0x6064, 0x606C, 0x6077, and its fb_status LIMITED
+ * (the drive's envelope clipped the command) into statusword bit 11 until the next report. */
 void cia402_actuals(cia402 *d, co_objs *o, const loop_report *r);
 
 /** A period of the plant ended: a fault reaction is complete. */

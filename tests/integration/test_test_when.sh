@@ -48,8 +48,8 @@ v = json.load(open(f"{d}/v1.json"))
 e = v["events"]
 assert len(e) == 1 and e[0]["event"] == "tag" and e[0]["count"] == 1 and abs(e[0]["fired"][0] - t) < 1e-9, e
 assert v == json.load(open(f"{d}/v2.json")), "the values differ between the two runs"
-print(f"tag-on-speed: tag fired at {t} s in both runs (the bit above 60 rpm from {held[0]['t']} s), "
-      f"the WOB ramp from {after[0]['t']} s ({after[0]['wob']:.0f} N), checks from {t + 2.5} s")
+print(f"tag-on-speed: tag fired at {t} s in both runs (the bit above 60 rpm from {held[0]['t_s']} s), "
+      f"the WOB ramp from {after[0]['t_s']} s ({after[0]['wob_n']:.0f} N), checks from {t + 2.5} s")
 PY
 
 fw="{drive_fw} --iface {iface} --dbc {dbc} --law ztorque --speed-rpm {rpm} --setpoint bus --lockstep {string}"

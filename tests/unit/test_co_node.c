@@ -227,6 +227,30 @@ static void state_machine_walk_with_fault_and_reset(void **state)
     assert_int_equal(f->n.od.statusword & 0x6F, 0x40);
 }
 
+/* Bit 11 internal limit active also while the plant's top drive clips the command to its envelope
+ * (the report's LOOP_FB_LIMITED, TD_FbStatus LIMITED on the DBC path), in the period's TPDO1. */
+static void internal_limit_follows_the_drive_envelope(void **state)
+{
+    fixture *f = *state;
+    nmt(f, 0x01, ID);
+    period(f);
+    const uint16_t walk[] = {0x06, 0x07, 0x0F};
+    for (size_t i = 0; i < 3; i++) {
+        rpdo1(f, walk[i], 100);
+        period(f);
+    }
+    assert_int_equal(f->n.od.statusword & 0x086F, 0x27); /* enabled, 0x6072 clamps nothing */
+    f->r.fb_status = LOOP_FB_LIMITED;
+    period(f);
+    assert_int_equal(f->n.od.statusword & 0x086F, 0x0827);
+    const can_msg *tpdo1 = find(f, 0x180 + ID);
+    assert_int_not_equal(tpdo1->id, UINT32_MAX);
+    assert_int_equal(tpdo1->data[1] & 0x08, 0x08);
+    f->r.fb_status = LOOP_FB_OK;
+    period(f);
+    assert_int_equal(f->n.od.statusword & 0x086F, 0x27);
+}
+
 static void fault_reaction_ends_without_sync(void **state)
 {
     fixture *f = *state;
@@ -305,7 +329,7 @@ static void ramps_follow_time_not_syncs(void **state)
     fixture *f = *state;
     assert_int_equal(sdo_write(f, 0x6083, 0, 5000, 4), 0); /* 50 rpm/s: 0.5 rpm per 10 ms period */
     enable_velocity(f, 3, 6000);                           /* profile velocity towards 60 rpm */
-    for (int k = 0; k < 50; k++) { /* 0.5 s of realtime periods, ten SYNCs in each */
+    for (int k = 0; k < 50; k++) {                         /* 0.5 s of realtime periods, ten SYNCs in each */
         for (int s = 0; s < 10; s++) {
             rx(f, 0x080, 0, NULL);
         }
@@ -319,7 +343,7 @@ static void ramps_follow_time_not_syncs(void **state)
 static void quick_stop_ramp_follows_time(void **state)
 {
     fixture *f = *state;
-    enable_velocity(f, 9, 6000); /* CSV, 60 rpm */
+    enable_velocity(f, 9, 6000);                     /* CSV, 60 rpm */
     f->r.meas_speed_rad_s = 2.0 * 3.141592653589793; /* the shaft at 60 rpm */
     period(f);
     assert_int_equal(sdo_write(f, 0x6040, 0, 0x0B, 2), 0); /* quick stop: 0x6085 = 100 rpm/s */
@@ -416,7 +440,7 @@ static void profile_position_moves(void **state)
     turning_period(f, &angle);
     assert_int_equal(f->n.od.modes_display, 1);
     assert_int_equal(f->n.od.statusword & 0x1400, 0x0400); /* at the target in force: here */
-    static const uint16_t cws[] = {0x1F, 0x5F};             /* absolute, then relative */
+    static const uint16_t cws[] = {0x1F, 0x5F};            /* absolute, then relative */
     static const int32_t want[] = {16384, 32768};
     for (size_t m = 0; m < 2; m++) {
         assert_int_equal(sdo_write(f, 0x6040, 0, cws[m], 2), 0);
@@ -431,7 +455,8 @@ static void profile_position_moves(void **state)
             top = fmax(top, fabs(f->cmd.speed_rad_s));
         }
         assert_true(k > 95 && k < 130); /* 1 s of profile and the position loop's settling */
-        assert_true(top < 30.0 * (1.0 + 5.0 * 0.01) * 3.141592653589793 / 30.0 + 1e-9); /* + the loop on the last period's position */
+        assert_true(top < 30.0 * (1.0 + 5.0 * 0.01) * 3.141592653589793 / 30.0 +
+                        1e-9); /* + the loop on the last period's position */
         assert_true(abs(f->n.od.position - want[m]) <= 100);
     }
 }
@@ -497,7 +522,7 @@ static void profile_velocity_window_and_threshold(void **state)
     period(f);
     assert_int_equal(f->n.od.statusword & 0x1400, 0);
     period(f);
-    assert_int_equal(f->n.od.statusword & 0x1400, 0x1000); /* standing still for 20 ms */
+    assert_int_equal(f->n.od.statusword & 0x1400, 0x1000);   /* standing still for 20 ms */
     f->r.meas_speed_rad_s = 59.5 * 3.141592653589793 / 30.0; /* within 1 rpm (0x606D = 100) */
     period(f); /* the actual value is taken at its end, and seen from the next period on */
     for (int k = 0; k < 4; k++) {
@@ -559,7 +584,7 @@ static void halt_ramps_down_and_stays_enabled(void **state)
     }
     assert_true(f->cmd.speed_rad_s == 0.0);
     assert_int_equal(f->n.od.statusword & 0x6F, 0x27);
-    assert_true((f->n.od.statusword & 0x0400) != 0); /* target reached: stopped */
+    assert_true((f->n.od.statusword & 0x0400) != 0);       /* target reached: stopped */
     assert_int_equal(sdo_write(f, 0x6040, 0, 0x0F, 2), 0); /* halt released: the ramp resumes */
     period(f);
     assert_true(fabs(f->cmd.speed_rad_s * 30.0 / 3.141592653589793 - 10.0) < 1e-6);
@@ -709,6 +734,7 @@ int main(void)
         cmocka_unit_test_setup(boot_up_and_nmt_commands, setup),
         cmocka_unit_test_setup(heartbeat_producer_on_the_wall_clock, setup),
         cmocka_unit_test_setup(state_machine_walk_with_fault_and_reset, setup),
+        cmocka_unit_test_setup(internal_limit_follows_the_drive_envelope, setup),
         cmocka_unit_test_setup(fault_reaction_ends_without_sync, setup),
         cmocka_unit_test_setup(velocity_modes_and_actual_values, setup),
         cmocka_unit_test_setup(profile_torque_ramps_at_the_slope, setup),
