@@ -37,7 +37,8 @@ extern "C" {
 #endif
 
 /* The API's version: MAJOR changes when a program built against an older header may break
- * (the shared library's soname is libdrillhil.so.MAJOR); MINOR when functions are added. */
+ * (the shared library's soname is libdrillhil.so.MAJOR); MINOR when functions are added or an output
+ * says more than it did (1.2: dh_outputs.hook_load_n is NaN where no hook is modelled). */
 #define DH_VERSION_MAJOR 1
 #define DH_VERSION_MINOR 2
 #define DH_VERSION_PATCH 0
