@@ -18,8 +18,8 @@ import numpy as np
 
 def hf_rms(csv):
     d = np.genfromtxt(csv, delimiter=',', names=True)
-    m = d['t'] > d['t'][-1] - 20.0
-    w = d['omega_bit'][m]
+    m = d['t_s'] > d['t_s'][-1] - 20.0
+    w = d['omega_bit_rad_s'][m]
     hp = w - np.convolve(w, np.ones(51) / 51.0, mode='same')
     slip = (d['stuck'][m] == 0) & (w > 1.0)
     slip[:30] = slip[-30:] = False   # the moving average's edges

@@ -58,14 +58,14 @@ class Seed2dof:
 
 
 def drillhil_state(steps):
-    """phi_top, phi_bit, omega_top, omega_bit after steps steps of drillhil batch (it runs duration/h + 1)."""
+    """phi_top_rad, phi_bit_rad, omega_top_rad_s, omega_bit_rad_s after steps steps of drillhil batch (it runs duration/h + 1)."""
     drillhil = os.path.join(os.environ.get('BUILD', 'build'), 'drillhil')
     out = subprocess.run([drillhil, 'batch', '--preset', 'seed-lab', '--set', 'drive.source=torque',
                           '--set', 'drive.torque=%g' % TORQUE, '--duration', '%.2f' % ((steps - 1) * H), '--csv', '-'],
                          capture_output=True, text=True, check=True).stdout.splitlines()
     head = out[0].split(',')
     last = dict(zip(head, map(float, out[-1].split(','))))
-    return np.array([last['phi_top'], last['phi_bit'], last['omega_top'], last['omega_bit']])
+    return np.array([last['phi_top_rad'], last['phi_bit_rad'], last['omega_top_rad_s'], last['omega_bit_rad_s']])
 
 
 def main(argv):

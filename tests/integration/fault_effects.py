@@ -172,7 +172,7 @@ def canopen_rpdo_loss():
     codes = emcy_codes(r, 3.0, 3.5)
     assert codes and codes[0][1] == 0x8250 and codes[0][2] & 0x10, f"no RPDO timeout EMCY: {codes}"
     assert 3.05 < codes[0][0] < 3.2, f"the EMCY at {codes[0][0]}, not after the 100 ms deadline"
-    assert max(col("canopen-rpdo-loss", "torque_motor", 3.2, 3.5)) == 0.0, "torque while in FAULT"
+    assert max(col("canopen-rpdo-loss", "torque_motor_nm", 3.2, 3.5)) == 0.0, "torque while in FAULT"
 
 
 def canopen_emcy():
