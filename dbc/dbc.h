@@ -237,6 +237,9 @@ size_t dbc_value_format(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t 
 /** Name of a raw value in the signal's VAL_ table, or NULL. */
 const char *dbc_value_name(const dbc_signal *sig, int64_t raw);
 
+/** The raw value of a name in the signal's VAL_ table (exact match) into *raw: 0, or -ENOENT. */
+int dbc_value_of(const dbc_signal *sig, const char *name, int64_t *raw);
+
 /**
  * Raw bits of the signal from data[0..len-1]. *raw holds the bit pattern
  * (zero-extended; for signed integer signals use dbc_raw_to_signed).

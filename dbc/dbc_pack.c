@@ -102,6 +102,17 @@ const char *dbc_value_name(const dbc_signal *sig, int64_t raw)
     return NULL;
 }
 
+int dbc_value_of(const dbc_signal *sig, const char *name, int64_t *raw)
+{
+    for (size_t i = 0; sig != NULL && i < sig->n_values; i++) {
+        if (strcmp(sig->values[i].name, name) == 0) {
+            *raw = sig->values[i].value;
+            return 0;
+        }
+    }
+    return -ENOENT;
+}
+
 /* --- pack / unpack ------------------------------------------------------- */
 
 /* Data bit (8*byte + bit) that holds bit i (0 = LSB) of the signal's raw value. */

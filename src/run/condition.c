@@ -1,12 +1,14 @@
 /* condition.c - see condition.h. */
 #include "run/condition.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "sim/iomap.h"
 
@@ -76,6 +78,27 @@ static int number_unit(const char **p, double *v, char unit[COND_UNIT_MAX], cons
     return 0;
 }
 
+/* A value name (a letter or '_', then letters, digits, '_') at *p into name, *p moved past it;
+ * false (nothing taken) for anything else, a number included. */
+static bool value_name(const char **p, char name[COND_NAME_MAX])
+{
+    const char *q = *p;
+    if (!(isalpha((unsigned char)*q) || *q == '_')) {
+        return false;
+    }
+    size_t n = 0;
+    while (isalnum((unsigned char)q[n]) || q[n] == '_') {
+        n++;
+    }
+    if (n >= COND_NAME_MAX || (strncasecmp(q, "inf", 3) == 0 && n == 3) || (strncasecmp(q, "nan", 3) == 0 && n == 3)) {
+        return false; /* inf, nan: the number parser refuses them with its message */
+    }
+    memcpy(name, q, n);
+    name[n] = '\0';
+    *p = q + n;
+    return true;
+}
+
 /* `for DURATION` at *p (already past `for`), in s. */
 static int hold_time(const char **p, double *hold_s, char *why, size_t len)
 {
@@ -112,7 +135,7 @@ int cond_parse(cond_expr *e, const char *text, char *why, size_t len)
     }
     e->op = (cond_op)op;
     p = skip_blank(p + strlen(op_names[op]));
-    int rc = number_unit(&p, &e->value, e->unit, "the value", why, len);
+    int rc = value_name(&p, e->name) ? 0 : number_unit(&p, &e->value, e->unit, "the value", why, len);
     p = skip_blank(p);
     if (rc == 0 && is_for(p)) {
         p = skip_blank(p + 3);
@@ -187,12 +210,37 @@ static int bind_signal(cond *c, const cond_expr *e, const cond_columns *cols, co
     return 0;
 }
 
+/* The threshold of a value name: its raw value in the signal's table, scaled. */
+static int bind_name(cond *c, const cond_expr *e, char *why, size_t len)
+{
+    if (c->sig == NULL) {
+        return bad(why, len, -EINVAL, "%s: '%s' is not a number (a value name needs a DBC signal with a value table)",
+                   e->signal, e->name);
+    }
+    int64_t raw;
+    if (dbc_value_of(c->sig, e->name, &raw) == 0) {
+        c->threshold = (double)raw * c->sig->factor + c->sig->offset;
+        return 0;
+    }
+    char names[200] = "";
+    size_t used = 0;
+    for (size_t i = 0; i < c->sig->n_values && used < sizeof names; i++) {
+        const int w = snprintf(names + used, sizeof names - used, "%s%s", i > 0 ? " " : "", c->sig->values[i].name);
+        used += w > 0 ? (size_t)w : 0u;
+    }
+    return bad(why, len, -EINVAL, "%s: no value named '%s' (%s)", e->signal, e->name,
+               c->sig->n_values > 0 ? names : "the signal has no value table");
+}
+
 int cond_bind(cond *c, const cond_expr *e, const cond_columns *cols, const dbc_db *db, bool repeat, double holdoff_s,
               char *why, size_t len)
 {
     *c = (cond){.op = e->op, .hold_s = e->hold_s, .holdoff_s = holdoff_s, .repeat = repeat, .armed_s = -INFINITY};
     const char *unit = "";
     int rc = bind_signal(c, e, cols, db, &unit, why, len);
+    if (rc == 0 && e->name[0] != '\0') {
+        return bind_name(c, e, why, len);
+    }
     if (rc < 0 || e->unit[0] == '\0') {
         c->threshold = e->value;
         return rc;

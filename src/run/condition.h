@@ -9,7 +9,9 @@
  * caller's (cond_columns: the plant outputs as the trace's columns name them, their values
  * handed to cond_step). OP is one of < <= > >= == !=. VALUE is a number with an optional unit
  * (iomap_unit_convert's table: rpm, rad/s, N, kN, N.m, kN.m, s, ms, ...; blanks allowed between),
- * converted to the signal's own unit at cond_bind; without one it is in the signal's unit. `for`
+ * converted to the signal's own unit at cond_bind; without one it is in the signal's unit; or,
+ * for a DBC signal with a value table (VAL_), one of its names (TD_FB.TD_FbStatus == LIMITED:
+ * the name's raw value, scaled as the signal is). `for`
  * is how long the condition must hold, in s (default) or ms.
  *
  * At a period the condition is true when the signal's value compares true; a DBC signal no frame
@@ -22,7 +24,8 @@
  * cond_frame and cond_step allocate nothing and take constant time; all state is in cond.
  *
  * Errors (negative, why filled with one line naming the part of the text): -EINVAL syntax, an
- * operator, number or unit that is not one, a unit that does not convert to the signal's;
+ * operator, number or unit that is not one, a unit that does not convert to the signal's, a
+ * value name the signal's table does not have (the names listed) or on a column;
  * -ENOENT a signal that is neither a column nor in the DBC.
  */
 #ifndef DRILLHIL_RUN_CONDITION_H
@@ -46,6 +49,7 @@ typedef struct {
     cond_op op;
     double value;
     char unit[COND_UNIT_MAX]; /* "" = the signal's own */
+    char name[COND_NAME_MAX]; /* a value name of the signal's VAL_ table instead of a number; "" = none */
     double hold_s;            /* `for`: 0 = none */
 } cond_expr;
 

@@ -44,18 +44,6 @@ bool stim_is_e2e_field(const dbc_message *msg, const dbc_signal *sig)
     return probe[0] != 0 || (probe[1] & 0x0Fu) != 0;
 }
 
-/* The raw value of a value-table name (exact match), or -1 when the signal has none of that name. */
-static int value_by_name(const dbc_signal *sig, const char *text, int64_t *raw)
-{
-    for (size_t i = 0; i < sig->n_values; i++) {
-        if (strcmp(sig->values[i].name, text) == 0) {
-            *raw = sig->values[i].value;
-            return 0;
-        }
-    }
-    return -1;
-}
-
 /* A number with an optional unit, converted to the signal's unit, into *v. */
 static int number_with_unit(const dbc_signal *sig, const char *text, double *v, stim_diag *d, size_t index)
 {
@@ -89,7 +77,7 @@ static int number_with_unit(const dbc_signal *sig, const char *text, double *v, 
 static int parse_value(const dbc_signal *sig, const char *text, double *v, stim_diag *d, size_t index)
 {
     int64_t raw;
-    if (sig->value_type == DBC_VT_INT && value_by_name(sig, text, &raw) == 0) {
+    if (sig->value_type == DBC_VT_INT && dbc_value_of(sig, text, &raw) == 0) {
         *v = dbc_raw_to_physical(sig, (uint64_t)raw);
     } else {
         const int rc = number_with_unit(sig, text, v, d, index);

@@ -66,7 +66,6 @@ static void test_parse(void **state)
         {"bit_rpm", "expected an operator"},
         {"bit_rpm ~ 3", "expected an operator"},
         {"bit_rpm < ", "the value is not a finite number"},
-        {"bit_rpm < fast", "the value is not a finite number"},
         {"bit_rpm < inf", "the value is not a finite number"},
         {"bit_rpm < 3 for", "the hold is not a finite number"},
         {"bit_rpm < 3 for 2rpm", "the hold is a time"},
@@ -97,6 +96,12 @@ static void test_bind(void **state)
     assert_null(c.msg);
     assert_int_equal(c.column, 1);
     assert_true(c.threshold == 100000.0);
+    /* a value name of the signal's table: its raw value (TD_FbStatus LIMITED = 5) */
+    assert_int_equal(cond_parse(&e, "TD_FB.TD_FbStatus == LIMITED for 20ms", why, sizeof why), 0);
+    assert_string_equal(e.name, "LIMITED");
+    assert_true(e.hold_s == 0.02);
+    assert_int_equal(cond_bind(&c, &e, &cols, catalog(), false, 0.0, why, sizeof why), 0);
+    assert_true(c.threshold == 5.0);
     static const struct {
         const char *text;
         int rc;
@@ -109,6 +114,10 @@ static void test_bind(void **state)
         {"wob > 3rpm", -EINVAL, "'rpm' does not convert to the signal's unit 'N'"},
         {"ssi > 3kN", -EINVAL, "does not convert to the signal's unit '(none"},
         {"BIT_STATE.BIT_Speed < 3N.m", -EINVAL, "'N.m' does not convert to the signal's unit 'rpm'"},
+        {"TD_FB.TD_FbStatus == LIMTED", -EINVAL,
+         "TD_FB.TD_FbStatus: no value named 'LIMTED' (OK WATCHDOG E2E_REJECT STOPPED ENCODER_FAULT LIMITED)"},
+        {"BIT_STATE.BIT_Speed == FAST", -EINVAL, "no value named 'FAST' (the signal has no value table)"},
+        {"wob == HEAVY", -EINVAL, "wob: 'HEAVY' is not a number (a value name needs a DBC signal"},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         assert_int_equal(cond_parse(&e, bad[i].text, why, sizeof why), 0);
