@@ -5,6 +5,7 @@
 #   guest's vcan0 sees none of its frames);
 # - `--plan DIR --netns` prints one line per scenario; GNU parallel -j 2 runs them and
 #   `--merge DIR` joins their JUnit and values into the --jobs 1 run's (times aside);
+# - the stock set (tests/scenarios/*.ini) with --jobs 2 = with --jobs 1, traces and values too;
 # - bad uses are refused (exit 2, the option or FILE:LINE named).
 set -u
 cd "$(dirname "$0")/../.."
@@ -70,6 +71,26 @@ rc=0; $T --merge "$tmp/plan" --junit "$tmp/j3.xml" --values-out "$tmp/v3.json" >
 grep -q '^merged 3 files: 3 testsuites, ' "$tmp/m.txt" || fail "--merge said: $(cat "$tmp/m.txt")"
 same_junit "$tmp/j1.xml" "$tmp/j3.xml" || fail "merged JUnit"
 cmp -s "$tmp/v1.json" "$tmp/v3.json" || fail "merged values differ from --jobs 1's"
+
+# The stock set (issue 23's "Done when"), each scenario with the controller its file names: --jobs 2
+# gives the verdicts, traces, CSVs and values of --jobs 1 (wellb-offbottom XFAIL in both)
+stock=$(ls tests/scenarios/*.ini)
+rc1=0; $T --values-out "$tmp/sv1.json" --out "$tmp/so1" $stock > "$tmp/ss1.txt" 2>&1 || rc1=$?
+rc2=0; $T --jobs 2 --values-out "$tmp/sv2.json" --out "$tmp/so2" $stock > "$tmp/ss2.txt" 2>&1 || rc2=$?
+[ "$rc1" = 0 ] && [ "$rc2" = 0 ] || fail "stock set: exit $rc1 (--jobs 1), $rc2 (--jobs 2): $(tail -n 3 "$tmp/ss2.txt")"
+grep -q '^XFAIL wellb-offbottom ' "$tmp/ss2.txt" || fail "stock set --jobs 2: wellb-offbottom not XFAIL"
+diff "$tmp/ss1.txt" "$tmp/ss2.txt" || fail "stock set: --jobs 2 printed otherwise than --jobs 1"
+n=0
+for d in "$tmp"/so1/*/; do
+    name=$(basename "$d")
+    for f in trace.log trace.csv; do
+        cmp -s "$d$f" "$tmp/so2/$name/$f" || fail "stock $name/$f differs between --jobs 1 and 2"
+    done
+    n=$((n + 1))
+done
+[ "$n" = "$(echo "$stock" | wc -w)" ] || fail "stock set: $n scenario directories"
+cmp -s "$tmp/sv1.json" "$tmp/sv2.json" || fail "stock set: --values-out differs between --jobs 1 and 2"
+echo "stock set: $n scenarios, --jobs 2 = --jobs 1 (verdicts, traces, CSVs, values)"
 
 refused() { # $1 what must be said, the rest the command
     local want=$1 rc=0
