@@ -92,29 +92,15 @@ static int co_fault(void *state, const fe_fault *f, can_msg *out, size_t max)
     return -ENOTSUP;
 }
 
-static const fe_ops cia402_ops = {
-    .name = "cia402",
-    .consume = co_consume,
-    .frames_due = co_frames_due,
-    .final_frames = co_final_frames,
-    .tick = co_tick,
-    .filters = co_filters,
-    .period_s = co_period_s,
-    .saturated = co_saturated,
-    .fault = co_fault,
-};
-
-/* The same node with its supervision on simulated time: no wall-clock timers. */
-static const fe_ops cia402_sim_ops = {
-    .name = "cia402",
-    .consume = co_consume,
-    .frames_due = co_frames_due,
-    .final_frames = co_final_frames,
-    .filters = co_filters,
-    .period_s = co_period_s,
-    .saturated = co_saturated,
-    .fault = co_fault,
-};
+/* The node's ops, its supervision ticked by the wall clock (tick) or by each period (no tick). */
+#define CIA402_OPS(tick_op) \
+    { \
+        .name = "cia402", .consume = co_consume, .frames_due = co_frames_due, .final_frames = co_final_frames, \
+        .tick = (tick_op), .filters = co_filters, .period_s = co_period_s, .saturated = co_saturated, \
+        .fault = co_fault, \
+    }
+static const fe_ops cia402_ops = CIA402_OPS(co_tick);
+static const fe_ops cia402_sim_ops = CIA402_OPS(NULL);
 
 int frontend_cia402(frontend *fe, fe_cia402 *st, co_node_config cfg, double period_s, bool sim_supervision)
 {
