@@ -40,7 +40,7 @@ typedef struct plant_axial {
     int substeps; /* axial steps per internal step of the torsional wave */
     axial_section sec[PLANT_MAX_SECTIONS];
     plant_hook hook;        /* the block and the auto-driller (its k_ax unused) */
-    double w_string, w_bha; /* N, buoyed */
+    double w_string, w_bha; /* N, buoyed, on the hook at rest (in a deviated well their axial part: drag.h) */
     double work, numerical; /* J: the hook's, the upwind scheme's */
 } plant_axial;
 

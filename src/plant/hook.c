@@ -89,6 +89,11 @@ double plant_hook_stored(const plant_hook *k, double x)
 
 double plant_hook_driller(plant_hook *k, const plant_params *q, double setpoint_n, double seen_n, double h)
 {
+    if (q->hook_mode == PLANT_HOOK_SPEED) {
+        k->v_block = q->hook_block_speed;
+        k->z += k->v_block * h;
+        return k->v_block;
+    }
     const double e = setpoint_n - seen_n;
     const double vmax = q->hook_max_speed;
     const double cmd = q->hook_kp * e + q->hook_ki * k->integral;

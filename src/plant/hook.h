@@ -20,6 +20,9 @@
  * hook's -(W_s + F) v_block plus gravity on the string W_s v_block (the massless string moves
  * with the block) and on the BHA W_b x'.
  *
+ * Tripping (hook_mode PLANT_HOOK_SPEED): the same hook, the block moved at the constant
+ * hook_block_speed instead of the auto-driller's (pick-up < 0, slack-off > 0, down positive).
+ *
  * Buoyancy: weights are (rho - mud_density) / rho of the steel's (well.mud_density).
  * No allocation, no hidden state: the caller owns plant_hook.
  */
@@ -35,6 +38,12 @@ typedef struct plant_hook {
     double z, v_block; /* the block's travel down [m] and speed [m/s] */
     double integral;   /* the PI's integral of the WOB error [N.s] */
 } plant_hook;
+
+/** The BHA hangs on the hook (hook_mode driller or speed), not under the applied weight. */
+static inline int plant_hook_on(const plant_params *q)
+{
+    return q->hook_mode == PLANT_HOOK_DRILLER || q->hook_mode == PLANT_HOOK_SPEED;
+}
 
 /** The checks of the hook's parameters (hook_mode PLANT_HOOK_DRILLER): the pipe's geometry, then
  * plant_hook_validate_driller's. 0 or -EINVAL with diag. */
@@ -59,7 +68,8 @@ double plant_hook_load(const plant_hook *k, double x);
 double plant_hook_stored(const plant_hook *k, double x);
 
 /** The auto-driller's step h: the block's speed [m/s] from the PI on setpoint - seen_n (the WOB
- * the driller sees at the hook [N]), then its travel; returns the speed. */
+ * the driller sees at the hook [N]), or hook_block_speed in PLANT_HOOK_SPEED, then its travel;
+ * returns the speed. */
 double plant_hook_driller(plant_hook *k, const plant_params *q, double setpoint_n, double seen_n, double h);
 
 /** One step h of the auto-driller at the WOB setpoint [N] with the BHA at x at the step's start:

@@ -14,7 +14,7 @@
 static const char *const model_choices[] = {"seed2dof", "twodof", "lumped", "wave", "rgd2dof", "rgdwave", NULL};
 static const char *const integrator_choices[] = {"rk4", "symplectic", NULL};
 static const char *const side_force_choices[] = {"weight", "weight+tension", NULL};
-static const char *const hook_choices[] = {"weight", "driller", NULL};
+static const char *const hook_choices[] = {"weight", "driller", "speed", NULL};
 static const char *const td_torque_choices[] = {"string", "motor", NULL};
 _Static_assert(sizeof model_choices / sizeof model_choices[0] == PLANT_MODEL_COUNT + 1, "a name per model");
 _Static_assert(sizeof integrator_choices / sizeof integrator_choices[0] == PLANT_INTEGRATOR_COUNT + 1,
@@ -221,8 +221,9 @@ static const plant_param_info params[PLANT_PARAM_COUNT] = {
                                      "rgd2dof, rgdwave: how the BHA is held. weight: bit.wob applied at the BHA (no "
                                      "axial string). driller: the BHA hangs on the string (rgd2dof: an axial spring E "
                                      "A / L of the pipe; rgdwave: the axial wave; its buoyed weight on the hook) from "
-                                     "a block the auto-driller moves to hold bit.wob; the bit starts hook.height off "
-                                     "bottom (docs/model.md \"The hook\")."),
+                                     "a block the auto-driller moves to hold bit.wob; speed: the same hook, the block "
+                                     "moved at hook.block_speed (tripping: pick-up, slack-off); the bit starts "
+                                     "hook.height off bottom (docs/model.md \"The hook\")."),
     /* the hook: steel pipe (E = 2 G (1 + 0.3) = 200 GPa at G 77 GPa), the bit 0.25 m off bottom, an
      * auto-driller of about 5 s on rgd-hook's string (kp = 1 / (5 s k_ax), ki = k_ax kp^2 / 4:
      * critically damped on k_ax = E A / L = 3.5e5 N/m) lowering at up to 5 cm/s */
@@ -295,6 +296,10 @@ static const plant_param_info params[PLANT_PARAM_COUNT] = {
                                           "finite gear_stiffness)."),
     [PLANT_PARAM_TD_GEAR_DAMPING] = DBL_NEEDS("topdrive.gear_damping", "N.m.s/rad", td_gear_damping, 0.0, 0.0, BIG, 0,
                                               GEARBOX, "wave, rgdwave: the gearbox's damping while the teeth touch."),
+    [PLANT_PARAM_HOOK_BLOCK_SPEED] = DBL_NEEDS("hook.block_speed", "m/s", hook_block_speed, 0.0, -10.0, 10.0, 0,
+                                               PLANT_CAP_AXIAL,
+                                               "hook.mode = speed: the block's constant speed, down positive "
+                                               "(slack-off; < 0: pick-up; 0: the block held)."),
 };
 
 const plant_param_info *plant_param_info_get(plant_param param)

@@ -59,6 +59,7 @@ typedef struct plant_station {
 typedef enum plant_hook_mode {
     PLANT_HOOK_WEIGHT = 0, /* the constant applied weight W_0 = plant_input.wob_n at the BHA */
     PLANT_HOOK_DRILLER,    /* a hook on an axial string, its block moved by the auto-driller */
+    PLANT_HOOK_SPEED,      /* the same hook, its block moved at the constant hook_block_speed (tripping) */
     PLANT_HOOK_MODE_COUNT
 } plant_hook_mode;
 
@@ -168,6 +169,7 @@ typedef struct plant_params {
     double hook_kp;        /* m/s per N of WOB error */
     double hook_ki;        /* m/s per N.s of integrated WOB error */
     double hook_max_speed; /* m/s, the block's speed limit (both ways) */
+    double hook_block_speed; /* m/s, PLANT_HOOK_SPEED: the block's speed, down positive (< 0: picking up) */
     /* faults a run turns on (drillhil test's fault catalogue, docs/testing.md); the defaults change nothing */
     double torque_limit; /* N.m at the motor: the drive's available torque, |T_m| clamped to it (+inf: none) */
     double pack_off;     /* the friction along the string x this factor (wave with string friction; 1: none) */
@@ -263,6 +265,7 @@ typedef enum plant_param {
     PLANT_PARAM_TD_GEAR_STIFFNESS,
     PLANT_PARAM_TD_BACKLASH,
     PLANT_PARAM_TD_GEAR_DAMPING,
+    PLANT_PARAM_HOOK_BLOCK_SPEED,
     PLANT_PARAM_COUNT
 } plant_param;
 

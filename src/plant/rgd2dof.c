@@ -84,7 +84,7 @@ static const plant_top_law plant_top_imposed = {"imposed-speed", imposed_validat
 
 static int hooked(const plant_params *q)
 {
-    return q->hook_mode == PLANT_HOOK_DRILLER;
+    return plant_hook_on(q);
 }
 
 static int rgd2dof_validate(const plant_params *q, plant_diag *diag)

@@ -30,6 +30,7 @@
 #include <math.h>
 
 #include "plant/axial.h"
+#include "plant/drag.h"
 #include "plant/friction.h"
 #include "plant/plant_impl.h"
 #include "plant/rgd.h"
@@ -66,6 +67,8 @@ typedef struct wave_state {
     rgd_bit rgd;    /* the Richard-Germay-Detournay bit and the BHA's axial motion */
     int hooked;     /* rgdwave on the hook: the axial wave (its cells after the ring) */
     plant_axial ax; /* the axial string, the hook and the auto-driller */
+    int drag_on;    /* rgdwave on the hook in a deviated well: the wall's drag.h instead of rub() */
+    plant_drag drag;
     int kv_on;      /* internal damping in some section: every cell in kv, top down */
     plant_kv kv;
     double friction_wob; /* N: the WOB the friction levels were laid for (weight+tension) */
@@ -279,6 +282,7 @@ static void wave_substep(plant *p, double t, double h)
             ws->dissipated_j += rub(p, &ws->sec[s]);
         }
     }
+    ws->dissipated_j += ws->drag_on ? drag_step(&ws->drag, q, h) : 0.0;
 }
 
 /* Time, angles and speeds of the boundaries into the outputs. */
@@ -552,10 +556,11 @@ static void wave_cost(const plant_params *q, double dt_s, plant_cost *c)
     plant_section sec[WAVE_MAX_SECTIONS];
     (void)plant_string_sections(q, sec);
     int axial = 0;
-    if (plant_model_has(q->model, PLANT_CAP_AXIAL) && q->hook_mode == PLANT_HOOK_DRILLER) {
+    if (plant_model_has(q->model, PLANT_CAP_AXIAL) && plant_hook_on(q)) {
         n += 2 * (size_t)all;
         const double k = (double)plant_axial_substeps(q, sec, cells, ns, dt_s / (double)m);
-        c->work += (double)m * k * all;
+        n += drag_inclined(q) ? drag_doubles((size_t)all) : 0;
+        c->work += (double)m * (k + (double)drag_inclined(q)) * all;
         axial = k > 1.0;
     }
     c->bytes = sizeof(wave_state) + n * sizeof(double);
@@ -611,7 +616,7 @@ static void rgd_setup(plant *p, const plant_section *sec, const int *cells, doub
     const plant_params *q = &p->prm;
     wave_state *ws = wave_of(p);
     ws->rgd_on = plant_model_has(q->model, PLANT_CAP_AXIAL);
-    ws->hooked = ws->rgd_on && q->hook_mode == PLANT_HOOK_DRILLER;
+    ws->hooked = ws->rgd_on && plant_hook_on(q);
     if (ws->rgd_on) {
         const size_t cap = rgd_capacity(q, h);
         plant_rgd_history_init(&ws->rgd.hist, mem, mem + cap, mem + 2 * cap, cap);
@@ -619,6 +624,15 @@ static void rgd_setup(plant *p, const plant_section *sec, const int *cells, doub
     }
     if (ws->hooked) {
         plant_axial_setup(&ws->ax, q, sec, cells, ws->n_sections, h, mem);
+    }
+    ws->drag_on = ws->hooked && drag_inclined(q);
+    if (ws->drag_on) {
+        /* the wall's friction on both motions (drag.h), not rub()'s torsional levels */
+        drag_setup(&ws->drag, q, &ws->ax, sec, mem + 2 * (size_t)p->size);
+        for (int s = 0; s < ws->n_sections; s++) {
+            drag_bind(&ws->drag, s, ws->sec[s].d, ws->sec[s].u);
+        }
+        ws->friction = 0;
     }
 }
 
@@ -713,12 +727,8 @@ static int rgdwave_validate(const plant_params *q, plant_diag *diag)
 {
     static const plant_sign_rule mass = {PLANT_PARAM_BHA_MASS, 1};
     int rc = wave_validate(q, diag);
-    if (rc < 0 || (rc = plant_check_signs(q, &mass, 1, diag)) < 0 || q->hook_mode != PLANT_HOOK_DRILLER ||
+    if (rc < 0 || (rc = plant_check_signs(q, &mass, 1, diag)) < 0 || !plant_hook_on(q) ||
         (rc = plant_hook_validate_driller(q, diag)) < 0) {
-        return rc;
-    }
-    /* the axial wave has the vertical weight and no drag along the wall yet (issue 25 item 2) */
-    if ((rc = plant_survey_vertical_only(q, 1, diag)) < 0) {
         return rc;
     }
     /* the axial string's impedance and weight come from the steel's area */
@@ -773,7 +783,7 @@ static int rgdwave_check_dt(const plant_params *q, double dt_s, plant_diag *diag
         return plant_refuse_against(diag, -ERANGE, PLANT_PARAM_RGD_MIN_RPM, PLANT_PARAM_DT,
                                     PLANT_REASON_HISTORY_TOO_LONG, q->rgd_min_rpm, (double)RGD_MAX_SAMPLES);
     }
-    return q->hook_mode == PLANT_HOOK_DRILLER ? hook_check(q, diag) : 0;
+    return plant_hook_on(q) ? hook_check(q, diag) : 0;
 }
 
 const plant_model_desc plant_rgdwave_desc = {PLANT_CAP_AXIAL | PLANT_CAP_SECTIONS | PLANT_CAP_GEARBOX |
