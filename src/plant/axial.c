@@ -74,8 +74,11 @@ static double top_tension(const plant_axial *a)
     return 0.5 * t->z * (t->u[0] - t->d[0]);
 }
 
-/* One transport of h_a with the block at v_b and the bottom at v_bottom. */
-static void transport(plant_axial *a, double v_b, double v_bottom, double ha)
+/* One transport of h_a with the block at v_b and the bottom at v_bottom. The BHA took the weight
+ * of the invariant d_0 arriving at the step's start for the whole step (plant_axial_weight): what
+ * the wave gives the bottom beyond it as d_L changes over the substeps, Z_L (d_L - d_0) v_bottom
+ * h_a, is the coupling's loss, counted with the upwind scheme's. */
+static void transport(plant_axial *a, double v_b, double v_bottom, double d_0, double ha)
 {
     double d_in[PLANT_MAX_SECTIONS], u_in[PLANT_MAX_SECTIONS];
     const int last = a->n_sections - 1;
@@ -84,6 +87,7 @@ static void transport(plant_axial *a, double v_b, double v_bottom, double ha)
     d_in[0] = 2.0 * v_b - u0;
     a->work -= top->z * (u0 - v_b) * v_b * ha;
     u_in[last] = 2.0 * v_bottom - plant_axial_arriving(a);
+    a->numerical += plant_axial_z_bottom(a) * (plant_axial_arriving(a) - d_0) * v_bottom * ha;
     for (int s = 0; s < last; s++) {
         plant_transport_interface(a->sec[s].z, a->sec[s + 1].z, a->sec[s].d[a->sec[s].n - 1], a->sec[s + 1].u[0],
                                   &d_in[s + 1], &u_in[s]);
@@ -97,9 +101,9 @@ static void transport(plant_axial *a, double v_b, double v_bottom, double ha)
 void plant_axial_step(plant_axial *a, const plant_params *q, double setpoint_n, double v_bottom, double h)
 {
     const double v_b = plant_hook_driller(&a->hook, q, setpoint_n, -top_tension(a), h);
-    const double ha = h / (double)a->substeps;
+    const double ha = h / (double)a->substeps, d_0 = plant_axial_arriving(a);
     for (int k = 0; k < a->substeps; k++) {
-        transport(a, v_b, v_bottom, ha);
+        transport(a, v_b, v_bottom, d_0, ha);
     }
 }
 

@@ -406,6 +406,9 @@ static int validate_common(const plant_params *prm, double dt_s, plant_diag *dia
         return refuse_unsupported(prm, PLANT_PARAM_DAMPING_BETA, prm->damping_beta, diag);
     }
     if (!plant_model_has(prm->model, PLANT_CAP_AXIAL)) {
+        if (prm->hook_block_speed < 0.0 || prm->hook_block_speed > 0.0) {
+            return refuse_unsupported(prm, PLANT_PARAM_HOOK_BLOCK_SPEED, prm->hook_block_speed, diag);
+        }
         /* the formation change is the RGD bit's */
         if (isfinite(prm->rgd_step_depth)) {
             return refuse_unsupported(prm, PLANT_PARAM_RGD_STEP_DEPTH, prm->rgd_step_depth, diag);
@@ -578,7 +581,7 @@ static int format_model_reason(const plant_diag *d, const char *key, char *buf, 
         snprintf(buf, len,
                  "%s at %g deg is not supported by the %s model%s: its axial string hangs vertically (no axial "
                  "weight or drag along a deviated well)",
-                 key, d->value, model, d->other == PLANT_PARAM_HOOK_MODE ? " with hook.mode = driller" : "");
+                 key, d->value, model, d->other == PLANT_PARAM_HOOK_MODE ? " on the hook" : "");
     } else if (d->reason == PLANT_REASON_NOT_RUNTIME) {
         snprintf(buf, len, "%s cannot change during a run of the %s model (got %g)", key, model, d->value);
     } else if (d->reason == PLANT_REASON_DT_UNSTABLE) {

@@ -365,30 +365,31 @@ static void test_hook_refusals(void **state)
     assert_string_equal(msg, "hook.mode: unknown mode 7");
 }
 
-/* Until the axial strings have the axial weight and the drag of a deviated well, an inclined survey
- * on them is refused, naming the station (issue 25 item 2); a vertical one, or the torsional wave
- * with the weight applied, is accepted. */
+/* rgd2dof's axial spring has no axial weight or drag of a deviated well: an inclined survey on
+ * it is refused, naming the station (issue 25 item 2); a vertical one, the torsional wave with
+ * the weight applied, and the axial wave on the hook (drag.h) are accepted. */
 static void test_survey_refused_on_hook(void **state)
 {
     (void)state;
     const plant_station inclined[3] = {{0.0, 0.0, 0.0}, {500.0, 0.0, 0.0}, {1600.0, 60.0 * M_PI / 180.0, 0.0}};
-    const char *const hooks[2] = {"rgd-hook", "rgd-wave-hook"};
-    for (int k = 0; k < 2; k++) {
-        sim_config sc = ptu_preset(hooks[k]);
-        plant_diag d;
-        sc.plant.n_stations = 2;
-        memcpy(sc.plant.survey, inclined, sizeof inclined);
-        assert_int_equal(plant_validate(&sc.plant, sc.dt_s, &d), 0);
-        sc.plant.n_stations = 3;
-        assert_int_equal(plant_validate(&sc.plant, sc.dt_s, &d), -EINVAL);
-        assert_int_equal(d.param, PLANT_PARAM_SURVEY);
-        assert_int_equal(d.reason, PLANT_REASON_VERTICAL_ONLY);
-        assert_int_equal(d.index, 2);
-        char msg[256];
-        plant_diag_format(&d, msg, sizeof msg);
-        assert_non_null(strstr(msg, "well.survey station 3 at 60 deg is not supported"));
-    }
-    sim_config sc = ptu_preset("rgd-wave");
+    sim_config sc = ptu_preset("rgd-hook");
+    plant_diag d;
+    sc.plant.n_stations = 2;
+    memcpy(sc.plant.survey, inclined, sizeof inclined);
+    assert_int_equal(plant_validate(&sc.plant, sc.dt_s, &d), 0);
+    sc.plant.n_stations = 3;
+    assert_int_equal(plant_validate(&sc.plant, sc.dt_s, &d), -EINVAL);
+    assert_int_equal(d.param, PLANT_PARAM_SURVEY);
+    assert_int_equal(d.reason, PLANT_REASON_VERTICAL_ONLY);
+    assert_int_equal(d.index, 2);
+    char msg[256];
+    plant_diag_format(&d, msg, sizeof msg);
+    assert_non_null(strstr(msg, "well.survey station 3 at 60 deg is not supported"));
+    sc = ptu_preset("rgd-wave-hook");
+    sc.plant.n_stations = 3;
+    memcpy(sc.plant.survey, inclined, sizeof inclined);
+    assert_int_equal(plant_validate(&sc.plant, sc.dt_s, NULL), 0);
+    sc = ptu_preset("rgd-wave");
     sc.plant.n_stations = 3;
     memcpy(sc.plant.survey, inclined, sizeof inclined);
     assert_int_equal(plant_validate(&sc.plant, sc.dt_s, NULL), 0);
