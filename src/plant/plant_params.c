@@ -228,10 +228,10 @@ static const plant_param_info params[PLANT_PARAM_COUNT] = {
      * auto-driller of about 5 s on rgd-hook's string (kp = 1 / (5 s k_ax), ki = k_ax kp^2 / 4:
      * critically damped on k_ax = E A / L = 3.5e5 N/m) lowering at up to 5 cm/s */
     [PLANT_PARAM_YOUNG] = DBL("plant.young", "Pa", young, 200e9, 0.0, 1e12, OPEN,
-                              "Young's modulus E of the string (hook.mode = driller or speed): rgd2dof's spring E A / L, "
+                              "Young's modulus E of the string (on the hook): rgd2dof's spring E A / L, "
                               "rgdwave's axial wave speed sqrt(E / rho) and impedance A sqrt(E rho)."),
     [PLANT_PARAM_HOOK_HEIGHT] = DBL("hook.height", "m", hook_height, 0.25, 0.0, 1e3, 0,
-                                    "On the hook (hook.mode = driller or speed): the bit above the bottom at t = 0 (0: touching it)."),
+                                    "On the hook: the bit above the bottom at t = 0 (0: touching it)."),
     [PLANT_PARAM_HOOK_KP] = DBL("hook.kp", "m/s/N", hook_kp, 6e-7, 0.0, 1.0, 0,
                                 "Auto-driller: block speed per N of WOB error (setpoint bit.wob minus the WOB seen at "
                                 "the hook)."),

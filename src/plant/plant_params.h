@@ -169,7 +169,8 @@ typedef struct plant_params {
     double hook_kp;        /* m/s per N of WOB error */
     double hook_ki;        /* m/s per N.s of integrated WOB error */
     double hook_max_speed; /* m/s, the block's speed limit (both ways) */
-    double hook_block_speed; /* m/s, PLANT_HOOK_SPEED: the block's speed, down positive (< 0: picking up) */
+    /* m/s, PLANT_HOOK_SPEED: the block's speed, down positive (< 0: picking up) */
+    double hook_block_speed;
     /* faults a run turns on (drillhil test's fault catalogue, docs/testing.md); the defaults change nothing */
     double torque_limit; /* N.m at the motor: the drive's available torque, |T_m| clamped to it (+inf: none) */
     double pack_off;     /* the friction along the string x this factor (wave with string friction; 1: none) */

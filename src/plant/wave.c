@@ -68,9 +68,9 @@ typedef struct wave_state {
     int hooked;     /* rgdwave on the hook: the axial wave (its cells after the ring) */
     plant_axial ax; /* the axial string, the hook and the auto-driller */
     int drag_on;    /* rgdwave on the hook in a deviated well: the wall's drag.h instead of rub() */
-    plant_drag drag;
     int kv_on;      /* internal damping in some section: every cell in kv, top down */
     plant_kv kv;
+    plant_drag drag;
     double friction_wob; /* N: the WOB the friction levels were laid for (weight+tension) */
     int gear_on;         /* the gearbox's compliance: the motor turns apart from the top (topdrive.h) */
     td_gear gear;
