@@ -16,7 +16,7 @@ int drag_inclined(const plant_params *q)
 
 void drag_setup(plant_drag *g, const plant_params *q, plant_axial *a, const plant_section sec[], double *mem)
 {
-    const int ns = a->n_sections;
+    const int ns = a->n_sections < PLANT_MAX_SECTIONS ? (a->n_sections > 0 ? a->n_sections : 0) : PLANT_MAX_SECTIONS;
     double md_top[PLANT_MAX_SECTIONS], md = 0.0;
     for (int s = 0; s < ns; s++) {
         md_top[s] = md;
@@ -39,11 +39,11 @@ void drag_setup(plant_drag *g, const plant_params *q, plant_axial *a, const plan
                             .inv_r = sec[s].contact_radius > 0.0 ? 1.0 / sec[s].contact_radius : 0.0,
                             .z_ax = a->sec[s].z,
                             .vd = a->sec[s].d,
-                            .vu = a->sec[s].u,
-                            .t0 = mem,
-                            .a = mem + n,
-                            .b = mem + 2 * (size_t)n,
-                            .c = mem + 3 * (size_t)n};
+                            .vu = a->sec[s].u};
+        x->t0 = mem;
+        x->a = mem + n;
+        x->b = mem + 2 * (size_t)n;
+        x->c = mem + 3 * (size_t)n;
         mem += 4 * (size_t)n;
         for (int i = n - 1; i >= 0; i--) {
             const plant_hole h = plant_survey_at(q, md_top[s] + ((double)i + 0.5) * dx);
