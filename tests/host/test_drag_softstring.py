@@ -92,7 +92,9 @@ def model(work, tag, mud, block_speed, rpm, side_force="weight+tension"):
            str(DURATION), "--csv", path]
     for s in sets:
         cmd += ["--set", s]
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    run = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if run.returncode != 0:
+        sys.exit("FAIL: %s exited %d: %s" % (" ".join(cmd), run.returncode, run.stderr.strip()))
     with open(path) as f:
         rows = list(csv.reader(f))
     header, data = rows[0], np.array(rows[1:], dtype=float)
