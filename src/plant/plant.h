@@ -28,7 +28,10 @@
  *   PLANT_RGDWAVE   the wave string with the RGD bit at the bottom and the BHA's axial motion
  *                   under the applied weight: the bit starts at rest on a flat bottom. With
  *                   PLANT_HOOK_DRILLER the axial wave equation on the same cells instead, the
- *                   hook and its auto-driller at the top, the bit at rest hook_height off bottom.
+ *                   hook and its auto-driller at the top, the bit at rest hook_height off bottom;
+ *                   in an inclined survey the axial weight along the hole and the wall's drag
+ *                   on both motions (drag.h). PLANT_HOOK_SPEED (both models): the same hook, its
+ *                   block at the constant hook_block_speed (tripping).
  * All quantities are SI inside (rad, rad/s, N.m, N, s, J); plant_rpm() converts.
  *
  * Time step. The ODE models (seed2dof, twodof, lumped) accept any dt_s in plant_step up to the
