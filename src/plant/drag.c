@@ -7,11 +7,7 @@
 
 int drag_inclined(const plant_params *q)
 {
-    int on = 0;
-    for (int i = 0; i < q->n_stations; i++) {
-        on |= q->survey[i].inc > 0.0;
-    }
-    return on;
+    return plant_survey_vertical_only(q, 0, NULL) < 0;
 }
 
 void drag_setup(plant_drag *g, const plant_params *q, plant_axial *a, const plant_section sec[], double *mem)

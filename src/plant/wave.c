@@ -529,9 +529,9 @@ static int has_kv(const plant_params *q)
 
 /* The struct, then the down- and up-going invariants of every cell, then with friction along
  * the string its two levels per cell, then with internal damping its system (4 a cell), then
- * the RGD bit's ring (rgdwave), then on the hook the axial invariants (2 a cell). The work:
- * every cell at every internal step (twice with internal damping), on the hook again at every
- * axial substep. */
+ * the RGD bit's ring (rgdwave), then on the hook the axial invariants (2 a cell) and in a deviated
+ * well the drag's (4 a cell). The work: every cell at every internal step (twice with internal
+ * damping), on the hook again at every axial substep and in a deviated well once more (drag). */
 static void wave_cost(const plant_params *q, double dt_s, plant_cost *c)
 {
     int m = 1, cells[WAVE_MAX_SECTIONS];
@@ -610,7 +610,7 @@ static void wave_kv_setup(wave_state *ws, double h)
     plant_kv_factor(&ws->kv, h);
 }
 
-/* rgdwave: the bit's ring and on the hook the axial string, from mem on (wave_cost). */
+/* rgdwave: the bit's ring, on the hook the axial string and the drag, from mem on (wave_cost). */
 static void rgd_setup(plant *p, const plant_section *sec, const int *cells, double h, double *mem)
 {
     const plant_params *q = &p->prm;
