@@ -1,6 +1,8 @@
 /* batch.c - see batch.h. */
 #include "run/batch.h"
 
+#include "plant/hook.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -15,7 +17,7 @@ int batch_axial(const sim_config *sc)
 
 int batch_hooked(const sim_config *sc)
 {
-    return batch_axial(sc) && sc->plant.hook_mode == PLANT_HOOK_DRILLER;
+    return batch_axial(sc) && plant_hook_on(&sc->plant);
 }
 
 uint64_t batch_steps(const sim_config *sc)

@@ -64,7 +64,7 @@ typedef int (*batch_row_fn)(void *ctx, const plant_outputs *y, uint64_t step, ui
  * are outputs (plant_outputs), a batch CSV has their columns. */
 int batch_axial(const sim_config *sc);
 
-/** Nonzero when sc models a hook (an axial model with hook.mode = driller): only then is
+/** Nonzero when sc models a hook (an axial model with hook.mode = driller or speed): only then is
  * plant_outputs.hook_load_n a hook load (elsewhere 0, not a measurement), and only then does a
  * batch CSV have a hook_load_n column (docs/traces.md, "Units"). */
 int batch_hooked(const sim_config *sc);
