@@ -184,8 +184,9 @@ static const plant_param_info params[PLANT_PARAM_COUNT] = {
     [PLANT_PARAM_BHA_MASS] = DBL("plant.bha_mass", "kg", bha_mass, 12e3, 0.0, BIG, OPEN,
                                  "rgd2dof: axial inertia M of the BHA."),
     [PLANT_PARAM_RGD_A] = DBL("rgd.a", "m", rgd_a, 0.108, 0.0, 2.0, OPEN, "rgd2dof: bit radius a of the bit-rock law."),
-    [PLANT_PARAM_RGD_EPSILON] = DBL("rgd.epsilon", "Pa", rgd_epsilon, 60e6, 0.0, 1e10, OPEN,
-                                    "rgd2dof: intrinsic specific energy of the rock."),
+    [PLANT_PARAM_RGD_EPSILON] = DBL("rgd.epsilon", "Pa", rgd_epsilon, 60e6, 1e5, 1e10, 0,
+                                    "rgd2dof: intrinsic specific energy of the rock (from 0.1 MPa, below any rock: "
+                                    "less drills at rates without meaning, past what a double holds in m/h)."),
     [PLANT_PARAM_RGD_ZETA] = DBL("rgd.zeta", "1", rgd_zeta, 0.6, 0.0, 10.0, OPEN,
                                  "rgd2dof: ratio of the vertical to the horizontal cutting force."),
     [PLANT_PARAM_RGD_SIGMA] = DBL("rgd.sigma", "Pa", rgd_sigma, 60e6, 0.0, 1e10, 0,
