@@ -9,18 +9,16 @@
 #define ERR_FLAG 0x20000000u /* CAN_ERR_FLAG as candump writes it into the ID */
 #define EFF_MASK 0x1FFFFFFFu
 
+/* A hex digit's value, -1 for any other byte: one load per digit (decode parses every data digit). */
+static const signed char HEX[256] = {
+    ['0'] = 1,  ['1'] = 2,  ['2'] = 3,  ['3'] = 4,  ['4'] = 5,  ['5'] = 6,  ['6'] = 7,  ['7'] = 8,
+    ['8'] = 9,  ['9'] = 10, ['A'] = 11, ['B'] = 12, ['C'] = 13, ['D'] = 14, ['E'] = 15, ['F'] = 16,
+    ['a'] = 11, ['b'] = 12, ['c'] = 13, ['d'] = 14, ['e'] = 15, ['f'] = 16,
+}; /* value + 1: the table's zeros are the non-digits */
+
 static int hexval(char c)
 {
-    if (c >= '0' && c <= '9') {
-        return c - '0';
-    }
-    if (c >= 'A' && c <= 'F') {
-        return c - 'A' + 10;
-    }
-    if (c >= 'a' && c <= 'f') {
-        return c - 'a' + 10;
-    }
-    return -EINVAL;
+    return HEX[(unsigned char)c] - 1;
 }
 
 static bool is_blank(char c)
@@ -449,46 +447,29 @@ void can_log_reader_init(can_log_reader *r, FILE *fp, char *buf, size_t cap)
     r->line = 0;
 }
 
-/* The line's length in r->buf after one fgets() into a buffer filled with '\n' first: the data's
- * own newline is followed by fgets' NUL, the fill's first newline preceded by it (a NUL inside the
- * line, a parse error, keeps its place). *nl: it ended with a newline; SIZE_MAX: the buffer is full. */
-static size_t fgets_length(const can_log_reader *r, bool *nl)
-{
-    const char *q = memchr(r->buf, '\n', r->cap);
-    *nl = false;
-    if (q == NULL) {
-        return SIZE_MAX;
-    }
-    const size_t at = (size_t)(q - r->buf);
-    if (at + 1u < r->cap && r->buf[at + 1u] == '\0') {
-        *nl = true;
-        return at;
-    }
-    return at - 1u; /* no newline: the end of the file */
-}
-
 /* The rest of a line too long for the buffer, discarded. */
 static void skip_line(FILE *fp)
 {
     int c;
     do {
-        c = getc(fp);
+        c = getc_unlocked(fp);
     } while (c != EOF && c != '\n');
 }
 
-/* Read one line into r->buf (without '\n'): 1 line read, 0 end of file, < 0 error. One fgets()
- * per line, not a getc() per character. */
+/* Read one line into r->buf (without '\n'): 1 line read, 0 end of file, < 0 error. The bytes are
+ * taken from the stream's buffer with getc_unlocked (no lock, no call per byte, a NUL kept in its
+ * place for can_log_parse to refuse), not with fgets into a buffer filled first. */
 static int read_line(can_log_reader *r, can_log_diag *diag)
 {
     errno = 0;
-    memset(r->buf, '\n', r->cap);
-    const bool got = fgets(r->buf, (int)(r->cap > INT_MAX ? INT_MAX : r->cap), r->fp) != NULL;
-    bool nl = false;
-    size_t n = got ? fgets_length(r, &nl) : 0u;
+    size_t n = 0;
+    int c = EOF;
+    while (n < r->cap - 1u && (c = getc_unlocked(r->fp)) != EOF && c != '\n') {
+        r->buf[n++] = (char)c;
+    }
     bool toolong = false;
-    if (n == SIZE_MAX) { /* cap - 1 characters: the line fits when its newline (or the end) comes next */
-        n = r->cap - 1u;
-        const int c = getc(r->fp);
+    if (n == r->cap - 1u) { /* cap - 1 characters: the line fits when its newline (or the end) comes next */
+        c = getc_unlocked(r->fp);
         if (c != '\n' && c != EOF) {
             toolong = true; /* the next call starts at the next line */
             skip_line(r->fp);
@@ -500,7 +481,7 @@ static int read_line(can_log_reader *r, can_log_diag *diag)
         }
         return -EIO;
     }
-    if (!got) {
+    if (n == 0 && c == EOF) {
         return 0;
     }
     r->buf[n] = '\0';

@@ -45,39 +45,75 @@ int dbc_value_format_init(dbc_value_fmt *f, const dbc_signal *sig)
     return 0;
 }
 
-/* Digits of v (v >= 0) into the end of tmp; returns where they start. */
-static char *digits_of(unsigned long long v, char *end)
+/* The two digits of each number 0..99: one division by 100 per pair of digits. */
+static const char PAIRS[201] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+                               "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+                               "8081828384858687888990919293949596979899";
+
+#define TEXT_AT 64 /* where the text ends in fixed_text's scratch: room for d up to 60 */
+
+/* How many decimal digits v has (1 for 0). */
+static size_t digit_count(unsigned long long v)
 {
-    do {
-        *--end = (char)('0' + v % 10u);
-        v /= 10u;
-    } while (v != 0);
-    return end;
+    size_t n = 1;
+    for (; v >= 10000u; v /= 10000u) {
+        n += 4;
+    }
+    return n + (v >= 10u) + (v >= 100u) + (v >= 1000u);
 }
 
-/* v / 10^d with exactly d decimals (d <= 15). */
+/* v / 10^d with exactly d decimals, written backwards from end: returns the start. The point
+ * goes in between the digits as they are made (no move afterwards), two digits per division. */
+static char *fixed_back(unsigned long long v, int d, char *end)
+{
+    char *s = end;
+    int left = d;
+    for (; left >= 2; left -= 2) {
+        const unsigned r = (unsigned)(v % 100u);
+        v /= 100u;
+        s -= 2;
+        memcpy(s, &PAIRS[2u * r], 2);
+    }
+    if (left == 1) {
+        *--s = (char)('0' + v % 10u);
+        v /= 10u;
+    }
+    if (d > 0) {
+        *--s = '.';
+    }
+    for (; v >= 100u; v /= 100u) {
+        s -= 2;
+        memcpy(s, &PAIRS[2u * (unsigned)(v % 100u)], 2);
+    }
+    if (v >= 10u) {
+        s -= 2;
+        memcpy(s, &PAIRS[2u * (unsigned)v], 2);
+    } else {
+        *--s = (char)('0' + v);
+    }
+    return s;
+}
+
+/* The text of mag / 10^d (d <= 60), after a '-' when neg, into buf (size > 0), NUL-terminated;
+ * returns its length. Written in place from its end, its length counted first: no copy. */
 static size_t fixed_text(bool neg, unsigned long long mag, int d, char *buf, size_t size)
 {
-    char tmp[48];
-    char *end = tmp + sizeof tmp;
-    char *s = digits_of(mag, end);
-    while (end - s <= d) { /* at least one digit before the point */
-        *--s = '0';
+    const size_t digits = digit_count(mag) > (size_t)d + 1u ? digit_count(mag) : (size_t)d + 1u;
+    const size_t n = (size_t)neg + digits + (d > 0);
+    if (n < size) {
+        (void)fixed_back(mag, d, buf + n);
+        buf[0] = neg ? '-' : buf[0];
+        buf[n] = '\0';
+        return n;
     }
-    if (d > 0) { /* open the point: the integer digits move one place left */
-        size_t ilen = (size_t)(end - s) - (size_t)d;
-        memmove(s - 1, s, ilen);
-        s--;
-        s[ilen] = '.';
-    }
+    char tmp[TEXT_AT + 1];
+    char *s = fixed_back(mag, d, tmp + TEXT_AT);
     if (neg) {
         *--s = '-';
     }
-    size_t n = (size_t)(end - s);
-    n = n < size ? n : size - 1u;
-    memcpy(buf, s, n);
-    buf[n] = '\0';
-    return n;
+    memcpy(buf, s, size - 1u); /* truncated */
+    buf[size - 1u] = '\0';
+    return size - 1u;
 }
 
 /* raw * scale + bias without overflow, or false. */
@@ -92,7 +128,9 @@ static bool fixed_value(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t 
         return false;
     }
     long long lim = 4611686018427387903LL; /* 2^62 - 1: the sum below cannot overflow */
-    if (r == LLONG_MIN || (f->scale != 0 && llabs(r) > lim / llabs(f->scale))) {
+    unsigned long long prod; /* |r| * |scale| > lim, as |r| > lim / |scale| without the division */
+    if (r == LLONG_MIN || __builtin_mul_overflow((unsigned long long)llabs(r), (unsigned long long)llabs(f->scale), &prod) ||
+        prod > (unsigned long long)lim) {
         return false;
     }
     long long v = r * f->scale;

@@ -13,7 +13,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
-#define CLI_OUT_CAP 65536u
+#define CLI_OUT_CAP 1048576u /* 1 MiB: a wide CSV row is kilobytes, a write per 64 KiB was 34 000 calls a GB */
 
 typedef struct {
     FILE *fp;

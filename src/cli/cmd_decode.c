@@ -97,6 +97,7 @@ typedef struct {
     e2e_rx_state *e2e;  /* one per message */
     dbc_value_fmt *fmt; /* one per signal, in catalog order */
     size_t *base;       /* per message: catalog index of its first signal */
+    size_t *name_len;   /* per message: strlen of its name (not measured per row) */
     col_entry *cols;    /* message i's chosen signals by column: cols[col_start[i] .. col_start[i+1]) */
     size_t *col_start;
     size_t n_cols;
@@ -187,7 +188,7 @@ static void csv_row(decoder *d, const can_msg *m, const dbc_message *dm, const c
     }
     cli_out_write(o, t, tlen);
     cli_out_char(o, ',');
-    cli_out_str(o, dm->name);
+    cli_out_write(o, dm->name, d->name_len[mi]);
     size_t next = 0; /* the column the next comma opens */
     for (; c < end; c++) {
         uint64_t raw;
@@ -318,9 +319,16 @@ static bool decode_frame(decoder *d, const can_log_record *r, const char *t, siz
 }
 
 /* The timestamp as written in the log: the text between the parentheses of the line just
- * parsed (digits kept, as can_log_time promises), else formatted from t. */
+ * parsed (digits kept, as can_log_time promises), else formatted from t. A line that starts
+ * with '(' has it at once: the digits can_log_parse counted, the point between them. */
 static size_t time_text(const can_log_reader *rd, const can_log_time *t, char *buf, size_t size)
 {
+    const size_t digits = (size_t)t->sec_digits + 1u + t->frac_digits;
+    if (rd->len > digits + 1u && rd->buf[0] == '(' && digits < size) {
+        memcpy(buf, rd->buf + 1, digits);
+        buf[digits] = '\0';
+        return digits;
+    }
     const char *open = memchr(rd->buf, '(', rd->len);
     const char *close = open != NULL ? memchr(open, ')', rd->len - (size_t)(open - rd->buf)) : NULL;
     if (close != NULL && (size_t)(close - open) <= size) {
@@ -611,8 +619,10 @@ static int decoder_init(decoder *d, const char *signals, const char *path)
     const dbc_db *db = d->db;
     size_t total = 0;
     d->base = calloc(db->n_messages + 1u, sizeof *d->base);
-    for (size_t i = 0; d->base != NULL && i < db->n_messages; i++) {
+    d->name_len = calloc(db->n_messages + 1u, sizeof *d->name_len);
+    for (size_t i = 0; d->base != NULL && d->name_len != NULL && i < db->n_messages; i++) {
         d->base[i] = total;
+        d->name_len[i] = strlen(db->messages[i].name);
         total += db->messages[i].n_signals;
     }
     d->e2e = calloc(db->n_messages + 1u, sizeof *d->e2e);
@@ -621,7 +631,7 @@ static int decoder_init(decoder *d, const char *signals, const char *path)
     d->col_start = calloc(db->n_messages + 1u, sizeof *d->col_start);
     d->col_sig = calloc(total + 1u, sizeof *d->col_sig);
     size_t *col_of = calloc(total + 1u, sizeof *col_of);
-    if (d->base == NULL || d->e2e == NULL || d->fmt == NULL || d->cols == NULL || d->col_start == NULL ||
+    if (d->base == NULL || d->name_len == NULL || d->e2e == NULL || d->fmt == NULL || d->cols == NULL || d->col_start == NULL ||
         d->col_sig == NULL || col_of == NULL) {
         free(col_of);
         fprintf(stderr, "drillhil decode: out of memory\n");
@@ -647,6 +657,7 @@ static int decoder_init(decoder *d, const char *signals, const char *path)
 static void decoder_free(decoder *d)
 {
     free(d->base);
+    free(d->name_len);
     free(d->e2e);
     free(d->fmt);
     free(d->cols);
@@ -665,6 +676,8 @@ static int decode_stream(decoder *d, const decode_args *a, FILE *in, const char 
     cli_out_init(o, stdout, a->line_buffered || isatty(STDOUT_FILENO));
     d->out = o;
     setvbuf(stdout, NULL, _IONBF, 0); /* the buffer is ours */
+    static char in_buf[1u << 20];     /* reads of 1 MiB, not 4 KiB (a live pipe's read returns what came) */
+    setvbuf(in, in_buf, _IOFBF, sizeof in_buf);
     int rc = run(d, in, name);
     cli_out_flush(o);
     if ((o->err != 0 || fflush(stdout) != 0) && rc == 0) {
