@@ -253,7 +253,9 @@ static int open_bus(run_state *st, const hil_config *hc)
             fprintf(stderr, "drillhil run: --trace %s: %s\n", st->opt.trace_path, cli_file_why(err));
             return -1;
         }
-        setvbuf(st->trace, NULL, _IOLBF, 0); /* nothing lost when we or the peer die */
+        /* nothing lost when we or the peer die: the driver flushes each period's lines at once
+         * (trace_sync), in one write as long as the stream's buffer holds them */
+        setvbuf(st->trace, NULL, _IOFBF, 4u * BD_TRACE_BYTES);
     }
     return 0;
 }
@@ -300,6 +302,7 @@ static void setup_driver(run_state *st, drive *internal)
         .trace = st->trace,
         .trace_iface = st->opt.iface,
         .trace_wall = !simulated, /* simulated time in lockstep and sync: reproducible logs */
+        .trace_sync = true,
         .beacon = st->opt.clock == RUN_LOCKSTEP,
         .no_ctrl = st->opt.no_ctrl != 0,
         .duration_s = st->duration_s,

@@ -83,11 +83,35 @@ static int64_t wall_now_ns(void)
     return (int64_t)ts.tv_sec * NS_PER_S + ts.tv_nsec;
 }
 
-/* One candump -L line: simulated time (reproducible logs) or wall_ns. */
+/* The trace lines held since the last flush, to the stream in one fwrite (and with trace_sync to
+ * the file: one write() per period rather than one per line, and nothing half-written between
+ * periods). */
+static void trace_flush(bus_driver *d)
+{
+    if (d->trace_len == 0) {
+        return;
+    }
+    const size_t n = d->trace_len;
+    d->trace_len = 0;
+    if (d->fail.what == BD_FAIL_TRACE) {
+        return;
+    }
+    errno = 0;
+    if (fwrite(d->trace_buf, 1, n, d->s.trace) != n || (d->s.trace_sync && fflush(d->s.trace) != 0)) {
+        (void)failed(d, BD_FAIL_TRACE, false, errno != 0 ? -errno : -EIO);
+    }
+}
+
+#define TRACE_LINE_MAX 256 /* a candump -L line of a 64-byte FD frame with its newline fits */
+
+/* One candump -L line into the period's trace buffer: simulated time (reproducible logs) or wall_ns. */
 static void trace_frame(bus_driver *d, const can_msg *f, int64_t wall_ns)
 {
     if (d->s.trace == NULL || d->fail.what == BD_FAIL_TRACE) {
         return;
+    }
+    if (sizeof d->trace_buf - d->trace_len < TRACE_LINE_MAX + 1u) {
+        trace_flush(d); /* a period of more frames than the buffer holds: one more write */
     }
     int64_t t_ns = wall_ns;
     if (!d->s.trace_wall) {
@@ -95,9 +119,10 @@ static void trace_frame(bus_driver *d, const can_msg *f, int64_t wall_ns)
     }
     can_log_record rec = {.t = {(uint64_t)(t_ns / NS_PER_S), (uint32_t)((t_ns % NS_PER_S) / 1000), 6, 1}, .msg = *f};
     snprintf(rec.iface, sizeof rec.iface, "%s", d->s.trace_iface);
-    char line[256];
-    if (can_log_format(&rec, line, sizeof line) > 0 && fprintf(d->s.trace, "%s\n", line) < 0) {
-        (void)failed(d, BD_FAIL_TRACE, false, errno != 0 ? -errno : -EIO);
+    const int n = can_log_format(&rec, d->trace_buf + d->trace_len, TRACE_LINE_MAX);
+    if (n > 0) {
+        d->trace_len += (size_t)n;
+        d->trace_buf[d->trace_len++] = '\n';
     }
 }
 
@@ -316,6 +341,7 @@ static int run_period(bus_driver *d, int64_t since_ns)
     }
     const loop_report *r = loop_period_since(d->s.lp, since_ns);
     const int rc = publish(d, r, false);
+    trace_flush(d); /* the period's lines, received and sent, at its end */
     if (rc < 0) {
         return rc;
     }
@@ -418,6 +444,9 @@ static int handle_frame(bus_driver *d, const can_msg *f, const bd_rx_info *info)
 /* The one receive on the bus: 1 a frame, 0 none (timeout, signal, a down interface), negative failed. */
 static int receive(bus_driver *d, can_msg *f, bd_rx_info *info, int64_t wait_us)
 {
+    if (wait_us > 0) {
+        trace_flush(d); /* nothing held while waiting: a kill there leaves every line written */
+    }
     const int rc = d->s.bus.recv(d->s.bus.ctx, f, info, wait_us);
     if (rc == -ENODATA) {
         d->end = BD_END_SOURCE;
@@ -532,6 +561,7 @@ static int run_realtime(bus_driver *d)
     clk_state *c = d->s.clock;
     clk_start(c);
     while (!stopping(d)) {
+        trace_flush(d);
         while (clk_sleep(c) == -EINTR && !finished(d)) {
         }
         const clk_tick t = clk_wake(c);
@@ -601,6 +631,7 @@ int bd_run(bus_driver *d)
         const int frc = send_frames(d, frames, frontend_final_frames(d->s.fe, last, frames, FE_MAX_FRAMES), false);
         rc = rc < 0 ? rc : frc;
     }
+    trace_flush(d);
     if (rc == 0 && d->fail.what != BD_FAIL_NONE) {
         rc = d->fail.rc; /* found by a stop condition: the trace, the caller's poll */
     }

@@ -34,7 +34,12 @@
  *     bus (the CANopen node's EMCY);
  *   - the trace: each frame received and each frame sent (not the beacon's repeats) as a
  *     candump -L line, stamped with simulated time (trace_wall false: lockstep traces are
- *     byte-identical run after run) or the wall clock (received: the kernel's stamp);
+ *     byte-identical run after run) or the wall clock (received: the kernel's stamp); the lines
+ *     are held in the driver (trace_buf, no allocation) and handed to the stream with one
+ *     fwrite at each period's end, before every wait (a receive that may block, the realtime
+ *     sleep) and at the end of the run; with trace_sync the stream is flushed there too, so that
+ *     a trace file gets one write() per period and, killed between periods (SIGKILL), holds
+ *     every line of the periods that ended and no partial line;
  *   - the front end's wall-clock timers (frontend_tick: a CANopen node's heartbeat and SDO
  *     timeout) before each receive in lockstep and sync (the receive waits no longer than the
  *     next timer), after each wake-up's frames in realtime and free; their frames unfiltered;
@@ -90,6 +95,7 @@
 #define BD_MAX_RX_PER_DEADLINE 256u /* frames taken per realtime or free period: bounded work */
 #define BD_RX_SLICE_US 200000       /* longest receive before the stop conditions are looked at again */
 #define BD_MAX_CATCH_UP 100u        /* the clock's max_catch_up of drillhil run and test: one stall, one count */
+#define BD_TRACE_BYTES 16384u       /* the trace lines held until a period's end (more: written sooner) */
 
 typedef enum { BD_EV_IFACE_DOWN, BD_EV_IFACE_UP, BD_EV_BUS_ERROR } bd_event_kind;
 
@@ -119,6 +125,7 @@ typedef struct {
     FILE *trace;                       /* NULL: none */
     const char *trace_iface;           /* the interface named in its lines */
     bool trace_wall;                   /* stamps from the wall clock instead of simulated time */
+    bool trace_sync;                   /* fflush the trace after each period's lines (see the trace above) */
     bool beacon;                       /* the start beacon (lockstep; realtime: the clock waits for it) */
     bool no_ctrl;                      /* EMU_CTRL on the main bus counted in ctrl_ignored, not acted on */
     double duration_s;                 /* simulated end; HUGE_VAL: none */
@@ -172,6 +179,8 @@ typedef struct {
     bool waiting;  /* the clock waits for commands: the idle limit applies */
     int64_t last_accepted_ns;
     loop_fault_inject last_inject; /* on the observe bus */
+    size_t trace_len;              /* bytes held in trace_buf */
+    char trace_buf[BD_TRACE_BYTES];
 } bus_driver;
 
 /**
