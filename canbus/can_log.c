@@ -179,6 +179,14 @@ static int parse_data(const char *s, size_t n, size_t *i, can_msg *m, size_t max
 {
     size_t p = *i;
     size_t count = 0;
+    while (p + 1u < n && count < max) { /* the common case: pairs of hex digits, one load each */
+        const int hi = hexval(s[p]), lo = hexval(s[p + 1u]);
+        if ((hi | lo) < 0) {
+            break; /* anything else: the careful loop below says what */
+        }
+        m->data[count++] = (uint8_t)(hi * 16 + lo);
+        p += 2;
+    }
     while (p < n && !is_blank(s[p]) && s[p] != '\r' && s[p] != '\n') {
         if (s[p] == '.' && count > 0) {
             p++;
@@ -445,6 +453,25 @@ void can_log_reader_init(can_log_reader *r, FILE *fp, char *buf, size_t cap)
     r->cap = cap;
     r->len = 0;
     r->line = 0;
+    r->dirty = cap; /* the whole buffer filled before the first line */
+}
+
+/* The line's length in r->buf after one fgets() into a buffer filled with '\n' first: the data's
+ * own newline is followed by fgets' NUL, the fill's first newline preceded by it (a NUL inside the
+ * line, a parse error, keeps its place). *nl: it ended with a newline; SIZE_MAX: the buffer is full. */
+static size_t fgets_length(const can_log_reader *r, bool *nl)
+{
+    const char *q = memchr(r->buf, '\n', r->cap);
+    *nl = false;
+    if (q == NULL) {
+        return SIZE_MAX;
+    }
+    const size_t at = (size_t)(q - r->buf);
+    if (at + 1u < r->cap && r->buf[at + 1u] == '\0') {
+        *nl = true;
+        return at;
+    }
+    return at - 1u; /* no newline: the end of the file */
 }
 
 /* The rest of a line too long for the buffer, discarded. */
@@ -452,24 +479,25 @@ static void skip_line(FILE *fp)
 {
     int c;
     do {
-        c = getc_unlocked(fp);
+        c = getc(fp);
     } while (c != EOF && c != '\n');
 }
 
-/* Read one line into r->buf (without '\n'): 1 line read, 0 end of file, < 0 error. The bytes are
- * taken from the stream's buffer with getc_unlocked (no lock, no call per byte, a NUL kept in its
- * place for can_log_parse to refuse), not with fgets into a buffer filled first. */
+/* Read one line into r->buf (without '\n'): 1 line read, 0 end of file, < 0 error. One fgets()
+ * per line, into a buffer filled with '\n' where the last line wrote (r->dirty: the fill is
+ * restored over a line's length, not over the whole buffer). */
 static int read_line(can_log_reader *r, can_log_diag *diag)
 {
+    memset(r->buf, '\n', r->dirty);
     errno = 0;
-    size_t n = 0;
-    int c = EOF;
-    while (n < r->cap - 1u && (c = getc_unlocked(r->fp)) != EOF && c != '\n') {
-        r->buf[n++] = (char)c;
-    }
+    const bool got = fgets(r->buf, (int)(r->cap > INT_MAX ? INT_MAX : r->cap), r->fp) != NULL;
+    bool nl = false;
+    size_t n = got ? fgets_length(r, &nl) : 0u;
+    r->dirty = !got ? 0u : n == SIZE_MAX ? r->cap : n + (nl ? 2u : 1u); /* the line, and fgets' NUL */
     bool toolong = false;
-    if (n == r->cap - 1u) { /* cap - 1 characters: the line fits when its newline (or the end) comes next */
-        c = getc_unlocked(r->fp);
+    if (n == SIZE_MAX) { /* cap - 1 characters: the line fits when its newline (or the end) comes next */
+        n = r->cap - 1u;
+        const int c = getc(r->fp);
         if (c != '\n' && c != EOF) {
             toolong = true; /* the next call starts at the next line */
             skip_line(r->fp);
@@ -481,7 +509,7 @@ static int read_line(can_log_reader *r, can_log_diag *diag)
         }
         return -EIO;
     }
-    if (n == 0 && c == EOF) {
+    if (!got) {
         return 0;
     }
     r->buf[n] = '\0';

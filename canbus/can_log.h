@@ -124,6 +124,7 @@ typedef struct {
     char *buf;
     size_t cap;
     size_t len;         /* of the current line, without '\n' */
+    size_t dirty;       /* bytes of buf the last line wrote (read_line refills them) */
     unsigned long line; /* 1-based number of the current line */
 } can_log_reader;
 

@@ -220,6 +220,7 @@ typedef struct {
     long long scale; /* factor * 10^decimals */
     long long bias;  /* offset * 10^decimals */
     bool plain;      /* factor 1, offset 0: the raw integer itself */
+    bool in_range;   /* fixed, and raw * scale + bias cannot overflow for any raw of the signal */
 } dbc_value_fmt;
 
 /** The format of sig's values (-EINVAL on NULL). */

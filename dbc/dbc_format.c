@@ -42,7 +42,19 @@ int dbc_value_format_init(dbc_value_fmt *f, const dbc_signal *sig)
     f->plain = !islessgreater(sig->factor, 1.0) && !islessgreater(sig->offset, 0.0);
     f->fixed = !f->plain && scaled_integer(sig->factor, f->decimals, &f->scale) &&
         scaled_integer(sig->offset, f->decimals, &f->bias);
+    /* every raw value of the signal within fixed_value's bounds: its checks can be skipped */
+    const double most_raw = ldexp(1.0, (int)sig->length);
+    f->in_range = f->fixed && sig->length < 62u &&
+        fabs((double)f->scale) * most_raw + fabs((double)f->bias) < ldexp(1.0, 61);
     return 0;
+}
+
+/* A signed raw pattern of length bits (< 64) sign-extended: the same as dbc_raw_to_signed. */
+static long long sign_extended(uint64_t raw, unsigned length)
+{
+    const uint64_t m = UINT64_C(1) << (length - 1u);
+    const uint64_t r = raw & ((m << 1) - 1u);
+    return r & m ? -(long long)((m << 1) - r) : (long long)r;
 }
 
 /* The two digits of each number 0..99: one division by 100 per pair of digits. */
@@ -156,6 +168,12 @@ size_t dbc_value_format(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t 
     }
     if (f->plain) {
         return fixed_text(false, raw, 0, buf, size);
+    }
+    if (f->in_range) { /* the usual scaled signal: no bound to check */
+        const long long r = sig->is_signed ? sign_extended(raw, sig->length) : (long long)raw;
+        const long long v = r * f->scale + f->bias;
+        return fixed_text(v < 0, v < 0 ? (unsigned long long)(-(v + 1)) + 1u : (unsigned long long)v, f->decimals,
+                          buf, size);
     }
     if (f->fixed && fixed_value(f, sig, raw, &neg, &mag)) {
         return fixed_text(neg, mag, f->decimals, buf, size);

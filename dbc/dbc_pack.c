@@ -162,9 +162,16 @@ int dbc_signal_decode_raw(const dbc_signal *sig, const uint8_t *data, size_t len
     if (!fits(sig, len)) {
         return -ERANGE;
     }
+    const bool big = sig->order == DBC_MOTOROLA;
+    if (len >= 8u && sig->layout_pos + sig->length <= 64u) {
+        /* within the frame's first 8 bytes: one load of them, the same bits as the word from the
+         * signal's first byte (load_word) shifted by that byte */
+        const uint64_t w = word_of(data, big);
+        *raw = (big ? w >> (64u - sig->layout_pos - sig->length) : w >> sig->layout_pos) & mask_of(sig->length);
+        return 0;
+    }
     const unsigned shift = sig->layout_pos % 8u;
     if (shift + sig->length <= 64u) { /* within one 8-byte word from the signal's first byte */
-        const bool big = sig->order == DBC_MOTOROLA;
         const uint64_t w = load_word(data, len, sig->layout_pos / 8u, big);
         *raw = (big ? w >> (64u - shift - sig->length) : w >> shift) & mask_of(sig->length);
         return 0;

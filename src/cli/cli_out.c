@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <string.h>
+#include <unistd.h>
 
 void cli_out_init(cli_out *o, FILE *fp, bool line)
 {
@@ -12,44 +13,64 @@ void cli_out_init(cli_out *o, FILE *fp, bool line)
     o->line = line;
     o->err = 0;
     o->len = 0;
+    o->piece = 0;
+    o->n_iov = 0;
+    memset(o->commas, ',', sizeof o->commas);
+}
+
+/* The buffer's bytes since the last piece as one more piece. */
+static void close_piece(cli_out *o)
+{
+    if (o->len > o->piece) {
+        o->iov[o->n_iov++] = (struct iovec){o->buf + o->piece, o->len - o->piece};
+        o->piece = o->len;
+    }
+}
+
+/* Every piece to the stream's descriptor, in writev calls, a short write resumed. */
+static void write_pieces(cli_out *o)
+{
+    const int fd = fileno(o->fp);
+    struct iovec *v = o->iov;
+    size_t n = o->n_iov;
+    if (fflush(o->fp) != 0 || fd < 0) { /* what went through the stream before comes first */
+        o->err = errno != 0 ? errno : EIO;
+        return;
+    }
+    while (n > 0) {
+        const ssize_t w = writev(fd, v, (int)n);
+        if (w < 0 && errno == EINTR) {
+            continue;
+        }
+        if (w <= 0) {
+            o->err = w < 0 ? errno : EIO;
+            return;
+        }
+        size_t done = (size_t)w;
+        for (; n > 0 && done >= v->iov_len; v++, n--) {
+            done -= v->iov_len;
+        }
+        if (n > 0) { /* a short write: the rest of this piece next */
+            v->iov_base = (char *)v->iov_base + done;
+            v->iov_len -= done;
+        }
+    }
 }
 
 void cli_out_flush(cli_out *o)
 {
-    if (o->len > 0 && o->err == 0 && fwrite(o->buf, 1, o->len, o->fp) != o->len) {
-        o->err = errno != 0 ? errno : EIO;
+    close_piece(o);
+    if (o->n_iov > 0 && o->err == 0) {
+        write_pieces(o);
     }
     o->len = 0;
-}
-
-char *cli_out_reserve(cli_out *o, size_t n)
-{
-    if (CLI_OUT_CAP - o->len < n) {
-        cli_out_flush(o);
-    }
-    return o->buf + o->len;
-}
-
-void cli_out_write(cli_out *o, const char *s, size_t n)
-{
-    while (n > 0) {
-        size_t k = n < CLI_OUT_CAP ? n : CLI_OUT_CAP;
-        memcpy(cli_out_reserve(o, k), s, k);
-        o->len += k;
-        s += k;
-        n -= k;
-    }
+    o->piece = 0;
+    o->n_iov = 0;
 }
 
 void cli_out_str(cli_out *o, const char *s)
 {
     cli_out_write(o, s, strlen(s));
-}
-
-void cli_out_char(cli_out *o, char c)
-{
-    *cli_out_reserve(o, 1) = c;
-    o->len++;
 }
 
 void cli_out_printf(cli_out *o, const char *fmt, ...)
@@ -74,11 +95,20 @@ void cli_out_eol(cli_out *o)
 
 void cli_out_commas(cli_out *o, size_t n)
 {
-    while (n > 0) {
-        size_t k = n < CLI_OUT_CAP ? n : CLI_OUT_CAP;
-        memset(cli_out_reserve(o, k), ',', k);
-        o->len += k;
+    while (n >= CLI_OUT_COMMAS_MIN) { /* not copied: pieces of the comma block */
+        const size_t k = n < CLI_OUT_COMMAS ? n : CLI_OUT_COMMAS;
+        if (o->n_iov + 2u > CLI_OUT_IOV) {
+            cli_out_flush(o);
+        }
+        close_piece(o);
+        o->iov[o->n_iov++] = (struct iovec){o->commas, k};
         n -= k;
+    }
+    if (n == 1) { /* the one comma between two cells of a row: no memset call */
+        cli_out_char(o, ',');
+    } else if (n > 0) {
+        memset(cli_out_reserve(o, n), ',', n);
+        o->len += n;
     }
 }
 
