@@ -41,14 +41,32 @@ static int bus_error(const char *what, int rc)
     return 1;
 }
 
+/* The frames queued since the last flush, in order, in one sendmmsg (can_socket_send_many: a
+ * frame the queue refuses, or a short count, is retried alone for CO_SEND_WAIT_US); a dropped
+ * frame (-ENOBUFS) is counted by the socket, any other failure is a bus error. 0, or 1. */
+static int flush_out(dfw_co *c)
+{
+    int rcs[DFW_CO_OUT_MAX];
+    const size_t n = c->n_out;
+    c->n_out = 0;
+    const size_t tried = n > 0 ? can_socket_send_many(&c->sock, c->out, n, CO_SEND_WAIT_US, rcs) : 0u;
+    for (size_t i = 0; i < tried; i++) {
+        if (rcs[i] < 0 && rcs[i] != -ENOBUFS) {
+            return bus_error("sending", rcs[i]);
+        }
+        c->tx_frames += rcs[i] == 0;
+    }
+    return 0;
+}
+
+/* tx's frames queued for the next flush_out (the period's frames go out together); 0, or 1. */
 static int send_all(dfw_co *c, const com_tx *tx)
 {
     for (size_t i = 0; i < tx->n; i++) {
-        const int rc = can_socket_send(&c->sock, &tx->frames[i], CO_SEND_WAIT_US);
-        if (rc < 0 && rc != -ENOBUFS) {
-            return bus_error("sending", rc);
+        if (c->n_out == DFW_CO_OUT_MAX && flush_out(c) != 0) {
+            return 1;
         }
-        c->tx_frames += rc == 0;
+        c->out[c->n_out++] = tx->frames[i];
     }
     return 0;
 }
@@ -216,7 +234,10 @@ static int run_lockstep(dfw_co *c, uint64_t n_periods)
             end = end_period(c, reason, n_periods);
         }
         if (end != 0) {
-            return end < 0;
+            return end < 0 || flush_out(c) != 0;
+        }
+        if (flush_out(c) != 0) { /* the turn's frames in one call, before the next wait */
+            return 1;
         }
     }
     return 0;
@@ -267,7 +288,10 @@ static int run_realtime(dfw_co *c, uint64_t n_periods)
             end = end_period(c, fault, n_periods);
         }
         if (end != 0) {
-            return end < 0;
+            return end < 0 || flush_out(c) != 0;
+        }
+        if (flush_out(c) != 0) { /* the wake-up's heartbeat, RPDO and SYNC in one call */
+            return 1;
         }
         (void)clk_work_done(c->clock);
     }

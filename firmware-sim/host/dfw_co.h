@@ -12,7 +12,9 @@
  *        in CST (docs/firmware.md, "CANopen master").
  * Pacing: --lockstep sends the next SYNC as soon as both TPDOs of the last are in
  * (or after --fb-timeout-ms of wall time: a stale period); otherwise one SYNC per
- * deadline of the realtime clock. Part of the host program: it prints.
+ * deadline of the realtime clock. The frames of a turn (the heartbeat, the RPDO and the
+ * SYNC of a period) go out together in one sendmmsg, before the next wait. Part of the
+ * host program: it prints.
  */
 #ifndef DRILLHIL_HOST_DFW_CO_H
 #define DRILLHIL_HOST_DFW_CO_H
@@ -25,6 +27,10 @@
 #include "dfw_law.h"
 #include "dfw_opts.h"
 #include "sim/clock.h"
+
+/* Most frames queued for one send (a heartbeat, the RPDO and the SYNC, an SDO request): a
+ * period's frames go out in one sendmmsg. */
+#define DFW_CO_OUT_MAX (3u * COM_TX_MAX)
 
 /* One run of the master: the caller owns it (main keeps it in static storage). */
 typedef struct dfw_co {
@@ -45,6 +51,8 @@ typedef struct dfw_co {
     int64_t sync_ns;      /* when it went out (lockstep: the feedback timeout counts from it) */
     int64_t last_good_ns; /* realtime: the last complete feedback */
     int64_t hb_ns;        /* the wall time com_heartbeat has been told of */
+    can_msg out[DFW_CO_OUT_MAX]; /* queued by send_all, sent together by flush_out */
+    size_t n_out;
 } dfw_co;
 
 /*
