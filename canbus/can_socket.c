@@ -379,6 +379,46 @@ static void msg_from_frame(const struct canfd_frame *fr, bool fd, can_msg *m)
     }
 }
 
+/* The receive buffers of one frame for recvmsg / recvmmsg: the frame, its address, its control
+ * messages (the time stamp and the SO_RXQ_OVFL count). */
+typedef struct {
+    struct canfd_frame fr;
+    struct iovec iov;
+    struct sockaddr_can addr;
+    union {
+        char buf[CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(uint32_t))];
+        size_t align; /* a cmsghdr's (its first member is a size_t; the struct itself has a flexible array) */
+    } ctrl;
+} rx_slot;
+
+static void rx_slot_init(rx_slot *r, struct msghdr *mh)
+{
+    r->iov = (struct iovec){.iov_base = &r->fr, .iov_len = sizeof r->fr};
+    memset(mh, 0, sizeof *mh);
+    mh->msg_name = &r->addr;
+    mh->msg_namelen = sizeof r->addr;
+    mh->msg_iov = &r->iov;
+    mh->msg_iovlen = 1;
+    mh->msg_control = r->ctrl.buf;
+    mh->msg_controllen = sizeof r->ctrl.buf;
+}
+
+/* A frame read of n bytes into slot r (header mh) as *m and *info: 0, or -EIO for a read of
+ * neither CAN_MTU nor CANFD_MTU bytes. */
+static int rx_slot_take(can_socket *s, const rx_slot *r, struct msghdr *mh, size_t n, can_msg *m, can_rx_info *info)
+{
+    if (n != CAN_MTU && n != CANFD_MTU) {
+        return -EIO;
+    }
+    can_rx_info ri = {0, 0, s->rx_dropped};
+    read_cmsgs(s, mh, &ri);
+    msg_from_frame(&r->fr, n == CANFD_MTU, m);
+    if (info != NULL) {
+        *info = ri;
+    }
+    return 0;
+}
+
 int can_socket_recv(can_socket *s, can_msg *m, can_rx_info *info, int64_t timeout_us)
 {
     if (s == NULL || s->fd < 0 || m == NULL) {
@@ -390,36 +430,40 @@ int can_socket_recv(can_socket *s, can_msg *m, can_rx_info *info, int64_t timeou
             return rc;
         }
     }
-    struct canfd_frame fr;
-    struct iovec iov = {.iov_base = &fr, .iov_len = sizeof fr};
-    union {
-        char buf[CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(uint32_t))];
-        struct cmsghdr align;
-    } ctrl;
-    struct sockaddr_can addr;
+    rx_slot r;
     struct msghdr mh;
-    memset(&mh, 0, sizeof mh);
-    mh.msg_name = &addr;
-    mh.msg_namelen = sizeof addr;
-    mh.msg_iov = &iov;
-    mh.msg_iovlen = 1;
-    mh.msg_control = ctrl.buf;
-    mh.msg_controllen = sizeof ctrl.buf;
+    rx_slot_init(&r, &mh);
     /* one system call: a blocking receive bounded by SO_RCVTIMEO, or a poll only */
-    ssize_t n = recvmsg(s->fd, &mh, timeout_us == 0 ? MSG_DONTWAIT : 0);
+    const ssize_t n = recvmsg(s->fd, &mh, timeout_us == 0 ? MSG_DONTWAIT : 0);
     if (n < 0) {
         return (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) ? 0 : -errno;
     }
-    if (n != (ssize_t)CAN_MTU && n != (ssize_t)CANFD_MTU) {
-        return -EIO;
+    const int rc = rx_slot_take(s, &r, &mh, (size_t)n, m, info);
+    return rc < 0 ? rc : 1;
+}
+
+int can_socket_recv_many(can_socket *s, can_msg *m, can_rx_info *info, size_t max)
+{
+    if (s == NULL || s->fd < 0 || m == NULL || info == NULL) {
+        return -EINVAL;
     }
-    can_rx_info ri = {0, 0, s->rx_dropped};
-    read_cmsgs(s, &mh, &ri);
-    msg_from_frame(&fr, n == (ssize_t)CANFD_MTU, m);
-    if (info != NULL) {
-        *info = ri;
+    rx_slot slots[CAN_SOCKET_MAX_BATCH];
+    struct mmsghdr mh[CAN_SOCKET_MAX_BATCH];
+    const size_t k = max < CAN_SOCKET_MAX_BATCH ? max : CAN_SOCKET_MAX_BATCH;
+    for (size_t i = 0; i < k; i++) {
+        rx_slot_init(&slots[i], &mh[i].msg_hdr);
+        mh[i].msg_len = 0;
     }
-    return 1;
+    const int got = k > 0 ? recvmmsg(s->fd, mh, (unsigned)k, MSG_DONTWAIT, NULL) : 0;
+    if (got < 0) {
+        return (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) ? 0 : -errno;
+    }
+    for (int i = 0; i < got; i++) {
+        if (rx_slot_take(s, &slots[i], &mh[i].msg_hdr, mh[i].msg_len, &m[i], &info[i]) < 0) {
+            return i > 0 ? i : -EIO; /* the frames before it; the odd read is lost, as recv's would be */
+        }
+    }
+    return got;
 }
 
 void can_socket_close(can_socket *s)

@@ -115,6 +115,15 @@ size_t can_socket_send_many(can_socket *s, const can_msg *m, size_t n, int64_t m
  */
 int can_socket_recv(can_socket *s, can_msg *msg, can_rx_info *info, int64_t timeout_us);
 
+/**
+ * Receive the frames waiting, at most max (at most CAN_SOCKET_MAX_BATCH a call), without
+ * waiting: one recvmmsg() for all of them. Fills m[i] and info[i]; returns how many (0 none, or
+ * a signal), -EINVAL (closed socket, NULL), -EIO (the first read was of neither CAN_MTU nor
+ * CANFD_MTU bytes; a later odd one ends the count before it), or the -errno of recvmmsg()
+ * (-ENETDOWN).
+ */
+int can_socket_recv_many(can_socket *s, can_msg *m, can_rx_info *info, size_t max);
+
 /** Close; s->fd becomes -1. NULL-safe, idempotent. */
 void can_socket_close(can_socket *s);
 

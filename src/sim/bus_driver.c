@@ -12,6 +12,8 @@
 #define REALTIME_SEND_WAIT_US 500     /* a realtime period cannot */
 #define DOWN_NAP_US 100000            /* longest nap on a down interface before the next receive */
 #define EPS_S 1e-9
+#define RT_OFFSET_REFRESH_NS NS_PER_S /* the wall clock's offset read again after a second */
+#define RX_BATCH 16u                  /* frames per recv_many in a drain */
 
 int bd_clock_init(clk_state *c, clk_mode mode, clk_overrun_policy overrun, const frontend *fe, lat_histogram *latency)
 {
@@ -361,14 +363,31 @@ static void bus_error_frame(bus_driver *d, const can_msg *f)
     loop_bus_fault(d->s.lp);
 }
 
-/* When the frame of info arrived, on the clock's time base (the kernel's stamp converted: here
- * only, where it is used, since the conversion reads two clocks). */
-static int64_t rx_mono_ns(const bus_driver *d, const bd_rx_info *info)
+/* When the frame of info arrived, on the clock's time base: the kernel's stamp (CLOCK_REALTIME)
+ * less the wall clock's offset, read (two clock reads) once per RT_OFFSET_REFRESH_NS of wake-ups
+ * rather than per frame; a stamp after the wake-up's period, which a stale offset alone gives (the
+ * wall clock stepped), is converted exactly and the offset read again. */
+static int64_t rx_mono_ns(bus_driver *d, const bd_rx_info *info)
 {
     if (info->rx_mono_ns != 0) {
         return info->rx_mono_ns;
     }
-    return info->wall_ns != 0 ? bd_rx_monotonic_ns(info->wall_ns) : now_ns(d);
+    if (info->wall_ns == 0) {
+        return now_ns(d);
+    }
+    if (d->wake_ns == 0) {
+        return bd_rx_monotonic_ns(info->wall_ns);
+    }
+    if (d->rt_offset_at_ns == 0 || d->wake_ns - d->rt_offset_at_ns >= RT_OFFSET_REFRESH_NS) {
+        d->rt_offset_ns = bd_realtime_offset_ns();
+        d->rt_offset_at_ns = d->wake_ns;
+    }
+    const int64_t rx = info->wall_ns - d->rt_offset_ns;
+    if (rx > d->wake_ns + d->s.clock->cfg.period_ns) {
+        d->rt_offset_at_ns = 0;
+        return bd_rx_monotonic_ns(info->wall_ns);
+    }
+    return rx;
 }
 
 /* What a command or control does to the loop on this clock. */
@@ -441,13 +460,10 @@ static int handle_frame(bus_driver *d, const can_msg *f, const bd_rx_info *info)
     return prc < 0 ? prc : 1;
 }
 
-/* The one receive on the bus: 1 a frame, 0 none (timeout, signal, a down interface), negative failed. */
-static int receive(bus_driver *d, can_msg *f, bd_rx_info *info, int64_t wait_us)
+/* What a receive of wait_us returned (rc: frames, or a negative code): the count, 0 for none
+ * (the source ended, a down interface: waited out), negative failed. */
+static int received(bus_driver *d, int rc, int64_t wait_us)
 {
-    if (wait_us > 0) {
-        trace_flush(d); /* nothing held while waiting: a kill there leaves every line written */
-    }
-    const int rc = d->s.bus.recv(d->s.bus.ctx, f, info, wait_us);
     if (rc == -ENODATA) {
         d->end = BD_END_SOURCE;
         return 0;
@@ -463,9 +479,42 @@ static int receive(bus_driver *d, can_msg *f, bd_rx_info *info, int64_t wait_us)
     return rc < 0 ? failed(d, BD_FAIL_RECV, false, rc) : rc;
 }
 
+/* The one receive on the bus: 1 a frame, 0 none (timeout, signal, a down interface), negative failed. */
+static int receive(bus_driver *d, can_msg *f, bd_rx_info *info, int64_t wait_us)
+{
+    if (wait_us > 0) {
+        trace_flush(d); /* nothing held while waiting: a kill there leaves every line written */
+    }
+    return received(d, d->s.bus.recv(d->s.bus.ctx, f, info, wait_us), wait_us);
+}
+
+/* drain through the port's recv_many: RX_BATCH frames a call, until a call brings fewer (a
+ * period's one command: one recvmmsg, no second call to learn that none is left). */
+static int drain_many(bus_driver *d)
+{
+    for (unsigned taken = 0; taken < BD_MAX_RX_PER_DEADLINE; taken += RX_BATCH) {
+        can_msg f[RX_BATCH];
+        bd_rx_info info[RX_BATCH];
+        const int got = received(d, d->s.bus.recv_many(d->s.bus.ctx, f, info, RX_BATCH), 0);
+        for (int i = 0; i < got; i++) {
+            const int rc = handle_frame(d, &f[i], &info[i]);
+            if (rc < 0) {
+                return rc;
+            }
+        }
+        if (got < (int)RX_BATCH) {
+            return got < 0 ? got : 0;
+        }
+    }
+    return 0;
+}
+
 /* The frames waiting, at most BD_MAX_RX_PER_DEADLINE: bounded work per wake-up. 0 or negative. */
 static int drain(bus_driver *d)
 {
+    if (d->s.bus.recv_many != NULL) {
+        return drain_many(d);
+    }
     for (unsigned i = 0; i < BD_MAX_RX_PER_DEADLINE; i++) {
         can_msg f;
         bd_rx_info info;
@@ -481,26 +530,27 @@ static int drain(bus_driver *d)
     return 0;
 }
 
-/* The front end's wall-clock timers (a CANopen node's heartbeat, SDO timeout: sim/frontend.h):
- * the frames due now, unfiltered; *next_ns the latest time to call again. 0 or negative. */
-static int tick(bus_driver *d, int64_t *next_ns)
+/* The front end's wall-clock timers (a CANopen node's heartbeat, SDO timeout: sim/frontend.h) at
+ * now: the frames due, unfiltered; *next_ns the latest time to call again. 0 or negative. */
+static int tick(bus_driver *d, int64_t now, int64_t *next_ns)
 {
-    if (!frontend_has_tick(d->s.fe)) { /* the DBC map: no timers, and no clock read (a syscall) per frame */
+    if (!frontend_has_tick(d->s.fe)) {
         *next_ns = INT64_MAX;
         return 0;
     }
     can_msg frames[FE_MAX_FRAMES];
-    const size_t n = frontend_tick(d->s.fe, now_ns(d), frames, FE_MAX_FRAMES, next_ns);
+    const size_t n = frontend_tick(d->s.fe, now, frames, FE_MAX_FRAMES, next_ns);
     return send_frames(d, frames, n, false);
 }
 
-/* A receive's wait [us]: at most max_us, and no later than the front end's next timer. */
-static int64_t wait_until_us(const bus_driver *d, int64_t next_ns, int64_t max_us)
+/* A receive's wait [us] from now: at most max_us, and no later than the front end's next timer
+ * (a timer due a fixed time after the tick: the same wait each turn, no SO_RCVTIMEO change). */
+static int64_t wait_until_us(int64_t now, int64_t next_ns, int64_t max_us)
 {
     if (next_ns == INT64_MAX) {
         return max_us;
     }
-    const int64_t left_us = (next_ns - now_ns(d) + 999) / 1000;
+    const int64_t left_us = (next_ns - now + 999) / 1000;
     return left_us < 0 ? 0 : left_us < max_us ? left_us : max_us;
 }
 
@@ -525,14 +575,16 @@ static int receive_loop(bus_driver *d, bool until_command)
 {
     d->waiting = true;
     while (!stopping(d) && !(until_command && d->n.accepted > 0)) {
+        const bool beacon = d->s.beacon && d->beacon.n > 0 && d->n.accepted == 0;
+        /* one clock read a turn, only for the timers or the beacon: the DBC map's lockstep reads none */
+        const int64_t now = beacon || frontend_has_tick(d->s.fe) ? now_ns(d) : 0;
         int64_t next_ns;
-        int rc = tick(d, &next_ns);
+        int rc = tick(d, now, &next_ns);
         if (rc < 0) {
             return rc;
         }
-        const bool beacon = d->s.beacon && d->beacon.n > 0 && d->n.accepted == 0;
-        const int64_t slice_us = wait_until_us(d, next_ns, BD_RX_SLICE_US);
-        const int64_t wait_us = beacon ? sb_wait_us(&d->beacon, now_ns(d), slice_us) : slice_us;
+        const int64_t slice_us = wait_until_us(now, next_ns, BD_RX_SLICE_US);
+        const int64_t wait_us = beacon ? sb_wait_us(&d->beacon, now, slice_us) : slice_us;
         can_msg f;
         bd_rx_info info;
         rc = receive(d, &f, &info, wait_us);
@@ -565,10 +617,11 @@ static int run_realtime(bus_driver *d)
         while (clk_sleep(c) == -EINTR && !finished(d)) {
         }
         const clk_tick t = clk_wake(c);
+        d->wake_ns = t.now_ns;
         int64_t next_ns;
         int rc = drain(d);
         if (rc == 0) {
-            rc = tick(d, &next_ns);
+            rc = tick(d, t.now_ns, &next_ns); /* the wake-up's time: the timers count milliseconds */
         }
         if (rc < 0) {
             return rc;
@@ -594,7 +647,7 @@ static int run_free(bus_driver *d)
         int64_t next_ns;
         int rc = drain(d);
         if (rc == 0) {
-            rc = tick(d, &next_ns);
+            rc = tick(d, frontend_has_tick(d->s.fe) ? now_ns(d) : 0, &next_ns);
         }
         if (rc == 0 && !finished(d)) {
             rc = run_period(d, INT64_MAX);

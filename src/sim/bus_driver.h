@@ -179,6 +179,9 @@ typedef struct {
     bool waiting;  /* the clock waits for commands: the idle limit applies */
     int64_t last_accepted_ns;
     loop_fault_inject last_inject; /* on the observe bus */
+    int64_t wake_ns;               /* realtime: the last wake-up (0: none yet) */
+    int64_t rt_offset_ns;          /* CLOCK_REALTIME - CLOCK_MONOTONIC, for the receive stamps */
+    int64_t rt_offset_at_ns;       /* the wake-up it was read at (0: to be read) */
     size_t trace_len;              /* bytes held in trace_buf */
     char trace_buf[BD_TRACE_BYTES];
 } bus_driver;

@@ -42,6 +42,12 @@ static int64_t now_ns(clockid_t clk)
     return (int64_t)ts.tv_sec * NS_PER_S + ts.tv_nsec;
 }
 
+int64_t bd_realtime_offset_ns(void)
+{
+    const int64_t mono = now_ns(CLOCK_MONOTONIC);
+    return now_ns(CLOCK_REALTIME) - mono;
+}
+
 /* The kernel's receive stamp (CLOCK_REALTIME) on CLOCK_MONOTONIC; now when it has none. */
 int64_t bd_rx_monotonic_ns(int64_t rx_wall_ns)
 {
@@ -76,6 +82,16 @@ static size_t socket_send_many(void *ctx, const can_msg *f, size_t n, int64_t wa
     return can_socket_send_many(ctx, f, n, wait_us, rc);
 }
 
+static int socket_recv_many(void *ctx, can_msg *f, bd_rx_info *info, size_t max)
+{
+    can_rx_info rx[CAN_SOCKET_MAX_BATCH];
+    const int n = can_socket_recv_many(ctx, f, rx, max < CAN_SOCKET_MAX_BATCH ? max : CAN_SOCKET_MAX_BATCH);
+    for (int i = 0; i < n; i++) {
+        info[i] = (bd_rx_info){0, rx[i].t_ns};
+    }
+    return n;
+}
+
 static void socket_close(void *ctx)
 {
     can_socket_close(ctx);
@@ -83,7 +99,7 @@ static void socket_close(void *ctx)
 
 bd_port bd_port_socket(can_socket *s)
 {
-    return (bd_port){socket_recv, socket_send, socket_close, s, socket_send_many};
+    return (bd_port){socket_recv, socket_send, socket_close, s, socket_send_many, socket_recv_many};
 }
 
 static int log_recv(void *ctx, can_msg *f, bd_rx_info *info, int64_t timeout_us)
@@ -125,5 +141,5 @@ bd_port bd_port_log(bd_log_source *src, FILE *fp)
     memset(src, 0, sizeof *src);
     src->fp = fp;
     can_log_reader_init(&src->reader, fp, src->line, sizeof src->line);
-    return (bd_port){log_recv, log_send, log_close, src, NULL};
+    return (bd_port){log_recv, log_send, log_close, src, NULL, NULL};
 }

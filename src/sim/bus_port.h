@@ -10,6 +10,8 @@
  *          full (the frame is dropped); -ENETDOWN the interface is down; other -errno: failed.
  *   send_many  optional: frames in order in as few system calls as it can (the socket: one
  *          sendmmsg), each with send's code.
+ *   recv_many  optional: the frames waiting, at most max, without waiting (the socket: one
+ *          recvmmsg): how many (0 none), or recv's negative codes.
  *   close  releases what the port holds (NULL-safe through bd_port_close).
  *
  * Nothing here prints; the ports do not allocate.
@@ -40,6 +42,8 @@ typedef struct {
     /* optional (NULL: send one by one): f[0..n) in order, rc[i] each one's send code; stops after
      * a code other than 0, -ENOBUFS, -ENETDOWN; returns how many were tried */
     size_t (*send_many)(void *ctx, const can_msg *f, size_t n, int64_t wait_us, int *rc);
+    /* optional (NULL: recv with no wait until none): f[0..max), info[0..max) */
+    int (*recv_many)(void *ctx, can_msg *f, bd_rx_info *info, size_t max);
 } bd_port;
 
 /** Whether p is a port (a zeroed bd_port is none). */
@@ -55,11 +59,16 @@ void bd_port_close(bd_port *p);
 int bd_port_socket_open(can_socket *s, const char *iface, const frontend *fe, bool error_frames, int rcvbuf_bytes);
 
 /** The port of an open socket: receive stamps from the kernel (wall_ns; rx_mono_ns 0: the
- * conversion costs two clock reads, made only where the time is used), one sendmmsg per send_many. */
+ * conversion costs two clock reads, made only where the time is used), one sendmmsg per send_many,
+ * one recvmmsg per recv_many. */
 bd_port bd_port_socket(can_socket *s);
 
 /** A kernel receive stamp rx_wall_ns (CLOCK_REALTIME) on CLOCK_MONOTONIC, at most now; now for 0. */
 int64_t bd_rx_monotonic_ns(int64_t rx_wall_ns);
+
+/** CLOCK_REALTIME - CLOCK_MONOTONIC now [ns] (two clock reads): a receive stamp minus it is on
+ * CLOCK_MONOTONIC, while the wall clock is not stepped or slewed. */
+int64_t bd_realtime_offset_ns(void);
 
 /** A candump -L log as the receive side (a log port); the caller owns it. */
 typedef struct {
