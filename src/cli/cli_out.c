@@ -93,9 +93,9 @@ void cli_out_eol(cli_out *o)
     }
 }
 
-void cli_out_commas(cli_out *o, size_t n)
+void cli_out_comma_run(cli_out *o, size_t n)
 {
-    while (n >= CLI_OUT_COMMAS_MIN) { /* not copied: pieces of the comma block */
+    while (n > 0) { /* pieces of the comma block between the buffer's */
         const size_t k = n < CLI_OUT_COMMAS ? n : CLI_OUT_COMMAS;
         if (o->n_iov + 2u > CLI_OUT_IOV) {
             cli_out_flush(o);
@@ -103,12 +103,6 @@ void cli_out_commas(cli_out *o, size_t n)
         close_piece(o);
         o->iov[o->n_iov++] = (struct iovec){o->commas, k};
         n -= k;
-    }
-    if (n == 1) { /* the one comma between two cells of a row: no memset call */
-        cli_out_char(o, ',');
-    } else if (n > 0) {
-        memset(cli_out_reserve(o, n), ',', n);
-        o->len += n;
     }
 }
 

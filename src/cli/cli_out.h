@@ -70,8 +70,21 @@ void cli_out_str(cli_out *o, const char *s);
 void cli_out_printf(cli_out *o, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 /** '\n', and a flush when line-buffered. */
 void cli_out_eol(cli_out *o);
+/** n >= CLI_OUT_COMMAS_MIN commas, not copied (cli_out_commas' long runs). */
+void cli_out_comma_run(cli_out *o, size_t n);
+
 /** n commas (empty CSV cells). */
-void cli_out_commas(cli_out *o, size_t n);
+static inline void cli_out_commas(cli_out *o, size_t n)
+{
+    if (n >= CLI_OUT_COMMAS_MIN) {
+        cli_out_comma_run(o, n);
+    } else if (n == 1) { /* the one comma between two cells of a row: no memset call */
+        cli_out_char(o, ',');
+    } else if (n > 0) {
+        memset(cli_out_reserve(o, n), ',', n);
+        o->len += n;
+    }
+}
 /** A CSV cell: quoted (RFC 4180) when it holds a comma, a quote or a line break. */
 void cli_out_csv_cell(cli_out *o, const char *s);
 
