@@ -84,7 +84,7 @@ static char *fixed_back(unsigned long long v, int d, char *end)
         const unsigned r = (unsigned)(v % 100u);
         v /= 100u;
         s -= 2;
-        memcpy(s, &PAIRS[2u * r], 2);
+        memcpy(s, &PAIRS[(size_t)r * 2u], 2);
     }
     if (left == 1) {
         *--s = (char)('0' + v % 10u);
@@ -95,11 +95,11 @@ static char *fixed_back(unsigned long long v, int d, char *end)
     }
     for (; v >= 100u; v /= 100u) {
         s -= 2;
-        memcpy(s, &PAIRS[2u * (unsigned)(v % 100u)], 2);
+        memcpy(s, &PAIRS[(size_t)(v % 100u) * 2u], 2);
     }
     if (v >= 10u) {
         s -= 2;
-        memcpy(s, &PAIRS[2u * (unsigned)v], 2);
+        memcpy(s, &PAIRS[(size_t)v * 2u], 2);
     } else {
         *--s = (char)('0' + v);
     }
@@ -114,7 +114,9 @@ static size_t fixed_text(bool neg, unsigned long long mag, int d, char *buf, siz
     const size_t n = (size_t)neg + digits + (d > 0);
     if (n < size) {
         (void)fixed_back(mag, d, buf + n);
-        buf[0] = neg ? '-' : buf[0];
+        if (neg) {
+            buf[0] = '-';
+        }
         buf[n] = '\0';
         return n;
     }
@@ -140,8 +142,9 @@ static bool fixed_value(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t 
         return false;
     }
     long long lim = 4611686018427387903LL; /* 2^62 - 1: the sum below cannot overflow */
-    unsigned long long prod; /* |r| * |scale| > lim, as |r| > lim / |scale| without the division */
-    if (r == LLONG_MIN || __builtin_mul_overflow((unsigned long long)llabs(r), (unsigned long long)llabs(f->scale), &prod) ||
+    unsigned long long prod;               /* |r| * |scale| > lim, as |r| > lim / |scale| without the division */
+    if (r == LLONG_MIN ||
+        __builtin_mul_overflow((unsigned long long)llabs(r), (unsigned long long)llabs(f->scale), &prod) ||
         prod > (unsigned long long)lim) {
         return false;
     }
@@ -172,8 +175,8 @@ size_t dbc_value_format(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t 
     if (f->in_range) { /* the usual scaled signal: no bound to check */
         const long long r = sig->is_signed ? sign_extended(raw, sig->length) : (long long)raw;
         const long long v = r * f->scale + f->bias;
-        return fixed_text(v < 0, v < 0 ? (unsigned long long)(-(v + 1)) + 1u : (unsigned long long)v, f->decimals,
-                          buf, size);
+        return fixed_text(v < 0, v < 0 ? (unsigned long long)(-(v + 1)) + 1u : (unsigned long long)v, f->decimals, buf,
+                          size);
     }
     if (f->fixed && fixed_value(f, sig, raw, &neg, &mag)) {
         return fixed_text(neg, mag, f->decimals, buf, size);

@@ -30,7 +30,7 @@
 
 /* Most frames queued for one send (a heartbeat, the RPDO and the SYNC, an SDO request): a
  * period's frames go out in one sendmmsg. */
-#define DFW_CO_OUT_MAX (3u * COM_TX_MAX)
+#define DFW_CO_OUT_MAX ((size_t)COM_TX_MAX * 3u)
 
 /* One run of the master: the caller owns it (main keeps it in static storage). */
 typedef struct dfw_co {
@@ -47,10 +47,10 @@ typedef struct dfw_co {
     double v_sp_rad_s;    /* CSV: the virtual top drive's speed, the target velocity */
     double t_s;           /* time of the current period: SYNC periods x dt */
     uint64_t periods, stale, tx_frames;
-    bool awaiting;        /* a SYNC is out, its TPDOs not yet all in */
-    int64_t sync_ns;      /* when it went out (lockstep: the feedback timeout counts from it) */
-    int64_t last_good_ns; /* realtime: the last complete feedback */
-    int64_t hb_ns;        /* the wall time com_heartbeat has been told of */
+    bool awaiting;               /* a SYNC is out, its TPDOs not yet all in */
+    int64_t sync_ns;             /* when it went out (lockstep: the feedback timeout counts from it) */
+    int64_t last_good_ns;        /* realtime: the last complete feedback */
+    int64_t hb_ns;               /* the wall time com_heartbeat has been told of */
     can_msg out[DFW_CO_OUT_MAX]; /* queued by send_all, sent together by flush_out */
     size_t n_out;
 } dfw_co;

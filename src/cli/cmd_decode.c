@@ -631,8 +631,8 @@ static int decoder_init(decoder *d, const char *signals, const char *path)
     d->col_start = calloc(db->n_messages + 1u, sizeof *d->col_start);
     d->col_sig = calloc(total + 1u, sizeof *d->col_sig);
     size_t *col_of = calloc(total + 1u, sizeof *col_of);
-    if (d->base == NULL || d->name_len == NULL || d->e2e == NULL || d->fmt == NULL || d->cols == NULL || d->col_start == NULL ||
-        d->col_sig == NULL || col_of == NULL) {
+    if (d->base == NULL || d->name_len == NULL || d->e2e == NULL || d->fmt == NULL || d->cols == NULL ||
+        d->col_start == NULL || d->col_sig == NULL || col_of == NULL) {
         free(col_of);
         fprintf(stderr, "drillhil decode: out of memory\n");
         return 1;

@@ -255,7 +255,7 @@ static int open_bus(run_state *st, const hil_config *hc)
         }
         /* nothing lost when we or the peer die: the driver flushes each period's lines at once
          * (trace_sync), in one write as long as the stream's buffer holds them */
-        setvbuf(st->trace, NULL, _IOFBF, 4u * BD_TRACE_BYTES);
+        setvbuf(st->trace, NULL, _IOFBF, (size_t)BD_TRACE_BYTES * 4u);
     }
     return 0;
 }
