@@ -12,7 +12,9 @@
  *                 front end says ends a period runs it and is answered at once;
  *       sync      the same, the SYNC being the frame that ends a period;
  *       realtime  absolute deadlines; at each wake-up at most BD_MAX_RX_PER_DEADLINE frames
- *                 are taken, commands stamped with their arrival (loop_command_received_at),
+ *                 are taken (through the port's recv_many where it has one: one recvmmsg for
+ *                 the frames waiting), commands stamped with their arrival (the kernel's stamp
+ *                 less the wall clock's offset, read once a second; loop_command_received_at),
  *                 then the periods the clock hands out, each with its own slot of the grid
  *                 (loop_period_since), so periods caught up after a late wake-up are judged
  *                 by when the commands arrived, not taken for silence;
