@@ -9,18 +9,16 @@
 #define ERR_FLAG 0x20000000u /* CAN_ERR_FLAG as candump writes it into the ID */
 #define EFF_MASK 0x1FFFFFFFu
 
+/* A hex digit's value, -1 for any other byte: one load per digit (decode parses every data digit). */
+static const signed char HEX[256] = {
+    ['0'] = 1,  ['1'] = 2,  ['2'] = 3,  ['3'] = 4,  ['4'] = 5,  ['5'] = 6,  ['6'] = 7,  ['7'] = 8,
+    ['8'] = 9,  ['9'] = 10, ['A'] = 11, ['B'] = 12, ['C'] = 13, ['D'] = 14, ['E'] = 15, ['F'] = 16,
+    ['a'] = 11, ['b'] = 12, ['c'] = 13, ['d'] = 14, ['e'] = 15, ['f'] = 16,
+}; /* value + 1: the table's zeros are the non-digits */
+
 static int hexval(char c)
 {
-    if (c >= '0' && c <= '9') {
-        return c - '0';
-    }
-    if (c >= 'A' && c <= 'F') {
-        return c - 'A' + 10;
-    }
-    if (c >= 'a' && c <= 'f') {
-        return c - 'a' + 10;
-    }
-    return -EINVAL;
+    return HEX[(unsigned char)c] - 1;
 }
 
 static bool is_blank(char c)
@@ -181,6 +179,14 @@ static int parse_data(const char *s, size_t n, size_t *i, can_msg *m, size_t max
 {
     size_t p = *i;
     size_t count = 0;
+    while (p + 1u < n && count < max) { /* the common case: pairs of hex digits, one load each */
+        const int hi = hexval(s[p]), lo = hexval(s[p + 1u]);
+        if ((hi | lo) < 0) {
+            break; /* anything else: the careful loop below says what */
+        }
+        m->data[count++] = (uint8_t)(hi * 16 + lo);
+        p += 2;
+    }
     while (p < n && !is_blank(s[p]) && s[p] != '\r' && s[p] != '\n') {
         if (s[p] == '.' && count > 0) {
             p++;
@@ -447,6 +453,7 @@ void can_log_reader_init(can_log_reader *r, FILE *fp, char *buf, size_t cap)
     r->cap = cap;
     r->len = 0;
     r->line = 0;
+    r->dirty = cap; /* the whole buffer filled before the first line */
 }
 
 /* The line's length in r->buf after one fgets() into a buffer filled with '\n' first: the data's
@@ -477,14 +484,16 @@ static void skip_line(FILE *fp)
 }
 
 /* Read one line into r->buf (without '\n'): 1 line read, 0 end of file, < 0 error. One fgets()
- * per line, not a getc() per character. */
+ * per line, into a buffer filled with '\n' where the last line wrote (r->dirty: the fill is
+ * restored over a line's length, not over the whole buffer). */
 static int read_line(can_log_reader *r, can_log_diag *diag)
 {
+    memset(r->buf, '\n', r->dirty);
     errno = 0;
-    memset(r->buf, '\n', r->cap);
     const bool got = fgets(r->buf, (int)(r->cap > INT_MAX ? INT_MAX : r->cap), r->fp) != NULL;
     bool nl = false;
     size_t n = got ? fgets_length(r, &nl) : 0u;
+    r->dirty = !got ? 0u : n == SIZE_MAX ? r->cap : n + (nl ? 2u : 1u); /* the line, and fgets' NUL */
     bool toolong = false;
     if (n == SIZE_MAX) { /* cap - 1 characters: the line fits when its newline (or the end) comes next */
         n = r->cap - 1u;
