@@ -59,8 +59,8 @@ UNIT_SRC := $(wildcard tests/unit/test_*.c)
 # libFuzzer harnesses tests/fuzz/fuzz_NAME.c, corpora tests/fuzz/NAME/ (make fuzz; make test replays)
 FUZZ_NAMES := $(patsubst tests/fuzz/fuzz_%.c,%,$(filter-out tests/fuzz/fuzz_util.c,$(wildcard tests/fuzz/fuzz_*.c)))
 TEST_HELPER_SRC := $(wildcard tests/unit/helpers/*.c)
-# the bench programs link the helpers that need no cmocka (loop_fixture.c asserts with it)
-BENCH_HELPER_SRC := $(filter-out tests/unit/helpers/loop_fixture.c,$(TEST_HELPER_SRC))
+# the bench programs link the helpers that need no cmocka (loop_fixture.c and tmp_text.c assert with it)
+BENCH_HELPER_SRC := $(filter-out tests/unit/helpers/loop_fixture.c tests/unit/helpers/tmp_text.c,$(TEST_HELPER_SRC))
 ITEST_SRC := $(wildcard tests/integration/*.c)
 BENCH_SRC := $(filter-out tests/bench/malloc_count.c,$(wildcard tests/bench/*.c))
 
@@ -81,7 +81,7 @@ PROGRAMS := $(DRILLHIL) $(if $(FWH_SRC),$(DRIVEFW))
 BENCH_BIN := $(patsubst tests/bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC)) $(BUILD)/bench/malloc_count.so
 
 .SECONDARY:
-.PHONY: all deps demo test unit integration host-tests build-o0 bench lint format docs install uninstall clean help fuzz memcheck memcheck-selftest install-api uninstall-api
+.PHONY: all deps demo test unit integration host-tests build-o0 bench bench-deps lint format docs install uninstall clean help fuzz memcheck memcheck-selftest install-api uninstall-api
 all: $(PROGRAMS)
 
 help:
@@ -92,7 +92,8 @@ help:
 	@echo "make unit       unit tests only (no vcan0 needed)"
 	@echo "make integration  integration tests only, through tests/harness/vcan-run"
 	@echo "make host-tests  the heavy host-side tests only (tests/host: no bus)"
-	@echo "make bench      HIL figures vs peers in one run: loop timing, response, footprint, throughput (docs/performance.md)"
+	@echo "make bench      HIL figures vs peers in one run: loop timing, response, system calls, footprint, throughput (docs/performance.md)"
+	@echo "make bench-deps install the Debian packages only make bench needs: $(BENCH_PKGS) (as root)"
 	@echo "make fuzz       each libFuzzer harness of tests/fuzz for FUZZ_SECONDS (default 60; clang; FUZZ=sdo: that one only)"
 	@echo "make memcheck   valgrind memcheck on a short lockstep run (emulator and drive-fw on vcan0)"
 	@echo "make memcheck-selftest  memcheck must fail on a planted leak and invalid read (tests/memcheck_probe.c)"
@@ -218,16 +219,25 @@ fuzz: $(patsubst %,$(BUILD)/fuzz/fuzz_%,$(FUZZ))
 # --- dependencies (Debian packages only) --------------------------------------
 DEPS_PKGS := build-essential pkg-config libcmocka-dev libinih-dev libjansson-dev libxml2-dev libmnl-dev can-utils \
              user-mode-linux kmod iproute2 python3 python3-can python3-canmatrix \
-             python3-numpy python3-pytest gnuplot-nox clang-tidy cppcheck clang-format rt-tests time tmux parallel \
+             python3-numpy python3-pytest gnuplot-nox clang-tidy cppcheck clang-format time tmux parallel \
              clang libclang-rt-14-dev valgrind strace
-deps:
-	@missing=$$(for p in $(DEPS_PKGS); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null \
+# Only make bench needs these (cyclictest, GNU Octave): not in DEPS_PKGS, which CI installs.
+BENCH_PKGS := rt-tests octave
+# $(call install_pkgs,TARGET,PACKAGES): install those of PACKAGES that are missing (as root).
+define install_pkgs
+	@missing=$$(for p in $(2); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null \
 	    | grep -q '^install ok installed' || echo $$p; done); \
-	if [ -z "$$missing" ]; then echo "deps: all $(words $(DEPS_PKGS)) packages installed"; exit 0; fi; \
-	echo "deps: missing:" $$missing; \
+	if [ -z "$$missing" ]; then echo "$(1): all $(words $(2)) packages installed"; exit 0; fi; \
+	echo "$(1): missing:" $$missing; \
 	if [ "$$(id -u)" != 0 ]; then \
-	    echo "deps: run as root: apt-get update && apt-get install -y --no-install-recommends $(DEPS_PKGS)"; exit 1; fi; \
-	apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(DEPS_PKGS)
+	    echo "$(1): run as root: apt-get update && apt-get install -y --no-install-recommends $(2)"; exit 1; fi; \
+	apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(2)
+endef
+deps:
+	$(call install_pkgs,deps,$(DEPS_PKGS))
+
+bench-deps:
+	$(call install_pkgs,bench-deps,$(BENCH_PKGS))
 
 # --- tests --------------------------------------------------------------------
 TEST_TIMEOUT ?= $(if $(filter 1,$(SAN)),3600,1800)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # bench_guest.sh OUTDIR - the bus half of make bench, in one guest with vcan0 (run-bench.sh starts
 # it through tests/harness/vcan-run). Writes OUTDIR/guest.txt (key=value figures) and the raw
-# outputs next to it. Order: the 60 s footprint run and the system-call count first (while the
+# outputs next to it. Order: the 60 s footprint run and the system-call counts first (while the
 # host runs the plant benches: RSS, allocation and call counts do not depend on the CPU's share),
 # then, once OUTDIR/host-done exists, the timing runs and the response runs, one program at a time
 # on the guest's one CPU.
@@ -11,6 +11,7 @@ B=${BUILD:?BUILD: the absolute build directory}
 PRIO=${BENCH_PRIO:-80}
 LOOP_S=${BENCH_LOOP_S:-30}
 FOOT_S=${BENCH_FOOT_S:-60}
+PERIOD_S=${BENCH_PERIOD_S:-6}
 N_RESP=${BENCH_N_RESP:-10000}
 res=$out/guest.txt
 : > "$res"
@@ -49,11 +50,13 @@ ct_stats() {
 }
 
 # loop timing at one interval [us]: cyclictest, then drillhil run, same interval and priority
+# (without cyclictest, Debian's rt-tests, drillhil's side is measured all the same)
 timing() {
     local us=$1 tag=$2
-    cyclictest -m -q -t 1 -p "$PRIO" -i "$us" -D "$LOOP_S" -h 100000 > "$out/ct_$tag.txt" 2> "$out/ct_$tag.err"
-    local s; s=$(ct_stats "$out/ct_$tag.txt")
-    put "ct_${tag}: $s"
+    if command -v cyclictest > /dev/null; then
+        cyclictest -m -q -t 1 -p "$PRIO" -i "$us" -D "$LOOP_S" -h 100000 > "$out/ct_$tag.txt" 2> "$out/ct_$tag.err"
+        put "ct_${tag}: $(ct_stats "$out/ct_$tag.txt")"
+    fi
     "$B/drillhil" run --iface vcan0 --clock realtime --rt "$PRIO" --duration "$LOOP_S" \
         --set loop.cmd_period="$(awk "BEGIN { print $us / 1e6 }")" > "$out/dh_$tag.txt" 2>&1
     local lat; lat=$(sed -n 's/.*wake-up latency us: \(.*\) (\([0-9]*\) periods)/\1 n=\2/p' "$out/dh_$tag.txt")
@@ -91,9 +94,37 @@ calls() {
         'BEGIN { if (n > m && a != "" && b != "") printf "%.2f", (b - a) / (n - m); else print "n/a" }')"
 }
 
+# system calls per realtime period with drive-fw sending its TD_CMD every 10 ms: `strace -f` of
+# drillhil run over PERIOD_S seconds, each call logged, then tests/bench/strace_periods.py fits the
+# calls of each wake-up after the first 10 (its docstring says how, and why not strace -c's total).
+# In the default catch-up policy first; when strace held that loop back so far that no wake-up
+# could be used (a loaded machine), once more with loop.overrun=skip (strace_periods.py --skip-policy).
+calls_period_at() { # POLICY
+    local policy=$1
+    # drive-fw outlives the run however long strace makes its start (killed after it)
+    "$B/drive-fw" --iface vcan0 --law pi --speed-rpm 40 --string well-b --duration 900 --quiet \
+        --start-timeout-ms 300000 > "$out/period_fw.txt" 2>&1 &
+    local fw=$!
+    timeout 300 strace -f -o "$out/period_strace.txt" "$B/drillhil" run --iface vcan0 --clock realtime --rt "$PRIO" \
+        --set loop.cmd_period=0.01 --set loop.overrun="$policy" --duration "$PERIOD_S" > "$out/period_run.txt" 2>&1
+    kill "$fw" 2>/dev/null; wait "$fw" 2>/dev/null
+    /usr/bin/python3 tests/bench/strace_periods.py $([ "$policy" = skip ] && echo --skip-policy) \
+        "$out/period_strace.txt" 10 > "$out/period_calls.txt" 2>&1
+    put "period_calls: overrun=$policy $(grep '^calls_per_period=' "$out/period_calls.txt")"
+}
+calls_period() {
+    calls_period_at catch-up
+    [ "$(field calls_per_period "$out/period_calls.txt")" != n/a ] || calls_period_at skip
+    put "calls_per_period=$(field calls_per_period "$out/period_calls.txt")"
+}
+
 footprint
-calls # counted, not timed: it may overlap the host's plant benches as the footprint does
+if command -v strace > /dev/null; then # counted, not timed: they may overlap the host's plant benches as the footprint does
+    calls_period
+    calls
+fi
 for _ in $(seq 1 600); do [ -e "$out/host-done" ] && break; sleep 0.5; done
+put "$("$B/bench/syscall_cost")" # the guest's cost of a call (docs/performance.md: the native estimate)
 timing 10000 10ms
 timing 1000 1ms
 response echo "" "$B/bench/can_echo" vcan0

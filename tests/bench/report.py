@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """report.py OUTDIR - the table and the final line of make bench, from run-bench.sh's raw outputs
-(plant.txt, wave10k.txt, numpy.txt, busload.txt, guest.txt, decode.txt in OUTDIR). A figure that could not be
-measured is n/a; targets are reported (met / MISSED), never enforced (exit 0)."""
+(plant.txt, wave10k.txt, numpy.txt, busload.txt, guest.txt, decode.txt, octave.txt in OUTDIR). A figure that
+could not be measured is n/a (the packages that were missing, OUTDIR/missing.txt, are repeated on stderr);
+targets are reported (met / MISSED), never enforced (exit 0)."""
 import os
 import re
 import sys
@@ -30,6 +31,12 @@ def fmt(v, spec):
     return 'n/a' if v is None else spec % v
 
 
+def number(kv, key):
+    """kv[key] as a float when it is a plain number, else None (n/a, absent)."""
+    v = kv.get(key, '')
+    return float(v) if re.fullmatch(r'[0-9.]+', v) else None
+
+
 def main(out):
     plant = read(out, 'plant.txt').splitlines()
     guest = read(out, 'guest.txt')
@@ -45,6 +52,10 @@ def main(out):
     ct1, dh1 = fields(guest, 'ct_1ms:'), fields(guest, 'dh_1ms:')
     echo, dh, py = fields(guest, 'resp_echo:'), fields(guest, 'resp_drillhil:'), fields(guest, 'resp_pycan:')
     gkv = dict(re.findall(r'^(\w+)=(\S+)$', guest, re.M))
+    period = fields(guest, 'period_calls:')
+    octave = read(out, 'octave.txt')
+    okv = dict(re.findall(r'^(\w+)=(\S+)$', octave, re.M))
+    dh_seed, oct_seed = fields(octave, 'drillhil_seed_lab'), fields(octave, 'octave_seed2dof')
     dec = re.findall(r'^decode_ratio=(\S+)$', read(out, 'decode.txt'), re.M)
     bus = re.findall(r'^bus_load_pct=(\S+)$', read(out, 'busload.txt'), re.M)
     figures = {
@@ -57,12 +68,17 @@ def main(out):
         'loop_allocs': float(gkv['loop_allocs']) if re.fullmatch(r'\d+', gkv.get('loop_allocs', '')) else None,
         'bus_load_pct': float(bus[-1]) if bus else None,
         'decode_ratio': float(dec[-1]) if dec and re.fullmatch(r'[0-9.]+', dec[-1]) else None,
-        'calls_per_cmd': float(gkv['calls_per_cmd']) if re.fullmatch(r'[0-9.]+', gkv.get('calls_per_cmd', '')) else None,
+        'calls_per_cmd': number(gkv, 'calls_per_cmd'),
+        'calls_per_period': number(gkv, 'calls_per_period'),
+        'loop1ms_p99_ratio': ratio(dh1.get('p99'), ct1.get('p99')),
+        'overruns_1ms': dh1.get('overruns') if isinstance(dh1.get('overruns'), float) else None,
+        'octave_ratio': number(okv, 'octave_ratio'),
     }
     targets = {'loop_p99_ratio': ('<=', 1.2), 'response_ratio': ('<=', 1.3), 'pycan_ratio': ('>=', 3.0),
                'numpy_ratio': ('>=', 300.0), 'wave10k_rt': ('>=', 25.0), 'rss_kib': ('<', 8192.0),
                'loop_allocs': ('<=', 0.0), 'decode_ratio': ('>=', 30.0),
-               'calls_per_cmd': ('<=', 2.5)}
+               'calls_per_cmd': ('<=', 2.5), 'calls_per_period': ('<=', 4.0), 'loop1ms_p99_ratio': ('<=', 1.3),
+               'octave_ratio': ('>=', 2000.0)}
 
     def lat(d, key):
         return '%s/%s/%s/%s' % tuple(fmt(d.get(k), '%.0f') for k in key)
@@ -74,8 +90,9 @@ def main(out):
     rows = [
         ('loop_p99_ratio', 'wake-up us min/p50/p99/max at 10 ms: %s, overruns %s' % (lat(dh10, us), fmt(dh10.get('overruns'), '%.0f')),
          'cyclictest: %s' % lat(ct10, us)),
-        ('(1 ms period)', 'at 1 ms: %s, overruns %s, %s wake-ups' % (lat(dh1, us), fmt(dh1.get('overruns'), '%.0f'), fmt(dh1.get('n'), '%.0f')),
-         'cyclictest: %s' % lat(ct1, us)),
+        ('loop1ms_p99_ratio', 'wake-up us min/p50/p99/max at 1 ms: %s, %s wake-ups' % (lat(dh1, us), fmt(dh1.get('n'), '%.0f')),
+         'cyclictest -i 1000: %s' % lat(ct1, us)),
+        ('overruns_1ms', 'periods overrun in the %s s at 1 ms' % os.environ.get('BENCH_LOOP_S', '30'), '-'),
         ('response_ratio', 'TD_CMD->TD_FB us min/p50/p99/max: %s (n=%s, bad %s)' % (lat(dh, ps), fmt(dh.get('n'), '%.0f'), fmt(dh.get('bad_fb'), '%.0f')),
          'C echo: %s' % lat(echo, ps)),
         ('pycan_ratio', 'as above', 'python-can + NumPy: %s (bad %s)' % (lat(py, ps), fmt(py.get('bad_fb'), '%.0f'))),
@@ -87,6 +104,12 @@ def main(out):
         ('bus_load_pct', 'default catalog at its cycle times, worst-case stuffing', '500 kbit/s'),
         ('decode_ratio', 'drillhil decode --csv frames/s', 'canmatrix'),
         ('calls_per_cmd', 'system calls per lockstep command (strace -c -f, 300 - 100 commands)', 'the C echo: 2'),
+        ('calls_per_period', 'system calls per on-time realtime period at 10 ms with drive-fw: %s + %s per frame received (%s periods)'
+         % (fmt(period.get('fixed'), '%.2f'), fmt(period.get('per_frame'), '%.2f'), fmt(period.get('periods'), '%.0f')),
+         'issue 26: a sleep, the receives, one sendmmsg'),
+        ('octave_ratio', 'seed-lab whole process %s steps/s (CPU)' % fmt(dh_seed.get('steps_per_s'), '%.3g'),
+         'the seed\'s scheme in Octave %s steps/s (rel. err %s)' % (fmt(oct_seed.get('steps_per_s'), '%.3g'),
+                                                            fmt(oct_seed.get('max_rel_err'), '%.0e'))),
     ]
     for name, mine, ref in rows:
         v = figures.get(name)
@@ -98,7 +121,10 @@ def main(out):
         elif t:
             verdict = '%s %g: n/a' % t
         print('| %s | %s | %s | %s | %s |' % (name, mine, ref, fmt(v, '%.4g'), verdict))
-    spec = {'rss_kib': '%.0f', 'loop_allocs': '%.0f', 'bus_load_pct': '%.2f', 'calls_per_cmd': '%.2f'}
+    spec = {'rss_kib': '%.0f', 'loop_allocs': '%.0f', 'bus_load_pct': '%.2f', 'calls_per_cmd': '%.2f',
+            'calls_per_period': '%.2f', 'overruns_1ms': '%.0f', 'octave_ratio': '%.0f'}
+    sys.stdout.flush()
+    sys.stderr.write(read(out, 'missing.txt'))
     print('bench: ' + ' '.join('%s=%s' % (k, fmt(v, spec.get(k, '%.3g'))) for k, v in figures.items()))
     return 0
 

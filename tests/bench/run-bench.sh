@@ -14,6 +14,15 @@ rm -rf "$out" && mkdir -p "$out"
 bin=$BUILD/bench/bench_plant
 t0=$SECONDS
 
+# The packages only some figures need: a missing one makes its keys n/a, said here and before the
+# final line (report.py prints OUTDIR/missing.txt on stderr), never a failed bench.
+need() { # COMMAND PACKAGE KEYS
+    command -v "$1" > /dev/null ||
+        echo "bench: $1 not found (Debian package $2; make bench-deps or make deps): $3 n/a" | tee -a "$out/missing.txt" >&2
+}
+need cyclictest rt-tests "loop_p99_ratio, loop1ms_p99_ratio"
+need octave-cli octave "octave_ratio"
+need strace strace "calls_per_cmd, calls_per_period"
 echo "# $(uname -m), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) CPUs," \
     "load average $(cut -d' ' -f1-3 /proc/loadavg), $(uname -r)"
 tests/harness/vcan-run --timeout 900 tests/bench/bench_guest.sh "$out" > "$out/guest.log" 2>&1 &
@@ -40,6 +49,10 @@ echo "# batch end to end (CSV to /dev/null), 120 s of field-wave:"
 /usr/bin/time -f "%e s wall" "$BUILD/drillhil" batch --preset field-wave --csv /dev/null
 echo "# bus load of the default catalog (bus_load.py, canmatrix):"
 /usr/bin/python3 tests/bench/bus_load.py dbc/drillstring.dbc 500000 2>/dev/null | tee "$out/busload.txt"
+echo "# seed-lab whole process against the seed's scheme in GNU Octave (octave_bench.sh):"
+tests/bench/octave_bench.sh | tee "$out/octave.txt"
+echo "# one system call on the host (syscall_cost.c; the guest's is in guest.txt):"
+"$BUILD/bench/syscall_cost" | tee "$out/syscall_host.txt"
 touch "$out/host-done"
 
 echo "# waiting for the vcan0 guest (loop timing, response, footprint)..."
