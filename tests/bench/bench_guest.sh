@@ -103,13 +103,14 @@ calls_period_at() { # POLICY
     local policy=$1
     # drive-fw outlives the run however long strace makes its start (killed after it)
     "$B/drive-fw" --iface vcan0 --law pi --speed-rpm 40 --string well-b --duration 900 --quiet \
-        --start-timeout-ms 300000 > "$out/period_fw.txt" 2>&1 &
+        --start-timeout-ms 300000 > "$out/period_fw_$policy.txt" 2>&1 &
     local fw=$!
-    timeout 300 strace -f -o "$out/period_strace.txt" "$B/drillhil" run --iface vcan0 --clock realtime --rt "$PRIO" \
-        --set loop.cmd_period=0.01 --set loop.overrun="$policy" --duration "$PERIOD_S" > "$out/period_run.txt" 2>&1
+    timeout 300 strace -f -o "$out/period_strace_$policy.txt" "$B/drillhil" run --iface vcan0 --clock realtime --rt "$PRIO" \
+        --set loop.cmd_period=0.01 --set loop.overrun="$policy" --duration "$PERIOD_S" > "$out/period_run_$policy.txt" 2>&1
     kill "$fw" 2>/dev/null; wait "$fw" 2>/dev/null
     /usr/bin/python3 tests/bench/strace_periods.py $([ "$policy" = skip ] && echo --skip-policy) \
-        "$out/period_strace.txt" 10 > "$out/period_calls.txt" 2>&1
+        "$out/period_strace_$policy.txt" 10 > "$out/period_calls.txt" 2>&1
+    cp "$out/period_calls.txt" "$out/period_calls_$policy.txt" # the reason of an n/a stays
     put "period_calls: overrun=$policy $(grep '^calls_per_period=' "$out/period_calls.txt")"
 }
 calls_period() {

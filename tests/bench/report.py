@@ -104,8 +104,11 @@ def main(out):
         ('bus_load_pct', 'default catalog at its cycle times, worst-case stuffing', '500 kbit/s'),
         ('decode_ratio', 'drillhil decode --csv frames/s', 'canmatrix'),
         ('calls_per_cmd', 'system calls per lockstep command (strace -c -f, 300 - 100 commands)', 'the C echo: 2'),
-        ('calls_per_period', 'system calls per on-time realtime period at 10 ms with drive-fw: %s + %s per frame received (%s periods)'
-         % (fmt(period.get('fixed'), '%.2f'), fmt(period.get('per_frame'), '%.2f'), fmt(period.get('periods'), '%.0f')),
+        ('calls_per_period', 'system calls per on-time realtime period at 10 ms with drive-fw: %s + %s per frame received '
+         '(%s wake-ups, overrun=%s%s)' % (fmt(period.get('fixed'), '%.2f'), fmt(period.get('per_frame'), '%.2f'),
+                                          fmt(period.get('wakeups'), '%.0f'), period.get('overrun', 'n/a'),
+                                          ', less %s after the send' % fmt(period.get('after_send'), '%.2f')
+                                          if 'after_send' in period else ''),
          'issue 26: a sleep, the receives, one sendmmsg'),
         ('octave_ratio', 'seed-lab whole process %s steps/s (CPU)' % fmt(dh_seed.get('steps_per_s'), '%.3g'),
          'the seed\'s scheme in Octave %s steps/s (rel. err %s)' % (fmt(oct_seed.get('steps_per_s'), '%.3g'),

@@ -16,13 +16,13 @@ t0=$SECONDS
 
 # The packages only some figures need: a missing one makes its keys n/a, said here and before the
 # final line (report.py prints OUTDIR/missing.txt on stderr), never a failed bench.
-need() { # COMMAND PACKAGE KEYS
+need() { # COMMAND PACKAGE TARGET KEYS
     command -v "$1" > /dev/null ||
-        echo "bench: $1 not found (Debian package $2; make bench-deps or make deps): $3 n/a" | tee -a "$out/missing.txt" >&2
+        echo "bench: $1 not found (Debian package $2: make $3): $4 n/a" | tee -a "$out/missing.txt" >&2
 }
-need cyclictest rt-tests "loop_p99_ratio, loop1ms_p99_ratio"
-need octave-cli octave "octave_ratio"
-need strace strace "calls_per_cmd, calls_per_period"
+need cyclictest rt-tests bench-deps "loop_p99_ratio, loop1ms_p99_ratio"
+need octave-cli octave bench-deps "octave_ratio"
+need strace strace deps "calls_per_cmd, calls_per_period"
 echo "# $(uname -m), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) CPUs," \
     "load average $(cut -d' ' -f1-3 /proc/loadavg), $(uname -r)"
 tests/harness/vcan-run --timeout 900 tests/bench/bench_guest.sh "$out" > "$out/guest.log" 2>&1 &
