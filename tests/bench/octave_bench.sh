@@ -23,17 +23,20 @@ command -v octave-cli > /dev/null || na "octave-cli not found: install the Debia
 oct=$(octave-cli --no-init-file --quiet tests/bench/seed2dof.m "$OCT_S" 2> >(grep -v 'ignoring const execution_exception' >&2)) ||
     na "seed2dof.m failed"
 echo "$oct"
-ref=$("$B/drillhil" batch --preset seed-lab --duration "$OCT_S" --csv - 2> /dev/null | tail -n 1) ||
+csv=$("$B/drillhil" batch --preset seed-lab --duration "$OCT_S" --csv - 2> /dev/null) ||
     na "drillhil batch --duration $OCT_S failed"
-err=$(awk -v o="$oct" -v r="$ref" 'BEGIN {
-        n = split(r, f, ","); if (n < 5) { print "n/a"; exit }
-        split("phi_top phi_bit omega_top omega_bit", key, " "); worst = 0
-        for (i = 1; i <= 4; i++) {
-            if (!match(o, key[i] "=[^ ]+")) { print "n/a"; exit }
-            v = substr(o, RSTART + length(key[i]) + 1, RLENGTH - length(key[i]) - 1) + 0
-            d = v - f[i + 1]; d = d < 0 ? -d : d; a = f[i + 1] < 0 ? -f[i + 1] : f[i + 1]
-            e = d / (a > 1e-12 ? a : 1e-12); if (e > worst) worst = e }
-        printf "%.1e", worst }')
+# the columns by name, with or without their unit suffix (phi_top or phi_top_rad, ...)
+err=$(printf '%s\n' "$csv" | sed -n '1p;$p' | awk -F, -v o="$oct" '
+    NR == 1 { for (i = 1; i <= NF; i++) head[i] = $i; next }
+    { split("phi_top phi_bit omega_top omega_bit", key, " "); worst = 0
+      for (k = 1; k <= 4; k++) {
+          col = 0
+          for (i = 1; i <= NF; i++) if (head[i] == key[k] || index(head[i], key[k] "_") == 1) col = i
+          if (!col || !match(o, key[k] "=[^ ]+")) { print "n/a"; exit }
+          v = substr(o, RSTART + length(key[k]) + 1, RLENGTH - length(key[k]) - 1) + 0
+          r = $col + 0; d = v - r; d = d < 0 ? -d : d; a = r < 0 ? -r : r
+          e = d / (a > 1e-12 ? a : 1e-12); if (e > worst) worst = e }
+      printf "%.1e", worst }')
 [ "$err" != n/a ] && awk -v e="$err" 'BEGIN { exit !(e <= 1e-9) }' ||
     na "Octave's final state after ${OCT_S} s differs from drillhil batch's by $err (relative, > 1e-9)"
 
