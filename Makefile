@@ -21,7 +21,7 @@ CFLAGS   += $(CSTD) $(WARN) $(OPT)
 LDLIBS   += -linih -ljansson -lm
 # the command layer only: JUnit merging (test --merge) and the per-job CAN bus (test --jobs)
 CPPFLAGS += -isystem /usr/include/libxml2
-CLI_LDLIBS := -lxml2 -lmnl
+CLI_LDLIBS := -lmnl # libxml2: loaded by --merge only (src/cli/xml_lib.h)
 # SAN=1: UBSan (with float-cast-overflow, which -fsanitize=undefined leaves out in GCC) for every
 # program; ASan as well for what runs on the host only (unit tests, corpus replays: objects under
 # $(BUILD)/asan/), since ASan cannot start in the user-mode-linux guest (docs/reliability.md).

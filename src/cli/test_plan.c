@@ -4,8 +4,6 @@
 
 #include <dirent.h>
 #include <errno.h>
-#include <libxml/parser.h>
-#include <libxml/tree.h>
 #include <limits.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,6 +12,7 @@
 #include "cli/cli_file.h"
 #include "cli/test_place.h"
 #include "cli/test_values.h"
+#include "cli/xml_lib.h"
 #include "run/values.h"
 
 /* --- the plan --------------------------------------------------------------------------- */
@@ -126,9 +125,10 @@ static bool ends_with(const char *s, const char *tail)
 }
 
 /* The attribute name of suite as a whole number (absent: 0). */
-static int count_attr(xmlNode *suite, const char *name, unsigned long *v, const char *path, char *msg, size_t len)
+static int count_attr(const xl_api *X, xmlNode *suite, const char *name, unsigned long *v, const char *path, char *msg,
+                      size_t len)
 {
-    xmlChar *text = xmlGetProp(suite, (const xmlChar *)name);
+    xmlChar *text = X->GetProp(suite, (const xmlChar *)name);
     *v = 0;
     if (text == NULL) {
         return 0;
@@ -138,55 +138,56 @@ static int count_attr(xmlNode *suite, const char *name, unsigned long *v, const 
     *v = strtoul((const char *)text, &end, 10);
     const bool ok = errno == 0 && end != (const char *)text && *end == '\0' && text[0] != '-';
     if (!ok) {
-        snprintf(msg, len, "%s:%ld: <testsuite %s=\"%.40s\">: not a whole number", path, (long)xmlGetLineNo(suite),
+        snprintf(msg, len, "%s:%ld: <testsuite %s=\"%.40s\">: not a whole number", path, (long)X->GetLineNo(suite),
                  name, (const char *)text);
     }
-    xmlFree(text);
+    X->Free(text);
     return ok ? 0 : -EBADMSG;
 }
 
-static int add_suite(xmlNode *root, xmlNode *suite, tpn_totals *t, const char *path, char *msg, size_t len)
+static int add_suite(const xl_api *X, xmlNode *root, xmlNode *suite, tpn_totals *t, const char *path, char *msg,
+                     size_t len)
 {
     unsigned long c[4];
     const char *names[4] = {"tests", "failures", "errors", "skipped"};
     for (size_t i = 0; i < 4; i++) {
-        const int rc = count_attr(suite, names[i], &c[i], path, msg, len);
+        const int rc = count_attr(X, suite, names[i], &c[i], path, msg, len);
         if (rc < 0) {
             return rc;
         }
     }
-    xmlChar *time = xmlGetProp(suite, (const xmlChar *)"time");
+    xmlChar *time = X->GetProp(suite, (const xmlChar *)"time");
     if (time != NULL) {
         t->time_s += strtod((const char *)time, NULL);
-        xmlFree(time);
+        X->Free(time);
     }
     t->tests += c[0];
     t->failures += c[1];
     t->errors += c[2];
     t->skipped += c[3];
     t->suites++;
-    return xmlAddChild(root, xmlDocCopyNode(suite, root->doc, 1)) != NULL ? 0 : -ENOMEM;
+    return X->AddChild(root, X->DocCopyNode(suite, root->doc, 1)) != NULL ? 0 : -ENOMEM;
 }
 
-static int add_file(xmlNode *root, const char *path, tpn_totals *t, char *msg, size_t len)
+static int add_file(const xl_api *X, xmlNode *root, const char *path, tpn_totals *t, char *msg, size_t len)
 {
-    xmlDoc *doc = xmlReadFile(path, NULL,
+    xmlDoc *doc = X->ReadFile(path, NULL,
                               XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING | XML_PARSE_NOBLANKS);
     if (doc == NULL) {
-        const xmlError *e = xmlGetLastError();
+        const xmlError *e = X->GetLastError();
         snprintf(msg, len, "%s:%d: not XML: %s", path, e != NULL ? e->line : 0,
                  e != NULL && e->message != NULL ? e->message : "unreadable\n");
         msg[strcspn(msg, "\n")] = '\0';
         return -EBADMSG;
     }
-    xmlNode *top = xmlDocGetRootElement(doc);
+    xmlNode *top = X->DocGetRootElement(doc);
     int rc = 0;
-    if (top != NULL && xmlStrEqual(top->name, (const xmlChar *)"testsuite")) {
-        rc = add_suite(root, top, t, path, msg, len);
-    } else if (top != NULL && xmlStrEqual(top->name, (const xmlChar *)"testsuites")) {
+    if (top != NULL && X->StrEqual(top->name, (const xmlChar *)"testsuite")) {
+        rc = add_suite(X, root, top, t, path, msg, len);
+    } else if (top != NULL && X->StrEqual(top->name, (const xmlChar *)"testsuites")) {
         for (xmlNode *s = top->children; rc == 0 && s != NULL; s = s->next) {
-            rc = s->type == XML_ELEMENT_NODE && xmlStrEqual(s->name, (const xmlChar *)"testsuite")
-                ? add_suite(root, s, t, path, msg, len)
+            rc = s->type == XML_ELEMENT_NODE && X->StrEqual(s->name, (const xmlChar *)"testsuite")
+                ? add_suite(X, root, s, t, path, msg, len)
                 : 0;
         }
     } else {
@@ -194,7 +195,7 @@ static int add_file(xmlNode *root, const char *path, tpn_totals *t, char *msg, s
                  top != NULL ? (const char *)top->name : "");
         rc = -EBADMSG;
     }
-    xmlFreeDoc(doc);
+    X->FreeDoc(doc);
     t->files += rc == 0;
     return rc;
 }
@@ -213,27 +214,27 @@ static int write_whole(const char *path, const char *label, const char *data, si
     return rc;
 }
 
-static int write_junit(xmlDoc *doc, const tpn_totals *t, const char *path, char *msg, size_t len)
+static int write_junit(const xl_api *X, xmlDoc *doc, const tpn_totals *t, const char *path, char *msg, size_t len)
 {
-    xmlNode *root = xmlDocGetRootElement(doc);
+    xmlNode *root = X->DocGetRootElement(doc);
     char num[64];
     const unsigned long v[4] = {t->tests, t->failures, t->errors, t->skipped};
     const char *names[4] = {"tests", "failures", "errors", "skipped"};
     for (size_t i = 0; i < 4; i++) {
         snprintf(num, sizeof num, "%lu", v[i]);
-        xmlSetProp(root, (const xmlChar *)names[i], (const xmlChar *)num);
+        X->SetProp(root, (const xmlChar *)names[i], (const xmlChar *)num);
     }
     snprintf(num, sizeof num, "%.3f", t->time_s);
-    xmlSetProp(root, (const xmlChar *)"time", (const xmlChar *)num);
+    X->SetProp(root, (const xmlChar *)"time", (const xmlChar *)num);
     xmlChar *mem = NULL;
     int size = 0;
-    xmlDocDumpFormatMemoryEnc(doc, &mem, &size, "UTF-8", 1);
+    X->DocDumpFormatMemoryEnc(doc, &mem, &size, "UTF-8", 1);
     if (mem == NULL) {
         snprintf(msg, len, "--junit %s: out of memory", path);
         return -ENOMEM;
     }
     const int rc = write_whole(path, "--junit", (const char *)mem, (size_t)size, msg, len);
-    xmlFree(mem);
+    X->Free(mem);
     return rc;
 }
 
@@ -311,27 +312,32 @@ static int merge_values(const char *dir, struct dirent **names, int n, const cha
 static int merge_junit(const char *dir, struct dirent **names, int n, const char *path, tpn_totals *t, char *msg,
                        size_t len)
 {
-    xmlDoc *doc = xmlNewDoc((const xmlChar *)"1.0");
-    xmlNode *root = doc != NULL ? xmlNewNode(NULL, (const xmlChar *)"testsuites") : NULL;
+    const xl_api *X;
+    const int lrc = xl_load(&X, msg, len);
+    if (lrc < 0) {
+        return lrc;
+    }
+    xmlDoc *doc = X->NewDoc((const xmlChar *)"1.0");
+    xmlNode *root = doc != NULL ? X->NewNode(NULL, (const xmlChar *)"testsuites") : NULL;
     if (root == NULL) {
-        xmlFreeDoc(doc);
+        X->FreeDoc(doc);
         snprintf(msg, len, "out of memory");
         return -ENOMEM;
     }
-    xmlDocSetRootElement(doc, root);
-    xmlSetProp(root, (const xmlChar *)"name", (const xmlChar *)"drillhil test");
+    X->DocSetRootElement(doc, root);
+    X->SetProp(root, (const xmlChar *)"name", (const xmlChar *)"drillhil test");
     int rc = 0;
     for (int k = 0; rc == 0 && k < n; k++) {
         char file[PATH_MAX + 256];
         snprintf(file, sizeof file, "%s/%s", dir, names[k]->d_name);
-        rc = ends_with(names[k]->d_name, ".xml") ? add_file(root, file, t, msg, len) : 0;
+        rc = ends_with(names[k]->d_name, ".xml") ? add_file(X, root, file, t, msg, len) : 0;
     }
     if (rc == 0 && t->files == 0) {
         snprintf(msg, len, "--merge %s: no JUnit file (*.xml) in it", dir);
         rc = -ENOENT;
     }
-    rc = rc < 0 ? rc : write_junit(doc, t, path, msg, len);
-    xmlFreeDoc(doc);
+    rc = rc < 0 ? rc : write_junit(X, doc, t, path, msg, len);
+    X->FreeDoc(doc);
     return rc;
 }
 
