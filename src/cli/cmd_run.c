@@ -80,6 +80,7 @@ typedef struct {
     int64_t last_status_ns;
     int tty;
     control_chan control; /* --control */
+    bus_fault faults;     /* --control's silences, drops and corruptions, applied by the bus driver */
 } run_state;
 
 static int64_t now_ns(clockid_t clk)
@@ -156,13 +157,6 @@ static int poll_control(void *ctx)
     run_state *st = ctx;
     control_poll(&st->control);
     return 0;
-}
-
-/* --control's drops, corruptions and silences on the frames due after a period. */
-static bool filter_control(void *ctx, can_msg *f)
-{
-    run_state *st = ctx;
-    return control_filter(&st->control, loop_last_report(&st->rig.lp), f, 1) == 1;
 }
 
 /* A fault injection started on the observe bus: a drive fault, the node's EMCY on the CANopen bus. */
@@ -294,7 +288,6 @@ static void setup_driver(run_state *st, drive *internal)
         .clock = &st->clock,
         .bus = bd_port_socket(&st->sock),
         .hooks = {.after_period = live_status,
-                  .filter = filter_control,
                   .poll = poll_control,
                   .event = on_event,
                   .inject_started = injected,
@@ -308,6 +301,7 @@ static void setup_driver(run_state *st, drive *internal)
         .duration_s = st->duration_s,
         .internal = internal,
         .stop = &stop_requested,
+        .faults = st->opt.control != NULL ? &st->faults : NULL, /* --control's (run/control.h) */
     };
     if (st->observe_sock.fd >= 0) {
         s.observe = bd_port_socket(&st->observe_sock);
@@ -403,8 +397,15 @@ int cmd_run(int argc, char **argv)
                             sizeof msg); /* the I/O map stays for the observe bus */
     }
     if (rc == 0) {
-        rc = control_open(&st.control, st.opt.control, &st.rig.db, &cfg, sc.plant.model, &st.rig.lp, st.rig.plant, msg,
-                          sizeof msg);
+        const iomap *map = &st.rig.map;
+        const bf_config fc = {map->fb_msg->id,
+                              UINT32_MAX,
+                              frontend_period_s(&st.rig.fe),
+                              1,
+                              {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
+        (void)bf_init(&st.faults, &fc); /* the period checked by the rig */
+        const control_target to = {&st.rig.db, &cfg, sc.plant.model, &st.rig.lp, st.rig.plant, &st.faults};
+        rc = control_open(&st.control, st.opt.control, &to, msg, sizeof msg);
     }
     if (rc < 0) {
         fprintf(stderr, "drillhil run: %s\n", msg);

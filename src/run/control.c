@@ -92,7 +92,6 @@ void control_none(control_chan *c)
 {
     memset(c, 0, sizeof *c);
     c->fd = -1;
-    c->silence_from_s = c->silence_to_s = -1.0;
 }
 
 static bool all_digits(const char *s)
@@ -125,15 +124,10 @@ static int bind_path(control_chan *c, const char *path, char *msg, size_t msg_le
     return 0;
 }
 
-int control_open(control_chan *c, const char *spec, const dbc_db *db, const config *cfg, plant_model m, loop *lp,
-                 plant *p, char *msg, size_t msg_len)
+int control_open(control_chan *c, const char *spec, const control_target *to, char *msg, size_t msg_len)
 {
     control_none(c);
-    c->db = db;
-    c->cfg = cfg;
-    c->model = m;
-    c->lp = lp;
-    c->plant = p;
+    c->to = *to;
     if (spec == NULL) {
         return 0;
     }
@@ -170,7 +164,7 @@ void control_close(control_chan *c)
 
 static double now_s(const control_chan *c)
 {
-    return loop_last_report(c->lp)->t_s;
+    return loop_last_report(c->to.lp)->t_s;
 }
 
 static void answer(const control_chan *c, const struct sockaddr_un *to, socklen_t to_len, const char *text)
@@ -213,10 +207,10 @@ static int split(char *line, request *rq, char *msg, size_t msg_len)
     return 0;
 }
 
-/* A counted fault "drop|corrupt MSG N": 0 or -EINVAL with msg. */
+/* A counted fault "drop|corrupt MSG N" (bf_count): 0 or -EINVAL with msg. */
 static int add_fault(control_chan *c, const request *rq, bool corrupt, bool apply, char *msg, size_t msg_len)
 {
-    const dbc_message *m = rq->n == 3 ? dbc_message_by_name(c->db, rq->tok[1]) : NULL;
+    const dbc_message *m = rq->n == 3 ? dbc_message_by_name(c->to.db, rq->tok[1]) : NULL;
     char *end = NULL;
     const long n = rq->n == 3 ? strtol(rq->tok[2], &end, 10) : 0;
     if (rq->n != 3 || m == NULL || end == rq->tok[2] || *end != '\0' || n < 1) {
@@ -224,18 +218,9 @@ static int add_fault(control_chan *c, const request *rq, bool corrupt, bool appl
                  rq->n == 3 && m == NULL ? ": no message " : "", rq->n == 3 && m == NULL ? rq->tok[1] : "");
         return -EINVAL;
     }
-    size_t slot = CONTROL_MAX_FAULTS;
-    for (size_t i = 0; i < CONTROL_MAX_FAULTS; i++) {
-        const control_fault *f = &c->faults[i];
-        const bool same = f->left > 0 && f->id == m->id && f->extended == m->extended && f->corrupt == corrupt;
-        slot = same || (f->left <= 0 && slot == CONTROL_MAX_FAULTS) ? i : slot;
-    }
-    if (slot == CONTROL_MAX_FAULTS) {
-        snprintf(msg, msg_len, "more than %u faults in force", CONTROL_MAX_FAULTS);
+    if (apply && bf_count(c->to.faults, m->id, m->extended, n, corrupt) < 0) {
+        snprintf(msg, msg_len, "more than %u counted faults in force", BF_MAX_COUNTED);
         return -EINVAL;
-    }
-    if (apply) {
-        c->faults[slot] = (control_fault){m->id, m->extended, corrupt, n};
     }
     return 0;
 }
@@ -246,19 +231,24 @@ static int perform(control_chan *c, const request *rq, bool apply, char *msg, si
     const char *verb = rq->n > 0 ? rq->tok[0] : "";
     if (strcmp(verb, "set") == 0 && rq->n == 3) {
         control_set s;
-        int rc = control_parse_set(c->cfg, c->model, &c->scratch, rq->tok[1], rq->tok[2], &s, msg, msg_len);
+        int rc = control_parse_set(c->to.cfg, c->to.model, &c->scratch, rq->tok[1], rq->tok[2], &s, msg, msg_len);
         if (rc < 0 || !apply) {
             return rc;
         }
         plant_diag pd;
-        if (s.kind == CONTROL_SET_PLANT && (rc = plant_set_param(c->plant, s.param, s.value, &pd)) < 0) {
+        if (s.kind == CONTROL_SET_PLANT && (rc = plant_set_param(c->to.plant, s.param, s.value, &pd)) < 0) {
             plant_diag_format(&pd, msg, msg_len);
             return rc;
         }
         const double keep = NAN;
-        loop_set_operating_point(c->lp, s.kind == CONTROL_SET_WOB ? s.value : keep,
+        loop_set_operating_point(c->to.lp, s.kind == CONTROL_SET_WOB ? s.value : keep,
                                  s.kind == CONTROL_SET_FRICTION_SCALE ? s.value : keep, keep);
         return 0;
+    }
+    if (c->to.faults == NULL &&
+        (strcmp(verb, "silence") == 0 || strcmp(verb, "drop") == 0 || strcmp(verb, "corrupt") == 0)) {
+        snprintf(msg, msg_len, "%s: this run has no bus faults", verb);
+        return -EINVAL;
     }
     if (strcmp(verb, "silence") == 0 && rq->n == 2) {
         char *end;
@@ -267,11 +257,8 @@ static int perform(control_chan *c, const request *rq, bool apply, char *msg, si
             snprintf(msg, msg_len, "silence %s: not a duration > 0 in s", rq->tok[1]);
             return -EINVAL;
         }
-        if (apply) {
-            c->silence_from_s = now_s(c);
-            c->silence_to_s = now_s(c) + s;
-        }
-        return 0;
+        const bf_request silence = {BF_SILENCE, s, s, CAN_SOCKET_STATE_UNKNOWN};
+        return apply ? bf_start(c->to.faults, &silence, now_s(c)) : 0; /* s > 0: bf_start takes it */
     }
     if (strcmp(verb, "drop") == 0 || strcmp(verb, "corrupt") == 0) {
         return add_fault(c, rq, verb[0] == 'c', apply, msg, msg_len);
@@ -373,30 +360,4 @@ void control_poll(control_chan *c)
         take(c, line, &from, from_len);
     }
     run_due(c);
-}
-
-size_t control_filter(control_chan *c, const loop_report *r, can_msg *frames, size_t n)
-{
-    if (c->fd < 0) {
-        return n;
-    }
-    if (r->t_s > c->silence_from_s - EPS_S && r->t_s < c->silence_to_s - EPS_S) {
-        return 0;
-    }
-    size_t kept = 0;
-    for (size_t i = 0; i < n; i++) {
-        bool send = true;
-        for (size_t k = 0; k < CONTROL_MAX_FAULTS; k++) {
-            control_fault *f = &c->faults[k];
-            if (f->left > 0 && f->id == frames[i].id && f->extended == ((frames[i].flags & CAN_MSG_EXT) != 0)) {
-                f->left--;
-                send = send && f->corrupt;
-                frames[i].data[0] ^= f->corrupt ? 0xFFu : 0x00u;
-            }
-        }
-        if (send) {
-            frames[kept++] = frames[i];
-        }
-    }
-    return kept;
 }

@@ -23,8 +23,9 @@
  *
  * control_poll is meant to be called by the clock driver before each period, and while it
  * waits: it reads at most CONTROL_MAX_PER_POLL datagrams without blocking, allocates nothing,
- * and applies what is due between two periods. control_filter takes the faults out of the
- * frames of a period before they are sent. Neither prints. The sets are checked by the
+ * and applies what is due between two periods. The faults are the bus fault module's
+ * (sim/bus_fault.h: a silence, counted drops and corruptions), which the bus driver applies to
+ * the frames of a period before they are sent. It does not print. The sets are checked by the
  * configuration's own rules (control_parse_set, which libdrillhil's dh_plant_set uses as well).
  *
  * Errors: control_open -EINVAL (a spec that is neither a descriptor nor a usable path), -errno
@@ -44,12 +45,12 @@
 #include "config/preset.h"
 #include "dbc/dbc.h"
 #include "plant/plant.h"
+#include "sim/bus_fault.h"
 #include "sim/loop.h"
 
 #define CONTROL_MAX_PER_POLL 8u
 #define CONTROL_MAX_PENDING 16u
 #define CONTROL_LINE_MAX 160u
-#define CONTROL_MAX_FAULTS 8u
 
 /** What a `set` changes: the loop's inputs or a plant parameter. */
 typedef enum { CONTROL_SET_WOB, CONTROL_SET_FRICTION_SCALE, CONTROL_SET_PLANT } control_set_kind;
@@ -81,45 +82,37 @@ typedef struct {
     socklen_t from_len;
 } control_pending;
 
-/** A fault on one message's frames: counted (drop, corrupt). */
+/** What the requests act on: the run's key tables and messages, its loop and plant, and the bus
+ * faults the bus driver applies (NULL: silence, drop and corrupt are refused). */
 typedef struct {
-    uint32_t id;
-    bool extended;
-    bool corrupt; /* false: drop */
-    long left;
-} control_fault;
-
-typedef struct {
-    int fd; /* -1: no channel (control_poll and control_filter do nothing) */
-    char path[sizeof(((struct sockaddr_un *)0)->sun_path)]; /* bound here; "" for an inherited fd */
     const dbc_db *db;
     const config *cfg;
     plant_model model;
     loop *lp;
     plant *plant;
+    bus_fault *faults;
+} control_target;
+
+typedef struct {
+    int fd;                                                 /* -1: no channel (control_poll does nothing) */
+    char path[sizeof(((struct sockaddr_un *)0)->sun_path)]; /* bound here; "" for an inherited fd */
+    control_target to;
     sim_config scratch;
     control_pending pending[CONTROL_MAX_PENDING];
     size_t n_pending;
-    control_fault faults[CONTROL_MAX_FAULTS];
-    double silence_from_s, silence_to_s; /* [from, to): nothing sent */
     uint64_t requests, refused;
 } control_chan;
 
-/** No channel: fd -1 (safe to poll, filter and close). */
+/** No channel: fd -1 (safe to poll and close). */
 void control_none(control_chan *c);
 
-/** Opens spec (NULL: none) for the run around lp and p, keys from cfg, messages from db. 0 or negative with msg. */
-int control_open(control_chan *c, const char *spec, const dbc_db *db, const config *cfg, plant_model m, loop *lp,
-                 plant *p, char *msg, size_t msg_len);
+/** Opens spec (NULL: none) for the run *to describes. 0 or negative with msg. */
+int control_open(control_chan *c, const char *spec, const control_target *to, char *msg, size_t msg_len);
 
 /** Closes the socket and removes a bound path. */
 void control_close(control_chan *c);
 
 /** Reads waiting requests and applies those due now (see above). Non-blocking, no allocation. */
 void control_poll(control_chan *c);
-
-/** Removes from frames[0..n) the ones the faults in force withhold after report r, corrupts
- * the ones they corrupt; returns the number left (in order). */
-size_t control_filter(control_chan *c, const loop_report *r, can_msg *frames, size_t n);
 
 #endif

@@ -214,22 +214,15 @@ static int send_list(bus_driver *d, const can_msg *out, size_t k)
     return 0;
 }
 
-/* frames[0..n) (n <= FE_MAX_FRAMES) on the main bus, in order: when filtered, through the caller's
- * filter first, then the faults (a delay line, duplicates, a reorder: sim/bus_fault.h). */
-static int send_frames(bus_driver *d, can_msg *frames, size_t n, bool filtered)
+/* frames[0..n) (n <= FE_MAX_FRAMES) on the main bus, in order: a period's (faulted) through the
+ * faults (a silence, a delay line, duplicates, a reorder, counted drops: sim/bus_fault.h). */
+static int send_frames(bus_driver *d, can_msg *frames, size_t n, bool faulted)
 {
-    can_msg out[FE_MAX_FRAMES];
-    size_t k = 0;
-    for (size_t i = 0; i < n && k < FE_MAX_FRAMES; i++) {
-        if (!filtered || d->s.hooks.filter == NULL || d->s.hooks.filter(d->s.hooks.ctx, &frames[i])) {
-            out[k++] = frames[i];
-        }
+    const size_t k = n < FE_MAX_FRAMES ? n : FE_MAX_FRAMES;
+    if (faulted && d->s.faults != NULL) {
+        return send_list(d, d->s.faults->out, bf_outgoing(d->s.faults, loop_last_report(d->s.lp)->t_s, frames, k));
     }
-    if (filtered && d->s.faults != NULL) {
-        k = bf_outgoing(d->s.faults, loop_last_report(d->s.lp)->t_s, out, k);
-        return send_list(d, d->s.faults->out, k);
-    }
-    return send_list(d, out, k);
+    return send_list(d, frames, k);
 }
 
 /* An EMU_CTRL on the observe bus: to the loop; 1 when it starts a fault injection. */

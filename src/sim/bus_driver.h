@@ -52,16 +52,15 @@
  *
  * Hooks (each may be NULL; ctx is the caller's): before_period (runs before each period;
  * negative ends the run with that error: drillhil test applies its events), after_period (the
- * report, once the period's frames are out: records, a status line), filter (each frame due
- * after a period, not the time-0 or final ones; false: not sent: drillhil test's bus faults),
- * poll (at each turn of the receive loop; non-zero ends the run with that value: a controller
- * that died, a replay's consumer that objects),
- * event (what the user should be told: the library never prints) and inject_started (see the
- * observe bus; 1 when *out is to be sent).
+ * report, once the period's frames are out: records, a status line), poll (at each turn of the receive loop; non-zero
+ * ends the run with that value: a controller that died, a replay's consumer that objects), event (what the user should
+ * be told: the library never prints) and inject_started (see the observe bus; 1 when *out is to be sent).
  *
  * Faults (optional, sim/bus_fault.h): the report a period's frames are made from passes
- * bf_report (the encoder faults), the period's frames (after the filter hook) bf_outgoing
- * (silence, drop, corrupt, delay, duplicate, reorder, mute, error frames, bus-off); while
+ * bf_report (the encoder faults), the period's frames (not the time-0 or final ones) bf_outgoing
+ * (silence, drop, corrupt, delay, duplicate, reorder, mute, counted drops and corruptions of
+ * any message, error frames, bus-off): drillhil test's events and drillhil run --control start
+ * them; while
  * bf_deaf a received frame is traced and counted (deaf) but neither answered nor delivered,
  * and in lockstep and sync it still ends its period (the clock goes on: the emulator's
  * watchdog then sees no command). An error frame the port refuses (-EINVAL, -EPERM,
@@ -109,7 +108,6 @@ typedef struct {
 typedef struct {
     int (*before_period)(void *ctx);
     void (*after_period)(void *ctx, const loop_report *r);
-    bool (*filter)(void *ctx, can_msg *f);
     int (*poll)(void *ctx);
     void (*event)(void *ctx, const bd_event *ev);
     int (*inject_started)(void *ctx, can_msg *out);

@@ -121,6 +121,44 @@ int bf_start(bus_fault *f, const bf_request *r, double at_s)
     return 0;
 }
 
+int bf_count(bus_fault *f, uint32_t id, bool extended, long n, bool corrupt)
+{
+    if (n < 1) {
+        return -EINVAL;
+    }
+    size_t slot = BF_MAX_COUNTED;
+    for (size_t i = 0; i < BF_MAX_COUNTED; i++) {
+        const bf_counted *c = &f->counted[i];
+        const bool same = c->left > 0 && c->id == id && c->extended == extended && c->corrupt == corrupt;
+        slot = same || (c->left <= 0 && slot == BF_MAX_COUNTED) ? i : slot;
+    }
+    if (slot == BF_MAX_COUNTED) {
+        return -ENOSPC;
+    }
+    f->counted[slot] = (bf_counted){id, extended, corrupt, n};
+    return 0;
+}
+
+/* The counted faults on m: false when one drops it; a corruption inverts its byte 0. */
+static bool counted_pass(bus_fault *f, can_msg *m)
+{
+    if ((m->flags & CAN_MSG_ERR) != 0) {
+        return true;
+    }
+    bool send = true;
+    for (size_t k = 0; k < BF_MAX_COUNTED; k++) {
+        bf_counted *c = &f->counted[k];
+        if (c->left > 0 && c->id == m->id && c->extended == ((m->flags & CAN_MSG_EXT) != 0)) {
+            c->left--;
+            send = send && c->corrupt;
+            m->data[0] ^= c->corrupt ? 0xFFu : 0x00u;
+            f->n.dropped += c->corrupt ? 0u : 1u;
+            f->n.corrupted += c->corrupt ? 1u : 0u;
+        }
+    }
+    return send;
+}
+
 bool bf_deaf(const bus_fault *f, double t_s)
 {
     return in_force(f, BF_BUS_OFF, t_s);
@@ -196,10 +234,14 @@ static void keep_put(bus_fault *f, can_msg *keep, size_t *k, const can_msg *m)
     }
 }
 
-/* One frame of the period through mute, drop, corrupt, reorder and duplicate into keep[]. */
+/* One frame of the period through the counted faults, mute, drop, corrupt, reorder and duplicate
+ * into keep[]. */
 static void one_frame(bus_fault *f, double t, const can_msg *in, can_msg *keep, size_t *k)
 {
     can_msg m = *in;
+    if (!counted_pass(f, &m)) {
+        return;
+    }
     const bool fb = m.id == f->cfg.fb_id && (m.flags & (CAN_MSG_ERR | CAN_MSG_EXT)) == 0;
     if (in_force(f, BF_MUTE, t) && m.id == f->cfg.mute_id && (m.flags & (CAN_MSG_ERR | CAN_MSG_EXT)) == 0) {
         f->n.muted++;

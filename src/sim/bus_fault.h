@@ -34,6 +34,10 @@
  *   BF_ENCODER_NOISE  Gaussian noise of standard deviation value [rad/s] on that speed
  *   BF_ENCODER_LOSS   that speed 0 and TD_FbStatus LOOP_FB_ENCODER_FAULT (the drive's encoder
  *                     lost: the feedback says so)
+ * and, counted on any message (bf_count: drillhil run --control's drop and corrupt, run/control.h):
+ * the next N frames of a message not sent, or sent with byte 0 inverted (the E2E CRC of a
+ * protected message), at most BF_MAX_COUNTED messages and kinds at a time, not counted down
+ * while a silence or a bus-off withholds everything.
  *   BF_RX_LOSS        received frames of the messages bf_config.rx_loss_id[] not heard (never
  *                     reach the front end; traced, counted in rx_lost): a CANopen node's RPDOs
  *                     lost on their way (bf_lost_rx)
@@ -55,6 +59,7 @@
 
 #define BF_MAX_DELAY_PERIODS 50u
 #define BF_RX_LOSS_IDS 4u
+#define BF_MAX_COUNTED 8u
 #define BF_MAX_PERIOD_FRAMES ((size_t)2 * FE_MAX_FRAMES)                             /* a period's, duplicates too */
 #define BF_MAX_OUT ((size_t)(BF_MAX_DELAY_PERIODS + 2u) * BF_MAX_PERIOD_FRAMES + 1u) /* frames one period may send */
 
@@ -99,6 +104,14 @@ typedef struct {
     double from_s, to_s, value;
 } bf_window;
 
+/* bf_count's: the next `left` frames of one message dropped or corrupted. */
+typedef struct {
+    uint32_t id;
+    bool extended;
+    bool corrupt; /* false: drop */
+    long left;    /* 0: a free slot */
+} bf_counted;
+
 typedef struct {
     bf_config cfg;
     bf_window w[BF_KIND_COUNT];
@@ -113,6 +126,7 @@ typedef struct {
     can_msg line[BF_MAX_DELAY_PERIODS + 1u][BF_MAX_PERIOD_FRAMES];
     size_t line_n[BF_MAX_DELAY_PERIODS + 1u];
     unsigned head, delay_periods;
+    bf_counted counted[BF_MAX_COUNTED];
     bool have_held; /* a reordered TD_FB waits for the next one */
     can_msg held;
     can_msg out[BF_MAX_OUT];
@@ -127,6 +141,14 @@ const char *bf_kind_name(bf_kind k);
 
 /** Starts r at simulated time at_s (replacing a fault of the same kind). 0 or negative (above). */
 int bf_start(bus_fault *f, const bf_request *r, double at_s);
+
+/**
+ * The next n frames of message id (extended: a 29-bit one) dropped (corrupt false) or sent with
+ * byte 0 inverted, from the next period's frames on: replaces a count in force for the same
+ * message and kind, else takes a free slot. 0, -EINVAL (n < 1), -ENOSPC (BF_MAX_COUNTED others
+ * in force).
+ */
+int bf_count(bus_fault *f, uint32_t id, bool extended, long n, bool corrupt);
 
 /** Whether the emulator is off the bus at t_s (BF_BUS_OFF): what it receives is not acted on. */
 bool bf_deaf(const bus_fault *f, double t_s);

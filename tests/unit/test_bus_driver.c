@@ -426,23 +426,22 @@ static void test_interface_down_and_up(void **state)
     bench_free(b);
 }
 
-static bool drop_odd(void *ctx, can_msg *f)
-{
-    (void)ctx;
-    return f->id != 0x100 || f->data[0] % 2u == 0;
-}
-
-/* The filter sees the periods' frames, not time 0's or the final one. */
-static void test_frame_filter(void **state)
+/* The faults see the periods' frames, not time 0's or the final one: a counted drop of 0x100. */
+static void test_faults_on_period_frames(void **state)
 {
     (void)state;
     bench *b = bench_new(CLK_LOCKSTEP, 0.06);
-    b->s.hooks.filter = drop_odd;
+    static bus_fault faults;
+    const bf_config fc = {0x7FF, UINT32_MAX, 0.01, 1, {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
+    assert_int_equal(bf_init(&faults, &fc), 0);
+    assert_int_equal(bf_count(&faults, 0x100, false, 3, false), 0);
+    b->s.faults = &faults;
     commands(&b->port, b->time.now + MS, b->time.now + 60 * MS, 10 * MS);
     assert_int_equal(run(b), 0);
     assert_int_equal(b->reports, 6);
-    assert_int_equal(sent_with_id(&b->port, 0x100), 1u + 3u); /* time 0, ticks 2, 4, 6 */
+    assert_int_equal(sent_with_id(&b->port, 0x100), 1u + 3u); /* time 0, then ticks 4, 5, 6 */
     assert_int_equal(sent_with_id(&b->port, 0x1FF), 1);
+    assert_int_equal(faults.n.dropped, 3u);
     bench_free(b);
 }
 
@@ -541,7 +540,7 @@ int main(void)
         cmocka_unit_test(test_enobufs_counted),
         cmocka_unit_test(test_send_many_per_frame_results),
         cmocka_unit_test(test_interface_down_and_up),
-        cmocka_unit_test(test_frame_filter),
+        cmocka_unit_test(test_faults_on_period_frames),
         cmocka_unit_test(test_realtime_catch_up_judged_by_arrivals),
         cmocka_unit_test(test_realtime_silence_trips),
         cmocka_unit_test(test_realtime_beacon_waits_for_command),

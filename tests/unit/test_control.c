@@ -34,6 +34,7 @@ typedef struct {
         size_t qmax[SSI_CAP], qmin[SSI_CAP];
     } w; /* the loop's SSI window */
     loop l;
+    bus_fault faults; /* where the channel's silences, drops and corruptions go */
     control_chan c;
     int peer; /* the client's end of the socketpair */
 } fixture;
@@ -63,8 +64,11 @@ static int setup(void **state)
     fx->peer = sv[0];
     char spec[16], msg[256];
     snprintf(spec, sizeof spec, "%d", sv[1]);
-    assert_int_equal(control_open(&fx->c, spec, &fx->db, &fx->cfg, fx->sc.plant.model, &fx->l, fx->p, msg, sizeof msg),
-                     0);
+    const dbc_message *fb = dbc_message_by_name(&fx->db, "TD_FB");
+    const bf_config fc = {fb->id, UINT32_MAX, 0.01, 1, {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
+    assert_int_equal(bf_init(&fx->faults, &fc), 0);
+    const control_target to = {&fx->db, &fx->cfg, fx->sc.plant.model, &fx->l, fx->p, &fx->faults};
+    assert_int_equal(control_open(&fx->c, spec, &to, msg, sizeof msg), 0);
     *state = fx;
     return 0;
 }
@@ -145,22 +149,32 @@ static void test_counted_faults_and_silence(void **state)
     assert_string_equal(ask(fx, "corrupt BIT_STATE 1"), "ok t=0");
     assert_non_null(strstr(ask(fx, "drop NOPE 2"), "no message NOPE"));
     assert_non_null(strstr(ask(fx, "drop TD_FB 0"), "error usage"));
+    /* the bus fault module carries them out, as the bus driver hands it a period's frames */
     const loop_report *r = loop_period(&fx->l);
     can_msg f[2] = {{.id = fb->id, .len = 8}, {.id = bit->id, .len = 8}};
     f[1].data[0] = 0x5A;
-    assert_int_equal(control_filter(&fx->c, r, f, 2), 1); /* TD_FB dropped, BIT_STATE corrupted */
-    assert_int_equal(f[0].id, bit->id);
-    assert_int_equal(f[0].data[0], 0xA5);
+    assert_int_equal(bf_outgoing(&fx->faults, r->t_s, f, 2), 1); /* TD_FB dropped, BIT_STATE corrupted */
+    assert_int_equal(fx->faults.out[0].id, bit->id);
+    assert_int_equal(fx->faults.out[0].data[0], 0xA5);
     can_msg g[2] = {{.id = fb->id, .len = 8}, {.id = bit->id, .len = 8}};
-    assert_int_equal(control_filter(&fx->c, r, g, 2), 1); /* the second and last drop */
-    assert_int_equal(g[0].data[0], 0x00);
+    assert_int_equal(bf_outgoing(&fx->faults, r->t_s, g, 2), 1); /* the second and last drop */
+    assert_int_equal(fx->faults.out[0].data[0], 0x00);
     can_msg h[1] = {{.id = fb->id, .len = 8}};
-    assert_int_equal(control_filter(&fx->c, r, h, 1), 1);
+    assert_int_equal(bf_outgoing(&fx->faults, r->t_s, h, 1), 1);
     assert_string_equal(ask(fx, "silence 0.02"), "ok t=0.01");
     r = loop_period(&fx->l); /* 0.02: silent */
-    assert_int_equal(control_filter(&fx->c, r, h, 1), 0);
+    assert_int_equal(bf_outgoing(&fx->faults, r->t_s, h, 1), 0);
     r = loop_period(&fx->l); /* 0.03: the end of the silence */
-    assert_int_equal(control_filter(&fx->c, r, h, 1), 1);
+    assert_int_equal(bf_outgoing(&fx->faults, r->t_s, h, 1), 1);
+    assert_true(fx->db.n_messages >= BF_MAX_COUNTED);
+    for (int k = 0; k < (int)BF_MAX_COUNTED; k++) { /* as many as the module counts, then no more */
+        char req[64];
+        snprintf(req, sizeof req, "corrupt %s %d", fx->db.messages[k].name, 5);
+        assert_string_equal(ask(fx, req), "ok t=0.03");
+    }
+    char last[64];
+    snprintf(last, sizeof last, "drop %s 1", fx->db.messages[0].name); /* the same message, the other kind */
+    assert_non_null(strstr(ask(fx, last), "error more than 8 counted faults in force"));
     assert_non_null(strstr(ask(fx, "silence -1"), "error silence -1"));
 }
 
@@ -169,17 +183,18 @@ static void test_open_refusals(void **state)
     (void)state;
     control_chan c;
     char msg[256];
-    assert_int_equal(control_open(&c, "987654", NULL, NULL, PLANT_TWODOF, NULL, NULL, msg, sizeof msg), -EINVAL);
+    const control_target none = {.model = PLANT_TWODOF};
+    assert_int_equal(control_open(&c, "987654", &none, msg, sizeof msg), -EINVAL);
     assert_non_null(strstr(msg, "not an open datagram socket"));
-    assert_int_equal(control_open(&c, "", NULL, NULL, PLANT_TWODOF, NULL, NULL, msg, sizeof msg), -EINVAL);
-    assert_int_equal(control_open(&c, NULL, NULL, NULL, PLANT_TWODOF, NULL, NULL, msg, sizeof msg), 0);
+    assert_int_equal(control_open(&c, "", &none, msg, sizeof msg), -EINVAL);
+    assert_int_equal(control_open(&c, NULL, &none, msg, sizeof msg), 0);
     control_poll(&c); /* no channel: nothing */
     control_close(&c);
     char path[64];
     snprintf(path, sizeof path, "/tmp/test_control_%d.sock", (int)getpid());
-    assert_int_equal(control_open(&c, path, NULL, NULL, PLANT_TWODOF, NULL, NULL, msg, sizeof msg), 0);
+    assert_int_equal(control_open(&c, path, &none, msg, sizeof msg), 0);
     control_chan again;
-    assert_int_equal(control_open(&again, path, NULL, NULL, PLANT_TWODOF, NULL, NULL, msg, sizeof msg), -EADDRINUSE);
+    assert_int_equal(control_open(&again, path, &none, msg, sizeof msg), -EADDRINUSE);
     control_close(&c);
     assert_int_equal(access(path, F_OK), -1); /* removed at close */
 }
