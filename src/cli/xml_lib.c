@@ -23,12 +23,12 @@ static bool bind(void *lib, const char *name, void *fn, size_t size)
 
 #define BIND(field, name) bind(lib, name, &api.field, sizeof api.field)
 
-int xl_load(const xl_api **out, char *msg, size_t len)
+int xl_load(const xl_api **api_out, char *msg, size_t len)
 {
     static xl_api api;
     static bool loaded;
     if (loaded) {
-        *out = &api;
+        *api_out = &api;
         return 0;
     }
     void *lib = dlopen(LIBXML2, RTLD_NOW | RTLD_LOCAL);
@@ -51,6 +51,6 @@ int xl_load(const xl_api **out, char *msg, size_t len)
     }
     api.Free = *free_var;
     loaded = true; /* the library stays loaded: the strings it returned are freed through it */
-    *out = &api;
+    *api_out = &api;
     return 0;
 }

@@ -38,7 +38,7 @@ typedef struct {
     xmlFreeFunc Free; /* xmlFree: what frees the strings libxml2 returns */
 } xl_api;
 
-/** Loads libxml2 once (later calls return the same table) into *api. 0 or negative (above). */
-int xl_load(const xl_api **api, char *msg, size_t len);
+/** Loads libxml2 once (later calls return the same table) into *api_out. 0 or negative (above). */
+int xl_load(const xl_api **api_out, char *msg, size_t len);
 
 #endif

@@ -230,7 +230,7 @@ static int perform(control_chan *c, const request *rq, bool apply, char *msg, si
 {
     const char *verb = rq->n > 0 ? rq->tok[0] : "";
     if (strcmp(verb, "set") == 0 && rq->n == 3) {
-        control_set s;
+        control_set s = {0};
         int rc = control_parse_set(c->to.cfg, c->to.model, &c->scratch, rq->tok[1], rq->tok[2], &s, msg, msg_len);
         if (rc < 0 || !apply) {
             return rc;
