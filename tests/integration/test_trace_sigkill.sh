@@ -26,6 +26,12 @@ emu() { # trace
     emu_pid=$!
     sleep 0.5 # bound before drive-fw looks for the start beacon (drive-fw waits for it anyway)
 }
+# waits (at most 30 s) until the trace $1 holds 1000 periods: drive-fw has exited once it sent
+# its last command, which the emulator may not have taken yet on a loaded one-CPU guest
+all_taken() {
+    for _ in $(seq 300); do [ "$(grep -c ' 101#' "$1" 2>/dev/null)" -ge 1000 ] && return 0; sleep 0.1; done
+    return 1
+}
 # whether $1 is a period-end prefix of the reference $2: bytes equal, the next line a new period
 period_prefix() {
     local n; n=$(wc -l <"$1")
@@ -42,15 +48,17 @@ period_prefix() {
 emu "$tmp/ref.log"
 fw 10 "$tmp/fw_ref.txt"
 wait "$fw_pid" || fail "drive-fw (reference): $(cat "$tmp/fw_ref.txt")"
+all_taken "$tmp/ref.log" || fail "the reference: $(grep -c ' 101#' "$tmp/ref.log") TD_CMD in the trace after 30 s"
 kill -INT "$emu_pid"
 wait "$emu_pid" || fail "the reference run: $(cat "$tmp/ref.log.out")"
-[ "$(grep -c ' 101#' "$tmp/ref.log")" -eq 1000 ] || fail "the reference has not 1000 TD_CMD"
+[ "$(grep -c ' 101#' "$tmp/ref.log")" -eq 1000 ] || fail "the reference has $(grep -c " 101#" "$tmp/ref.log") TD_CMD, not 1000"
 
 # 1. killed between periods
 emu "$tmp/idle.log"
 fw 10 "$tmp/fw_idle.txt"
 wait "$fw_pid" || fail "drive-fw (idle): $(cat "$tmp/fw_idle.txt")"
-sleep 0.3
+all_taken "$tmp/idle.log" || fail "killed between periods: $(grep -c ' 101#' "$tmp/idle.log") periods after 30 s"
+sleep 0.3 # the emulator waits for the next command: between periods
 killed "$emu_pid"
 why=$(period_prefix "$tmp/idle.log" "$tmp/ref.log") || fail "killed between periods: the trace $why"
 [ "$(grep -c ' 101#' "$tmp/idle.log")" -eq 1000 ] || fail "killed between periods: not all 1000 periods in the trace"
