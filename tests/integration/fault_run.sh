@@ -4,13 +4,7 @@
 #   fault_set XFAILED KIND...   the set exits 0 with XFAILED of them XFAIL, the rest passed, and
 #                               fault_effects.py finds each KIND's effect in its trace or CSV
 #   fault_again KIND...         a second run gives the same trace byte for byte
-set -u
-cd "$(dirname "$0")/../.."
-BUILD=${BUILD:-build}
-T="$BUILD/drillhil test"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+. "$(dirname "$0")/scenario_test.sh"
 
 fault_set() {
     local xfailed=$1; shift

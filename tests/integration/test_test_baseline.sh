@@ -8,13 +8,7 @@
 #   properties, each testcase's time the scenario's wall time;
 # - the same with `tolerance = 0.2` on that check: not moved;
 # - a bad baseline file: exit 2 before anything runs, the file and position named.
-set -u
-cd "$(dirname "$0")/../.."
-BUILD=${BUILD:-build}
-T="$BUILD/drillhil test"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+. "$(dirname "$0")/scenario_test.sh"
 scn=tests/scenarios/tag-bottom.ini
 
 rc=0; $T --values-out "$tmp/v1.json" "$scn" >"$tmp/1.out" 2>&1 || rc=$?

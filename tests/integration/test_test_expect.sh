@@ -5,13 +5,7 @@
 # - a scenario marked expect = fail that passes is XPASS and fails the run (strict, as pytest's
 #   strict xfail): exit 1, a JUnit failure of type xpass;
 # - a scenario with no [check.NAME] is refused before anything runs (FILE, exit 2).
-set -u
-cd "$(dirname "$0")/../.."
-BUILD=${BUILD:-build}
-T="$BUILD/drillhil test"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+. "$(dirname "$0")/scenario_test.sh"
 
 n=$(ls tests/scenarios/*.ini | wc -l)
 rc=0; $T --junit "$tmp/stock.xml" tests/scenarios/*.ini >"$tmp/stock.out" 2>"$tmp/stock.err" || rc=$?

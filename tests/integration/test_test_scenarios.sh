@@ -6,13 +6,7 @@
 # byte-identical traces and the same values; --out writes trace.log, trace.csv, plot.png and
 # report.md; a controller that cannot start or dies is an ERROR (exit 1); a bad scenario exits 2
 # before anything runs.
-set -u
-cd "$(dirname "$0")/../.."
-BUILD=${BUILD:-build}
-T="$BUILD/drillhil test"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+. "$(dirname "$0")/scenario_test.sh"
 
 fw() {   # the stock scenarios' controller with law $1 (and extra options)
     local law=$1; shift

@@ -9,13 +9,7 @@
 # - the SSI (20 s window) is not available during the first 20 s: an ssi_max check over them
 #   reports n/a and fails, the JUnit property value is "n/a", the values file holds null and the
 #   trace.csv's ssi column is empty there.
-set -u
-cd "$(dirname "$0")/../.."
-BUILD=${BUILD:-build}
-T="$BUILD/drillhil test"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+. "$(dirname "$0")/scenario_test.sh"
 
 # the stock scenario without its expect = fail, with a stuck check and an SSI check before the window is full
 scn() {   # $1: extra [sim] lines
