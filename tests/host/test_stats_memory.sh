@@ -1,13 +1,16 @@
 #!/bin/bash
 # `drillhil stats` in constant memory (issue 14): a generated trace (build/itests/trace_gen, the
 # catalog's cycle) streamed through a pipe, 10^5 then 10^8 frames (54.5 h of bus time, 4.7 GB of
-# candump text). The max RSS of drillhil (GNU time) must not grow with the trace (at most 256 kB
-# more for 1000 x the frames) and stay under 16 MB; every frame is counted and every E2E frame
+# candump text). The max RSS of drillhil (GNU time) must not grow with the trace (at most 512 kB
+# more for 100 x the frames, the smaller run 10^6 frames: the pages of libc and of the reader's
+# rarer paths that a run first touches late vary with the pipe's timing by a few hundred kB, 292 kB
+# once in CI against 8-36 kB on an idle host; a leak of one byte a frame would be 100 MB) and stay
+# under 16 MB; every frame is counted and every E2E frame
 # is OK. On the host: the guest's one slow CPU would need many minutes for 10^8 frames.
 # STATS_MEMORY_BIG=N replaces 10^8 (e.g. a quick check by hand).
 set -u
 BUILD=${BUILD:-build}
-small=100000
+small=1000000
 big=${STATS_MEMORY_BIG:-100000000}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -31,6 +34,6 @@ echo "$small frames: max RSS ${rss_small} kB (${t_small} s); $big frames: max RS
 # TD_CMD and TD_FB are 2 of every 5 or 6 frames (EMU_STATUS every 10th cycle): 2/5.1 of them, all OK
 [ "$bad_small" = 0 ] && [ "$bad_big" = 0 ] && [ "$ok_big" -gt $((big / 100 * 35)) ] ||
     { echo "FAIL: E2E: ok=$ok_big faults=$bad_big"; exit 1; }
-[ $((rss_big - rss_small)) -le 256 ] || { echo "FAIL: RSS grew from $rss_small to $rss_big kB"; exit 1; }
+[ $((rss_big - rss_small)) -le 512 ] || { echo "FAIL: RSS grew from $rss_small to $rss_big kB"; exit 1; }
 [ "$rss_big" -lt 16384 ] || { echo "FAIL: RSS $rss_big kB"; exit 1; }
 echo "PASS stats in constant memory: RSS ${rss_small} -> ${rss_big} kB for $((big / small)) x the frames"
