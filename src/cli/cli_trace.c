@@ -30,18 +30,16 @@ static void tell_reversals(const trace_reader *rd, const char *name)
     }
 }
 
-static int read_all(const char *prog, FILE *in, const char *name, cli_trace_fn fn, void *ctx, unsigned long *bad)
+static int read_records(const char *prog, trace_reader *rd, const char *name, cli_trace_fn fn, void *ctx,
+                        unsigned long *bad)
 {
-    static char buf[READ_BUF];
-    trace_reader rd;
-    trace_reader_init(&rd, in, buf, sizeof buf);
     for (;;) {
         can_log_record rec;
         can_log_diag diag;
         int64_t t_ns = 0;
-        const int rc = trace_reader_next(&rd, &rec, &t_ns, &diag);
+        const int rc = trace_reader_next(rd, &rec, &t_ns, &diag);
         if (rc == 0) {
-            tell_reversals(&rd, name);
+            tell_reversals(rd, name);
             return 0;
         }
         if (rc < 0) {
@@ -59,6 +57,20 @@ static int read_all(const char *prog, FILE *in, const char *name, cli_trace_fn f
             return stop;
         }
     }
+}
+
+static int read_all(const char *prog, FILE *in, const char *name, cli_trace_fn fn, void *ctx, unsigned long *bad)
+{
+    char *buf = malloc(READ_BUF); /* large: neither on the stack nor in .bss */
+    if (buf == NULL) {
+        fprintf(stderr, "%s: out of memory\n", prog);
+        return 1;
+    }
+    trace_reader rd;
+    trace_reader_init(&rd, in, buf, READ_BUF);
+    const int rc = read_records(prog, &rd, name, fn, ctx, bad);
+    free(buf);
+    return rc;
 }
 
 int cli_trace_each(const char *prog, const char *path, cli_trace_fn fn, void *ctx, unsigned long *bad)

@@ -7,6 +7,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -161,22 +162,29 @@ static int batch_options_parse(int argc, char **argv, cli_sources *src, const ch
     return 0;
 }
 
-int cmd_batch(int argc, char **argv)
+/* The command's large state, on the heap (commands.h). */
+typedef struct batch_command {
+    cli_sources src;
+    config cfg;
+    hil_config hc;
+} batch_command;
+
+static int cmd_batch_body(batch_command *c, int argc, char **argv)
 {
-    static cli_sources src;
+    cli_sources *const src = &c->src;
     const char *csv_path = NULL;
     char catalog[600];
     const char *dbc_path = dbc_default_catalog(catalog, sizeof catalog);
     char msg[512];
-    src = (cli_sources){.preset = "seed-lab"};
-    const int parsed = batch_options_parse(argc, argv, &src, &csv_path, &dbc_path);
+    *src = (cli_sources){.preset = "seed-lab"};
+    const int parsed = batch_options_parse(argc, argv, src, &csv_path, &dbc_path);
     if (parsed != 0) {
         return parsed == 1 ? 0 : 2;
     }
     sim_config sc;
-    static config cfg;
-    static hil_config hc; /* [loop] and [iomap]: how a trace's commands are taken */
-    if (cli_load_config("drillhil batch", &src, &sc, &hc, &cfg) < 0) {
+    config *const cfg = &c->cfg;
+    hil_config *const hc = &c->hc;
+    if (cli_load_config("drillhil batch", src, &sc, hc, cfg) < 0) {
         return 2;
     }
 
@@ -189,7 +197,7 @@ int cmd_batch(int argc, char **argv)
         return 1;
     }
     batch_summary s = {0};
-    const int rc = sc.drive.source == DRIVE_TRACE ? replay_run(&sc, &hc, dbc_path, on_row, &ctx, &s, msg, sizeof msg)
+    const int rc = sc.drive.source == DRIVE_TRACE ? replay_run(&sc, hc, dbc_path, on_row, &ctx, &s, msg, sizeof msg)
                                                   : batch_run(&sc, on_row, &ctx, &s, msg, sizeof msg);
     if (ctx.progress) {
         fprintf(stderr, "\r%60s\r", "");
@@ -213,8 +221,20 @@ int cmd_batch(int argc, char **argv)
     fprintf(stderr,
             "%s: %s, %llu steps of %g s: top %.4f..%.4f rad/s, bit %.4f..%.4f rad/s, "
             "SSI %s (max %s), stuck %.1f%% (longest %.3f s)\n",
-            src.preset, plant_model_name(sc.plant.model), (unsigned long long)s.steps, sc.dt_s, s.omega_top_min,
+            src->preset, plant_model_name(sc.plant.model), (unsigned long long)s.steps, sc.dt_s, s.omega_top_min,
             s.omega_top_max, s.omega_bit_min, s.omega_bit_max, cli_out_fixed(s.ssi_end, 3, ssi_end, sizeof ssi_end),
             cli_out_fixed(s.ssi_max, 3, ssi_max, sizeof ssi_max), 100.0 * s.stuck_fraction, s.stuck_time_max_s);
     return status;
+}
+
+int cmd_batch(int argc, char **argv)
+{
+    batch_command *c = calloc(1, sizeof *c);
+    if (c == NULL) {
+        fprintf(stderr, "drillhil batch: out of memory\n");
+        return 1;
+    }
+    const int rc = cmd_batch_body(c, argc, argv);
+    free(c);
+    return rc;
 }

@@ -125,22 +125,31 @@ static int print_sim_keys(int markdown)
 }
 
 /* drillhil run's own keys: the same in every preset, one default column. */
-static void print_hil_keys(int markdown)
+typedef struct hil_keys {
+    hil_config hc;
+    config hcfg;
+} hil_keys;
+
+static int print_hil_keys(int markdown)
 {
-    static hil_config hc;
-    static config hcfg;
-    hil_config_default(&hc);
-    config_init(&hcfg);
-    (void)hil_config_register(&hcfg, &hc);
+    hil_keys *w = calloc(1, sizeof *w); /* large: neither on the stack nor in .bss */
+    if (w == NULL) {
+        return -ENOMEM;
+    }
+    hil_config *const hc = &w->hc;
+    config *const hcfg = &w->hcfg;
+    hil_config_default(hc);
+    config_init(hcfg);
+    (void)hil_config_register(hcfg, hc);
     if (markdown) {
         printf("\n## drillhil run: [loop] and [iomap]\n\nThe same in every preset.\n\n"
                "| key | type | unit | range | default | description |\n|---|---|---|---|---|---|\n");
     }
-    for (size_t i = 0; i < config_key_count(&hcfg); i++) {
-        const config_key *k = config_key_at(&hcfg, i);
+    for (size_t i = 0; i < config_key_count(hcfg); i++) {
+        const config_key *k = config_key_at(hcfg, i);
         char range[160], val[128];
         range_text(k, markdown ? " \\| " : "|", range, sizeof range);
-        config_format(&hcfg, i, val, sizeof val);
+        config_format(hcfg, i, val, sizeof val);
         if (markdown) {
             printf("| `%s` | %s | %s | %s | %s | %s |\n", k->name, type_name(k->type), k->unit, range,
                    val[0] ? val : "\"\"", k->doc);
@@ -149,6 +158,8 @@ static void print_hil_keys(int markdown)
                    val[0] ? val : "\"\"", k->doc);
         }
     }
+    free(w);
+    return 0;
 }
 
 int cmd_config(int argc, char **argv)
@@ -181,7 +192,10 @@ int cmd_config(int argc, char **argv)
         fprintf(stderr, "drillhil config: out of memory for %zu preset columns\n", preset_count());
         return 1;
     }
-    print_hil_keys(markdown);
+    if (print_hil_keys(markdown) < 0) {
+        fprintf(stderr, "drillhil config: out of memory\n");
+        return 1;
+    }
     if (fflush(stdout) != 0 || ferror(stdout)) {
         perror("drillhil config: write");
         return 1;

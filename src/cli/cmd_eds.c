@@ -284,27 +284,36 @@ static int parse(int argc, char **argv, cli_sources *src, eds_args *a)
     return 0;
 }
 
-int cmd_eds(int argc, char **argv)
+/* The command's large state, on the heap (commands.h). */
+typedef struct eds_command {
+    sim_config sc;
+    hil_config hc;
+    config cfg;
+    co_objs def;
+    co_objs node;
+} eds_command;
+
+static int cmd_eds_body(eds_command *c, int argc, char **argv)
 {
-    static sim_config sc;
-    static hil_config hc;
-    static config cfg;
+    sim_config *const sc = &c->sc;
+    hil_config *const hc = &c->hc;
+    config *const cfg = &c->cfg;
     cli_sources src = {.preset = "field-wave"};
     eds_args a = {.bitrate = 500000};
-    if (parse(argc, argv, &src, &a) < 0 || cli_load_config("drillhil eds", &src, &sc, &hc, &cfg) < 0) {
+    if (parse(argc, argv, &src, &a) < 0 || cli_load_config("drillhil eds", &src, sc, hc, cfg) < 0) {
         return 2;
     }
-    const double period_s = hc.cmd_period_s > 0.0 ? hc.cmd_period_s : DEFAULT_PERIOD_S;
+    const double period_s = hc->cmd_period_s > 0.0 ? hc->cmd_period_s : DEFAULT_PERIOD_S;
     const uint32_t cycle_us = (uint32_t)llround(period_s * 1e6);
-    const uint32_t rated_mnm = (uint32_t)llround(fmin(sc.drive.torque_max_nm * 1e3, 4e9));
-    static co_objs def;
-    static co_objs node;
-    co_od_defaults(&def, 0, cycle_us, rated_mnm);
-    co_od_defaults(&node, (uint8_t)a.node_id, cycle_us, rated_mnm);
-    const eds_values v = {&def, a.dcf ? &node : NULL};
+    const uint32_t rated_mnm = (uint32_t)llround(fmin(sc->drive.torque_max_nm * 1e3, 4e9));
+    co_objs *const def = &c->def;
+    co_objs *const node = &c->node;
+    co_od_defaults(def, 0, cycle_us, rated_mnm);
+    co_od_defaults(node, (uint8_t)a.node_id, cycle_us, rated_mnm);
+    const eds_values v = {def, a.dcf ? node : NULL};
     size_t n;
     const co_od_entry *t = co_od_table(&n);
-    header(&a, hc.co_velocity_unit_rpm);
+    header(&a, hc->co_velocity_unit_rpm);
     object_list("MandatoryObjects", t, n, mandatory);
     object_list("OptionalObjects", t, n, optional);
     object_list("ManufacturerObjects", t, n, manufacturer);
@@ -318,4 +327,16 @@ int cmd_eds(int argc, char **argv)
         return 1;
     }
     return 0;
+}
+
+int cmd_eds(int argc, char **argv)
+{
+    eds_command *c = calloc(1, sizeof *c);
+    if (c == NULL) {
+        fprintf(stderr, "drillhil eds: out of memory\n");
+        return 1;
+    }
+    const int rc = cmd_eds_body(c, argc, argv);
+    free(c);
+    return rc;
 }

@@ -458,17 +458,36 @@ static int start(monitor *mo, monitor_args *a)
 }
 
 /* --canopen: the dictionary (the node's or --eds), no DBC. */
-static int canopen_view(monitor_args *a)
+/* The command's large state, on the heap (commands.h). */
+typedef struct monitor_canopen_state {
+    co_dict_obj store[CO_DICT_MAX];
+    co_dict dict;
+    mon_co view;
+} monitor_canopen_state;
+
+static int canopen_view_body(monitor_canopen_state *c, monitor_args *a)
 {
-    static co_dict_obj store[CO_DICT_MAX];
-    static co_dict dict;
-    static mon_co view;
-    if (decode_canopen_dict(PROG, a->co.eds, &dict, store) != 0) {
+    co_dict_obj *const store = c->store;
+    co_dict *const dict = &c->dict;
+    mon_co *const view = &c->view;
+    if (decode_canopen_dict(PROG, a->co.eds, dict, store) != 0) {
         return 2;
     }
-    mon_co_init(&view, &dict, (uint8_t)a->co.node_id);
-    monitor mo = {.co = &view, .bus_state = CAN_SOCKET_STATE_UNKNOWN};
+    mon_co_init(view, dict, (uint8_t)a->co.node_id);
+    monitor mo = {.co = view, .bus_state = CAN_SOCKET_STATE_UNKNOWN};
     return start(&mo, a);
+}
+
+static int canopen_view(monitor_args *a)
+{
+    monitor_canopen_state *c = calloc(1, sizeof *c);
+    if (c == NULL) {
+        fprintf(stderr, "drillhil monitor: out of memory\n");
+        return 1;
+    }
+    const int rc = canopen_view_body(c, a);
+    free(c);
+    return rc;
 }
 
 int cmd_monitor(int argc, char **argv)

@@ -364,72 +364,92 @@ static int serve(run_state *st, drive *internal)
     return bus_outcome(st, rc, last);
 }
 
-int cmd_run(int argc, char **argv)
+/* The command's large state, on the heap (commands.h). */
+typedef struct run_command {
+    run_state st;
+    sim_config sc;
+    hil_config hc;
+    config cfg;
+} run_command;
+
+static int cmd_run_body(run_command *c, int argc, char **argv)
 {
-    static run_state st; /* large (histogram): kept off the stack, owned by this command */
-    static sim_config sc;
-    static hil_config hc;
-    static config cfg;
+    run_state *const st = &c->st;
+    sim_config *const sc = &c->sc;
+    hil_config *const hc = &c->hc;
+    config *const cfg = &c->cfg;
     char msg[512];
-    const int parsed = run_options_parse(argc, argv, &st.opt);
+    const int parsed = run_options_parse(argc, argv, &st->opt);
     if (parsed > 0) {
         return 0; /* --help */
     }
-    if (parsed < 0 || cli_load_config("drillhil run", &st.opt.src, &sc, &hc, &cfg) < 0) {
+    if (parsed < 0 || cli_load_config("drillhil run", &st->opt.src, sc, hc, cfg) < 0) {
         return 2;
     }
-    if (st.opt.clock == RUN_FREE && sc.drive.source == DRIVE_TRACE) {
+    if (st->opt.clock == RUN_FREE && sc->drive.source == DRIVE_TRACE) {
         fprintf(stderr,
                 "drillhil run: --clock free needs an internal drive.source (sine, torque or speed); "
                 "replay a trace offline with drillhil batch\n");
         return 2;
     }
-    st.sock.fd = -1; /* not open yet: nothing to close on an early exit */
-    st.observe_sock.fd = -1;
-    control_none(&st.control);
+    st->sock.fd = -1; /* not open yet: nothing to close on an early exit */
+    st->observe_sock.fd = -1;
+    control_none(&st->control);
     /* only --duration ends a HIL run: a preset's sim.duration is for batch runs */
-    st.duration_s = st.opt.src.duration != NULL ? sc.duration_s : HUGE_VAL;
-    st.latency = calloc(1, sizeof *st.latency);
+    st->duration_s = st->opt.src.duration != NULL ? sc->duration_s : HUGE_VAL;
+    st->latency = calloc(1, sizeof *st->latency);
     drive internal;
-    int rc = rig_open(&st.rig, &sc, &hc, st.opt.dbc_path, msg, sizeof msg);
-    if (rc == 0 && st.opt.protocol == RUN_CIA402) {
-        rc = rig_use_cia402(&st.rig, &sc, &hc, (unsigned)st.opt.node_id, false, msg,
+    int rc = rig_open(&st->rig, sc, hc, st->opt.dbc_path, msg, sizeof msg);
+    if (rc == 0 && st->opt.protocol == RUN_CIA402) {
+        rc = rig_use_cia402(&st->rig, sc, hc, (unsigned)st->opt.node_id, false, msg,
                             sizeof msg); /* the I/O map stays for the observe bus */
     }
     if (rc == 0) {
-        const iomap *map = &st.rig.map;
+        const iomap *map = &st->rig.map;
         const bf_config fc = {map->fb_msg->id,
                               UINT32_MAX,
-                              frontend_period_s(&st.rig.fe),
+                              frontend_period_s(&st->rig.fe),
                               1,
                               {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
-        (void)bf_init(&st.faults, &fc); /* the period checked by the rig */
-        const control_target to = {&st.rig.db, &cfg, sc.plant.model, &st.rig.lp, st.rig.plant, &st.faults};
-        rc = control_open(&st.control, st.opt.control, &to, msg, sizeof msg);
+        (void)bf_init(&st->faults, &fc); /* the period checked by the rig */
+        const control_target to = {&st->rig.db, cfg, sc->plant.model, &st->rig.lp, st->rig.plant, &st->faults};
+        rc = control_open(&st->control, st->opt.control, &to, msg, sizeof msg);
     }
     if (rc < 0) {
         fprintf(stderr, "drillhil run: %s\n", msg);
         rc = rc == -ENOMEM ? 1 : 2;
-    } else if (st.latency == NULL) {
+    } else if (st->latency == NULL) {
         fprintf(stderr, "drillhil run: out of memory\n");
         rc = 1;
-    } else if (check_period_cost(&st, &sc) < 0) {
+    } else if (check_period_cost(st, sc) < 0) {
         rc = 2;
     } else {
-        (void)drive_init(&internal, &sc.drive); /* checked with the configuration */
-        lat_init(st.latency);
-        const int bus = open_bus(&st, &hc);
-        rc = bus == -2 ? 2 : bus < 0 ? 1 : serve(&st, &internal);
+        (void)drive_init(&internal, &sc->drive); /* checked with the configuration */
+        lat_init(st->latency);
+        const int bus = open_bus(st, hc);
+        rc = bus == -2 ? 2 : bus < 0 ? 1 : serve(st, &internal);
     }
-    const int closed = cli_file_close(st.trace);
-    if (closed < 0 && st.bus.fail.what != BD_FAIL_TRACE) {
-        fprintf(stderr, "drillhil run: --trace %s: write failed: %s\n", st.opt.trace_path, cli_file_why(closed));
+    const int closed = cli_file_close(st->trace);
+    if (closed < 0 && st->bus.fail.what != BD_FAIL_TRACE) {
+        fprintf(stderr, "drillhil run: --trace %s: write failed: %s\n", st->opt.trace_path, cli_file_why(closed));
         rc = 1;
     }
-    can_socket_close(&st.sock);
-    can_socket_close(&st.observe_sock);
-    control_close(&st.control);
-    rig_close(&st.rig);
-    free(st.latency);
+    can_socket_close(&st->sock);
+    can_socket_close(&st->observe_sock);
+    control_close(&st->control);
+    rig_close(&st->rig);
+    free(st->latency);
+    return rc;
+}
+
+int cmd_run(int argc, char **argv)
+{
+    run_command *c = calloc(1, sizeof *c);
+    if (c == NULL) {
+        fprintf(stderr, "drillhil run: out of memory\n");
+        return 1;
+    }
+    const int rc = cmd_run_body(c, argc, argv);
+    free(c);
     return rc;
 }

@@ -83,6 +83,14 @@ typedef struct sweep_axis {
 
 enum sweep_mode { MODE_RUN, MODE_PLAN, MODE_POINT, MODE_MERGE };
 
+/* A point's configuration, rebuilt for each point; large, so on the heap (neither on the stack nor in
+ * .bss, which `drillhil run --rt`'s mlockall would lock whole). */
+typedef struct sweep_scratch {
+    config cfg;
+    sim_config sc;
+    hil_config hc;
+} sweep_scratch;
+
 typedef struct sweep {
     cli_sources src;
     sweep_axis rpm, wob;
@@ -97,6 +105,7 @@ typedef struct sweep {
     dbc_db db;
     bool db_loaded;
     cosim_bus bus;
+    sweep_scratch *scratch;
 } sweep;
 
 /* "A:B:STEP" with lo <= A (lo < A when positive) <= B <= hi, STEP > 0. 0, or -1 after printing. */
@@ -373,7 +382,7 @@ static void point_of(const sweep *sw, size_t k, enum fw_law *law, double *rpm, d
 /* The configuration of point k. 0, or 2 after printing. */
 static int point_config(const sweep *sw, size_t k, sim_config *sc, hil_config *hc)
 {
-    static config cfg;
+    config *const cfg = &sw->scratch->cfg;
     cli_sources src = sw->src;
     char rpm_set[64], wob_set[64];
     enum fw_law law;
@@ -383,7 +392,7 @@ static int point_config(const sweep *sw, size_t k, sim_config *sc, hil_config *h
     snprintf(wob_set, sizeof wob_set, "%s=%.17g", sim_config_key_name(offsetof(sim_config, wob_n)), wob_kn * 1e3);
     src.sets[src.n_sets++] = rpm_set;
     src.sets[src.n_sets++] = wob_set;
-    if (cli_load_config(PROG, &src, sc, hc, &cfg) < 0) {
+    if (cli_load_config(PROG, &src, sc, hc, cfg) < 0) {
         return 2;
     }
     if (sc->duration_s < sc->ssi_window_s) { /* the SSI is not available until its window is full */
@@ -426,10 +435,10 @@ static int point_setup(const sweep *sw, size_t k, sim_config *sc, hil_config *hc
 /* Runs point k into row. 0, or 1/2 after printing. */
 static int run_point(const sweep *sw, size_t k, char *row, size_t len)
 {
-    static sim_config sc;
-    static hil_config hc;
+    sim_config *const sc = &sw->scratch->sc;
+    hil_config *const hc = &sw->scratch->hc;
     cosim_tuning t;
-    const int rc = point_setup(sw, k, &sc, &hc, &t);
+    const int rc = point_setup(sw, k, sc, hc, &t);
     if (rc != 0) {
         return rc;
     }
@@ -439,7 +448,7 @@ static int run_point(const sweep *sw, size_t k, char *row, size_t len)
     cosim_result r;
     cosim_diag d;
     char msg[512];
-    if (cosim_run(&sc, &hc, &t.fc, &sw->bus, NULL, NULL, &r, &d) != 0) {
+    if (cosim_run(sc, hc, &t.fc, &sw->bus, NULL, NULL, &r, &d) != 0) {
         fprintf(stderr, PROG ": point %zu (%s, %g rpm, %g kN): %s\n", k, fw_law_name(law), rpm, wob_kn,
                 cosim_diag_format(&d, msg, sizeof msg));
         return d.reason == COSIM_PLANT || d.reason == COSIM_PERIOD || d.reason == COSIM_FW_INIT ||
@@ -645,8 +654,8 @@ static int check_rpm_carried(const sweep *sw)
  * and tuned. 0 or 2 (a run that cannot start is a configuration error). */
 static int prepare(sweep *sw)
 {
-    static sim_config sc;
-    static hil_config hc;
+    sim_config *const sc = &sw->scratch->sc;
+    hil_config *const hc = &sw->scratch->hc;
     char catalog[600], msg[512];
     const char *path = sw->dbc_path != NULL ? sw->dbc_path : dbc_default_catalog(catalog, sizeof catalog);
     cosim_diag d;
@@ -654,10 +663,10 @@ static int prepare(sweep *sw)
         return 2;
     }
     sw->db_loaded = true;
-    if (point_config(sw, 1, &sc, &hc) != 0) {
+    if (point_config(sw, 1, sc, hc) != 0) {
         return 2;
     }
-    if (cosim_bus_bind(&sw->bus, &sw->db, &hc, hc.cmd_period_s, &d) < 0) {
+    if (cosim_bus_bind(&sw->bus, &sw->db, hc, hc->cmd_period_s, &d) < 0) {
         fprintf(stderr, PROG ": %s: %s\n", path, cosim_diag_format(&d, msg, sizeof msg));
         return 2;
     }
@@ -667,8 +676,7 @@ static int prepare(sweep *sw)
     const size_t per_law = sw->rpm.n * sw->wob.n;
     for (size_t i = 0; i < sw->n_laws; i++) {
         cosim_tuning t;
-        if (point_setup(sw, i * per_law + 1, &sc, &hc, &t) != 0 ||
-            point_setup(sw, (i + 1) * per_law, &sc, &hc, &t) != 0) {
+        if (point_setup(sw, i * per_law + 1, sc, hc, &t) != 0 || point_setup(sw, (i + 1) * per_law, sc, hc, &t) != 0) {
             return 2;
         }
     }
@@ -709,25 +717,39 @@ static int run_mode(const sweep *sw)
     return 2;
 }
 
-int cmd_sweep(int argc, char **argv)
+static int cmd_sweep_in(sweep *sw, int argc, char **argv)
 {
-    static sweep sw;
-    memset(&sw, 0, sizeof sw);
     const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-    sw.tolerance = -1.0; /* not given */
-    sw.jobs = cpus < 1 ? 1 : cpus > SWEEP_MAX_JOBS ? SWEEP_MAX_JOBS : cpus;
-    const int parsed = sweep_parse(argc, argv, &sw);
+    sw->tolerance = -1.0; /* not given */
+    sw->jobs = cpus < 1 ? 1 : cpus > SWEEP_MAX_JOBS ? SWEEP_MAX_JOBS : cpus;
+    const int parsed = sweep_parse(argc, argv, sw);
     if (parsed != 0) {
         return parsed == 1 ? 0 : 2;
     }
-    int rc = check_usage(&sw);
-    if (rc == 0 && sw.mode != MODE_MERGE) {
-        rc = prepare(&sw);
-        rc = rc != 0 ? rc : ensure_out(sw.out);
+    int rc = check_usage(sw);
+    if (rc == 0 && sw->mode != MODE_MERGE) {
+        rc = prepare(sw);
+        rc = rc != 0 ? rc : ensure_out(sw->out);
     }
-    rc = rc != 0 ? rc : run_mode(&sw);
-    if (sw.db_loaded) {
-        dbc_free(&sw.db);
+    rc = rc != 0 ? rc : run_mode(sw);
+    if (sw->db_loaded) {
+        dbc_free(&sw->db);
     }
+    return rc;
+}
+
+int cmd_sweep(int argc, char **argv)
+{
+    sweep *sw = calloc(1, sizeof *sw);
+    sweep_scratch *scratch = calloc(1, sizeof *scratch);
+    int rc = 1;
+    if (sw == NULL || scratch == NULL) {
+        fprintf(stderr, PROG ": out of memory\n");
+    } else {
+        sw->scratch = scratch;
+        rc = cmd_sweep_in(sw, argc, argv);
+    }
+    free(scratch);
+    free(sw);
     return rc;
 }

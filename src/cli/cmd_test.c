@@ -100,6 +100,11 @@ static int open_rig(rig *rg, const test_case *t, const test_options *o, char *ms
     return rc;
 }
 
+typedef struct trial_rig {
+    rig rg;
+    trg_set conditions;
+} trial_rig;
+
 static int prepare(test_case *t, const char *path, const test_options *o)
 {
     scn_diag d;
@@ -131,11 +136,16 @@ static int prepare(test_case *t, const char *path, const test_options *o)
         fprintf(stderr, "%s: [scenario] controller: %s\n", path, msg);
         return -EINVAL;
     }
-    static rig trial;
-    static trg_set conditions; /* bound once here for the refusals: FILE:LINE before anything runs */
-    const int rc = open_rig(&trial, t, o, msg, sizeof msg);
-    const int trc = rc == 0 ? trg_init(&conditions, &t->scn, &trial.db, &d) : 0;
-    rig_close(&trial);
+    /* the conditions bound once here for the refusals: FILE:LINE before anything runs */
+    trial_rig *trial = calloc(1, sizeof *trial); /* large: neither on the stack nor in .bss */
+    if (trial == NULL) {
+        fprintf(stderr, "%s: out of memory\n", path);
+        return -ENOMEM;
+    }
+    const int rc = open_rig(&trial->rg, t, o, msg, sizeof msg);
+    const int trc = rc == 0 ? trg_init(&trial->conditions, &t->scn, &trial->rg.db, &d) : 0;
+    rig_close(&trial->rg);
+    free(trial);
     if (rc < 0) {
         fprintf(stderr, "%s: %s\n", path, msg);
         return -EINVAL;
@@ -245,18 +255,23 @@ static int list_dir(const char *dir)
         fprintf(stderr, PROG ": %s: %s\n", dir, strerror(errno));
         return 2;
     }
+    scenario *scn = malloc(sizeof *scn); /* large: neither on the stack nor in .bss */
     for (int k = 0; k < n; k++) {
         const size_t l = strlen(names[k]->d_name);
-        static scenario scn;
         scn_diag d;
         char path[4096 + 256];
         snprintf(path, sizeof path, "%s/%s", dir, names[k]->d_name);
-        if (l > 4 && strcmp(names[k]->d_name + l - 4, ".ini") == 0 && scn_load(&scn, path, &d) == 0) {
-            printf("%s %s\n", scn.name, path);
+        if (scn != NULL && l > 4 && strcmp(names[k]->d_name + l - 4, ".ini") == 0 && scn_load(scn, path, &d) == 0) {
+            printf("%s %s\n", scn->name, path);
         }
         free(names[k]);
     }
     free(names);
+    free(scn);
+    if (scn == NULL) {
+        fprintf(stderr, PROG ": out of memory\n");
+        return 1;
+    }
     return 0;
 }
 
@@ -425,10 +440,10 @@ static void write_files(const run_files *rf, const vrd_record *rec, tr_outcome *
     }
 }
 
-static void test_scenario(test_case *t, const test_options *o, tr_outcome *out)
+static void test_scenario_in(trial_rig *w, test_case *t, const test_options *o, tr_outcome *out)
 {
-    static rig rg;
-    static trg_set trig;
+    rig *const rg = &w->rg;
+    trg_set *const trig = &w->conditions;
     scn_diag d;
     vrd_record rec = {0};
     run_files rf;
@@ -436,18 +451,18 @@ static void test_scenario(test_case *t, const test_options *o, tr_outcome *out)
     const double t0 = wall_s();
     *out = (tr_outcome){.scn = &t->scn};
     int rc = make_files(o, &t->scn, &rf, out->why, sizeof out->why);
-    if (rc == 0 && (rc = open_rig(&rg, t, o, msg, sizeof msg)) < 0) {
+    if (rc == 0 && (rc = open_rig(rg, t, o, msg, sizeof msg)) < 0) {
         snprintf(out->why, sizeof out->why, "%s", msg);
     }
-    if (rc == 0 && (rc = vrd_init(&rec, tb_capacity(t->scn.duration_s, rg.map.period_s), rg.map.period_s)) < 0) {
+    if (rc == 0 && (rc = vrd_init(&rec, tb_capacity(t->scn.duration_s, rg->map.period_s), rg->map.period_s)) < 0) {
         snprintf(out->why, sizeof out->why, "out of memory for the record");
     }
-    if (rc == 0 && (rc = trg_init(&trig, &t->scn, &rg.db, &d)) < 0) {
+    if (rc == 0 && (rc = trg_init(trig, &t->scn, &rg->db, &d)) < 0) {
         scn_diag_format(&d, out->why, sizeof out->why);
     }
     if (rc == 0) {
-        run_one(t, o, &rf, &rg, &rec, &trig, out);
-        memcpy(out->fired, trig.fired, sizeof out->fired);
+        run_one(t, o, &rf, rg, &rec, trig, out);
+        memcpy(out->fired, trig->fired, sizeof out->fired);
     }
     out->error |= rc < 0;
     out->wall_s = wall_s() - t0;
@@ -463,7 +478,20 @@ static void test_scenario(test_case *t, const test_options *o, tr_outcome *out)
         close(rf.dir_fd);
     }
     vrd_free(&rec);
-    rig_close(&rg);
+    rig_close(rg);
+}
+
+static void test_scenario(test_case *t, const test_options *o, tr_outcome *out)
+{
+    trial_rig *w = calloc(1, sizeof *w); /* large: neither on the stack nor in .bss */
+    if (w == NULL) {
+        *out = (tr_outcome){.scn = &t->scn, .error = true};
+        snprintf(out->why, sizeof out->why, "out of memory");
+        print_verdicts(out);
+        return;
+    }
+    test_scenario_in(w, t, o, out);
+    free(w);
 }
 
 /* --iface before any controller starts: a wrong name is bad usage (2), like drillhil run's. */

@@ -5,6 +5,10 @@
  * subcommand itself) and returns the process exit status:
  *   0 success, 1 runtime failure (I/O, bus), 2 bad usage or bad input.
  * Only this layer prints or exits; the modules below return error codes.
+ *
+ * A command's large state (configurations, dictionaries, buffers) is allocated on the heap when
+ * the command starts, never kept in function statics: the binary's .bss holds every command's
+ * statics, and `drillhil run --rt`'s mlockall locks and faults in all of it (6 MB before).
  */
 #ifndef DRILLHIL_CLI_COMMANDS_H
 #define DRILLHIL_CLI_COMMANDS_H

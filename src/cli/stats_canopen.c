@@ -4,6 +4,7 @@
 #include <inttypes.h>
 #include <jansson.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cli/cli_trace.h"
@@ -180,31 +181,50 @@ static int print_json(const co_stats *st)
     return 0;
 }
 
-int stats_canopen(const char *trace, const char *eds, long node_id, bool json)
+/* The command's large state, on the heap (commands.h). */
+typedef struct stats_canopen_state {
+    co_dict_obj store[CO_DICT_MAX];
+    co_dict dict;
+    co_stats st;
+} stats_canopen_state;
+
+static int stats_canopen_body(stats_canopen_state *c, const char *trace, const char *eds, long node_id, bool json)
 {
-    static co_dict_obj store[CO_DICT_MAX];
-    static co_dict dict;
-    static co_stats st;
-    if (decode_canopen_dict(PROG, eds, &dict, store) != 0) {
+    co_dict_obj *const store = c->store;
+    co_dict *const dict = &c->dict;
+    co_stats *const st = &c->st;
+    if (decode_canopen_dict(PROG, eds, dict, store) != 0) {
         return 2;
     }
-    co_stats_init(&st, &dict, (uint8_t)node_id);
+    co_stats_init(st, dict, (uint8_t)node_id);
     unsigned long bad = 0;
-    const int rc = cli_trace_each(PROG, trace, add, &st, &bad);
+    const int rc = cli_trace_each(PROG, trace, add, st, &bad);
     if (rc != 0) {
         return rc;
     }
     if (json) {
-        const int jrc = print_json(&st);
+        const int jrc = print_json(st);
         return jrc != 0 ? jrc : bad > 0 ? 2 : 0;
     }
-    const double dur = st.frames > 1 ? (double)(st.last_ns - st.first_ns) / 1e9 : 0.0;
-    printf("CANopen: %" PRIu64 " frames in %.3f s (%s)%s\n\n", st.frames, dur,
+    const double dur = st->frames > 1 ? (double)(st->last_ns - st->first_ns) / 1e9 : 0.0;
+    printf("CANopen: %" PRIu64 " frames in %.3f s (%s)%s\n\n", st->frames, dur,
            trace != NULL && strcmp(trace, "-") != 0 ? trace : "<stdin>",
-           st.time_reversals > 0 ? ", time stamps going back: excluded from the timing" : "");
-    print_counts(&st);
+           st->time_reversals > 0 ? ", time stamps going back: excluded from the timing" : "");
+    print_counts(st);
     putchar('\n');
-    print_timing(&st);
-    print_emcys(&st);
+    print_timing(st);
+    print_emcys(st);
     return bad > 0 ? 2 : 0;
+}
+
+int stats_canopen(const char *trace, const char *eds, long node_id, bool json)
+{
+    stats_canopen_state *c = calloc(1, sizeof *c);
+    if (c == NULL) {
+        fprintf(stderr, "drillhil stats: out of memory\n");
+        return 1;
+    }
+    const int rc = stats_canopen_body(c, trace, eds, node_id, json);
+    free(c);
+    return rc;
 }

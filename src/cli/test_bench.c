@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdbool.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
 
@@ -316,30 +317,35 @@ double tb_wall_limit_s(const scenario *s, double stall_s)
     return stall_s + (s->clock == SCN_CLOCK_LOCKSTEP ? TB_LOCKSTEP_SLOWDOWN : 2.0) * s->duration_s + TB_WALL_MARGIN_S;
 }
 
-int tb_run_scenario(tb_run *r, char *msg, size_t msg_len)
+/* The command's large state, on the heap (commands.h). */
+typedef struct tb_scenario_state {
+    bench b;
+    bus_driver d;
+} tb_scenario_state;
+
+static int tb_run_scenario_body(tb_scenario_state *c, tb_run *r, char *msg, size_t msg_len)
 {
-    static bench b;
-    static bus_driver d;
+    bench *const b = &c->b;
+    bus_driver *const d = &c->d;
     clk_state clock;
-    memset(&b, 0, sizeof b);
-    b.run = r;
-    b.lp = &r->rig->lp;
-    fault_ids(&b.faults, r);
-    b.msg = msg;
-    b.msg_len = msg_len;
-    int rc = open_bus(&b, &clock, msg, msg_len);
+    b->run = r;
+    b->lp = &r->rig->lp;
+    fault_ids(&b->faults, r);
+    b->msg = msg;
+    b->msg_len = msg_len;
+    int rc = open_bus(b, &clock, msg, msg_len);
     if (rc < 0) {
         return rc;
     }
-    b.bus = bd_port_socket(&b.sock);
-    (void)vrd_push_report(r->rec, loop_last_report(b.lp));
+    b->bus = bd_port_socket(&b->sock);
+    (void)vrd_push_report(r->rec, loop_last_report(b->lp));
     r->wall_limit_s = tb_wall_limit_s(r->scn, r->stall_s);
     const bd_setup s = {
-        .lp = b.lp,
+        .lp = b->lp,
         .fe = &r->rig->fe,
         .clock = &clock,
-        .bus = {.recv = tap_recv, .send = tap_send, .ctx = &b},
-        .hooks = {.before_period = apply_events, .after_period = record, .poll = controller_alive, .ctx = &b},
+        .bus = {.recv = tap_recv, .send = tap_send, .ctx = b},
+        .hooks = {.before_period = apply_events, .after_period = record, .poll = controller_alive, .ctx = b},
         .trace = r->trace,
         .trace_iface = r->iface,
         /* both clocks: a controller switched on late finds the run at time 0; not a CANopen node,
@@ -349,13 +355,25 @@ int tb_run_scenario(tb_run *r, char *msg, size_t msg_len)
         .wall_end_ns = clock.time.now_ns(clock.time.ctx) + (int64_t)llround(r->wall_limit_s * 1e9),
         .idle_limit_ns = (int64_t)llround(r->stall_s * 1e9),
         .stop = r->stop,
-        .faults = &b.faults,
+        .faults = &b->faults,
     };
-    bd_init(&d, &s);
-    b.driver = &d;
-    rc = outcome(r, &d, bd_run(&d), msg, msg_len);
-    r->counts = d.n;
+    bd_init(d, &s);
+    b->driver = d;
+    rc = outcome(r, d, bd_run(d), msg, msg_len);
+    r->counts = d->n;
     r->stall = clock;
-    can_socket_close(&b.sock);
+    can_socket_close(&b->sock);
+    return rc;
+}
+
+int tb_run_scenario(tb_run *r, char *msg, size_t msg_len)
+{
+    tb_scenario_state *c = calloc(1, sizeof *c);
+    if (c == NULL) {
+        snprintf(msg, msg_len, "out of memory");
+        return -ENOMEM;
+    }
+    const int rc = tb_run_scenario_body(c, r, msg, msg_len);
+    free(c);
     return rc;
 }

@@ -160,17 +160,32 @@ static void describe_exit(int status, char *buf, size_t len)
     }
 }
 
+/* text anywhere in the file: read in blocks, each searched with the end of the one before it (so
+ * a text across two blocks is found). A text of TP_LINE_MAX or more is never found. */
 static bool log_has(const char *path, const char *text)
 {
-    static char buf[1 << 16];
+    char buf[2 * TP_LINE_MAX + 1];
+    const size_t keep = strlen(text) > 0 ? strlen(text) - 1u : 0u;
+    if (keep >= TP_LINE_MAX) {
+        return false;
+    }
     FILE *f = fopen(path, "r");
     if (f == NULL) {
         return false;
     }
-    const size_t n = fread(buf, 1, sizeof buf - 1u, f);
+    bool found = false;
+    size_t have = 0, n;
+    while (!found && (n = fread(buf + have, 1, sizeof buf - 1u - have, f)) > 0) {
+        have += n;
+        buf[have] = '\0';
+        found = strstr(buf, text) != NULL;
+        if (have > keep) {
+            memmove(buf, buf + have - keep, keep);
+            have = keep;
+        }
+    }
     fclose(f);
-    buf[n] = '\0';
-    return strstr(buf, text) != NULL;
+    return found;
 }
 
 int tp_wait_ready(pid_t pid, const char *log_path, const char *text, double timeout_s, char *msg, size_t msg_len)

@@ -37,10 +37,9 @@ static int row_status(void *ctx)
 
 /* Feeds the log to the loop through the bus driver, on the lockstep clock, until it ends, the
  * duration is reached or row() objects; the frames the emulator would send are discarded. */
-static int feed(FILE *fp, const char *name, const frontend *fe, loop *lp, double duration_s, replay_rows *rows,
-                char *msg, size_t msg_len)
+static int feed(bus_driver *d, FILE *fp, const char *name, const frontend *fe, loop *lp, double duration_s,
+                replay_rows *rows, char *msg, size_t msg_len)
 {
-    static bus_driver d;
     bd_log_source src;
     clk_state clock;
     (void)bd_clock_init(&clock, CLK_LOCKSTEP, CLK_OVERRUN_CATCH_UP, fe, NULL); /* period checked by the rig */
@@ -50,28 +49,35 @@ static int feed(FILE *fp, const char *name, const frontend *fe, loop *lp, double
                   .bus = bd_port_log(&src, fp),
                   .hooks = {.poll = row_status, .ctx = rows},
                   .duration_s = duration_s};
-    bd_init(&d, &s);
-    const int rc = bd_run(&d);
-    if (rc < 0 && d.fail.what == BD_FAIL_RECV) {
+    bd_init(d, &s);
+    const int rc = bd_run(d);
+    if (rc < 0 && d->fail.what == BD_FAIL_RECV) {
         can_log_diag_format(&src.diag, name, msg, msg_len);
     }
     bd_port_close(&s.bus);
     return rows->row_rc != 0 ? rows->row_rc : rc;
 }
 
+/* Large (the loop, the driver's buffers): on the heap, neither on the stack nor in .bss. */
+typedef struct replay_work {
+    rig rig;
+    bus_driver driver;
+} replay_work;
+
 int replay_run(const sim_config *sc, const hil_config *hc, const char *dbc_path, batch_row_fn row, void *ctx,
                batch_summary *sum, char *msg, size_t msg_len)
 {
-    rig *r = calloc(1, sizeof *r); /* large (the loop): off the stack */
-    if (r == NULL) {
+    replay_work *w = calloc(1, sizeof *w);
+    if (w == NULL) {
         snprintf(msg, msg_len, "out of memory");
         return -ENOMEM;
     }
+    rig *r = &w->rig;
     batch_tally tally;
     int rc = rig_open(r, sc, hc, dbc_path, msg, msg_len);
     if (rc < 0 || (rc = batch_tally_init(&tally, sum, sc, msg, msg_len)) < 0) {
         rig_close(r);
-        free(r);
+        free(w);
         return rc;
     }
     FILE *fp = fopen(sc->drive.trace, "r");
@@ -81,10 +87,10 @@ int replay_run(const sim_config *sc, const hil_config *hc, const char *dbc_path,
     } else {
         replay_rows rows = {&tally, row, ctx, 0, batch_steps(sc), 0};
         loop_set_step_observer(&r->lp, on_step, &rows);
-        rc = feed(fp, sc->drive.trace, &r->fe, &r->lp, sc->duration_s, &rows, msg, msg_len); /* closes fp */
+        rc = feed(&w->driver, fp, sc->drive.trace, &r->fe, &r->lp, sc->duration_s, &rows, msg, msg_len); /* closes fp */
     }
     batch_tally_finish(&tally, r->plant);
     rig_close(r);
-    free(r);
+    free(w);
     return rc;
 }
