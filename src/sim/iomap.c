@@ -555,6 +555,16 @@ static double port_value(iomap_port p, const loop_report *r)
     return 0.0;
 }
 
+/* The angle within the revolution, [0, 2 pi) rad, in the signal's unit: an angle within half a raw
+ * step of a whole turn is the turn's start, 0 (a raw value of the turn is out of a [0|turn) range:
+ * saturation where the angle simply wrapped, as a string resting a hair below 0 rad gives). */
+static double angle_on_wire(const iomap_binding *b, double angle_rad)
+{
+    const double turn = UNITS_TWO_PI * b->to_dbc;
+    const double v = angle_rad * b->to_dbc;
+    return fabs(turn - v) < 0.5 * fabs(b->sig->factor) ? 0.0 : v;
+}
+
 static void encode_message(iomap *m, iomap_tx *tx, const loop_report *r, can_msg *frame)
 {
     *frame = (can_msg){.id = tx->msg->id,
@@ -569,7 +579,8 @@ static void encode_message(iomap *m, iomap_tx *tx, const loop_report *r, can_msg
             continue;
         }
         const double v = p == IOMAP_SETPOINT_SEQ ? (double)tx->counter : port_value((iomap_port)p, r);
-        if (dbc_signal_encode(b->sig, v * b->to_dbc, frame->data, frame->len) == DBC_SATURATED) {
+        const double wire = p == IOMAP_POS_ANGLE ? angle_on_wire(b, v) : v * b->to_dbc;
+        if (dbc_signal_encode(b->sig, wire, frame->data, frame->len) == DBC_SATURATED) {
             m->saturated++;
         }
     }

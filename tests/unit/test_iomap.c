@@ -487,6 +487,26 @@ static void test_saturation_counted(void **state)
     assert_int_equal(fx->map.saturated, 3);
 }
 
+/* TD_Angle (24 bits, 1 urad, [0|6.283185]): an angle a hair below a whole turn - a string resting
+ * just short of 0 rad - is sent as the turn's start, 0, not counted as saturated; an angle a
+ * raw step further from the turn is sent as it is. */
+static void test_angle_wraps_at_the_turn(void **state)
+{
+    fixture *fx = *state;
+    can_msg out[IOMAP_MAX_TX_MESSAGES];
+    loop_report r = report_at(1);
+    const double turns[] = {2.0 * PI - 1e-12, 2.0 * PI - 0.4e-6, 2.0 * PI - 1e-5, 0.0};
+    const uint32_t raw[] = {0u, 0u, 6283175u, 0u};
+    for (size_t k = 0; k < sizeof turns / sizeof turns[0]; k++) {
+        r.top_angle_rad = turns[k];
+        const size_t n = iomap_encode_due(&fx->map, &r, out, IOMAP_MAX_TX_MESSAGES);
+        const can_msg *pos = find(out, n, 0x182u);
+        assert_non_null(pos);
+        assert_int_equal((uint32_t)pos->data[0] | (uint32_t)pos->data[1] << 8 | (uint32_t)pos->data[2] << 16, raw[k]);
+        assert_int_equal(fx->map.saturated, 0);
+    }
+}
+
 /* --- the custom DBC of docs/hil-bench.md --------------------------------------------------- */
 
 /* The [iomap] and [loop] keys of tests/data/vfd-bench.ini, read as drillhil run reads them. */
@@ -698,6 +718,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_control_keep_values, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_setpoint_on_change, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_saturation_counted, setup_catalog, teardown),
+        cmocka_unit_test_setup_teardown(test_angle_wraps_at_the_turn, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_frontend_events, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_frontend_frames_and_filters, setup_catalog, teardown),
         cmocka_unit_test_setup_teardown(test_vfd_bindings_and_units, setup_vfd, teardown),
