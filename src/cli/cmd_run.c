@@ -405,12 +405,7 @@ static int cmd_run_body(run_command *c, int argc, char **argv)
                             sizeof msg); /* the I/O map stays for the observe bus */
     }
     if (rc == 0) {
-        const iomap *map = &st->rig.map;
-        const bf_config fc = {map->fb_msg->id,
-                              UINT32_MAX,
-                              frontend_period_s(&st->rig.fe),
-                              1,
-                              {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
+        const bf_config fc = rig_fault_config(&st->rig, 1);
         (void)bf_init(&st->faults, &fc); /* the period checked by the rig */
         const control_target to = {&st->rig.db, cfg, sc->plant.model, &st->rig.lp, st->rig.plant, &st->faults};
         rc = control_open(&st->control, st->opt.control, &to, msg, sizeof msg);

@@ -9,8 +9,6 @@
 #include <sys/wait.h>
 
 #include "canbus/can_socket.h"
-#include "canopen/co_nmt.h"
-#include "canopen/co_pdo.h"
 #include "cli/test_proc.h"
 #include "sim/bus_driver.h"
 #include "sim/clock.h"
@@ -295,20 +293,7 @@ static int outcome(const tb_run *r, const bus_driver *d, int rc, char *msg, size
  * TPDO1 (the drive's feedback), the node's heartbeat and the RPDOs (fault_spec.h). */
 static void fault_ids(bus_fault *f, const tb_run *r)
 {
-    const iomap *map = &r->rig->map;
-    bf_config fc = {map->fb_msg->id,
-                    map->port[IOMAP_BIT_SPEED].msg != NULL ? map->port[IOMAP_BIT_SPEED].msg->id : UINT32_MAX,
-                    frontend_period_s(&r->rig->fe),
-                    DROP_SEED,
-                    {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
-    if (r->scn->protocol == SCN_PROTOCOL_CIA402) {
-        const uint32_t n = (uint32_t)r->scn->node_id;
-        fc.fb_id = CO_TPDO1_ID + n;
-        fc.mute_id = CO_HEARTBEAT_ID + n;
-        for (uint32_t i = 0; i < BF_RX_LOSS_IDS; i++) {
-            fc.rx_loss_id[i] = CO_RPDO1_ID + 0x100u * i + n;
-        }
-    }
+    const bf_config fc = rig_fault_config(r->rig, DROP_SEED);
     (void)bf_init(f, &fc); /* the period checked by the rig */
 }
 

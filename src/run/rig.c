@@ -8,6 +8,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "canopen/co_nmt.h"
+#include "canopen/co_pdo.h"
 #include "sim/frontend_dbc.h"
 
 int rig_open(rig *r, const sim_config *sc, const hil_config *hc, const char *dbc_path, char *msg, size_t msg_len)
@@ -65,11 +67,28 @@ int rig_use_cia402(rig *r, const sim_config *sc, const hil_config *hc, unsigned 
         .sdo_timeout_us = (uint32_t)llround(hc->co_sdo_timeout_s * 1e6),
     };
     const int rc = frontend_cia402(&r->fe, &r->co, cfg, r->map.period_s, sim_supervision);
+    r->co_node_id = rc == 0 ? cfg.node_id : 0u;
     if (rc < 0) {
         snprintf(msg, msg_len, "--protocol cia402: node ID %u (1..127) or period %.9g s (whole microseconds) refused",
                  node_id, r->map.period_s);
     }
     return rc;
+}
+
+bf_config rig_fault_config(const rig *r, uint64_t seed)
+{
+    const iomap *map = &r->map;
+    bf_config c = bf_config_of(map->fb_msg->id, frontend_period_s(&r->fe), seed);
+    if (r->co_node_id != 0u) {
+        c.fb_id = CO_TPDO1_ID + r->co_node_id;
+        c.mute_id = CO_HEARTBEAT_ID + r->co_node_id;
+        for (uint32_t i = 0; i < BF_RX_LOSS_IDS; i++) {
+            c.rx_loss_id[i] = CO_RPDO1_ID + 0x100u * i + r->co_node_id;
+        }
+    } else if (map->port[IOMAP_BIT_SPEED].msg != NULL) {
+        c.mute_id = map->port[IOMAP_BIT_SPEED].msg->id;
+    }
+    return c;
 }
 
 static int64_t monotonic_ns(void)

@@ -21,6 +21,7 @@
 #include "config/hil.h"
 #include "config/preset.h"
 #include "dbc/dbc.h"
+#include "sim/bus_fault.h"
 #include "sim/frontend.h"
 #include "sim/frontend_cia402.h"
 #include "sim/iomap.h"
@@ -30,8 +31,9 @@
 typedef struct {
     dbc_db db;
     iomap map;
-    frontend fe;  /* the map as the bus protocol: what drivers use */
-    fe_cia402 co; /* rig_use_cia402: the CiA 402 node that is the bus protocol instead */
+    frontend fe;         /* the map as the bus protocol: what drivers use */
+    fe_cia402 co;        /* rig_use_cia402: the CiA 402 node that is the bus protocol instead */
+    unsigned co_node_id; /* its node ID; 0: the DBC's protocol */
     plant *plant;
     ssi meter; /* ssi_alloc'ed */
     loop lp;
@@ -49,6 +51,13 @@ int rig_open(rig *r, const sim_config *sc, const hil_config *hc, const char *dbc
  */
 int rig_use_cia402(rig *r, const sim_config *sc, const hil_config *hc, unsigned node_id, bool sim_supervision,
                    char *msg, size_t msg_len);
+
+/**
+ * The bus faults' messages on this rig's protocol (sim/bus_fault.h), the front end's period and
+ * seed: the DBC's - TD_FB the feedback, the bit's speed message muted; a CiA 402 node's - TPDO1
+ * the feedback, the heartbeat muted, the RPDOs lost.
+ */
+bf_config rig_fault_config(const rig *r, uint64_t seed);
 
 /**
  * The computation one command period costs, measured on a scratch plant of sc's configuration

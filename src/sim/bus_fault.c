@@ -16,6 +16,15 @@ static const char *const kind_names[BF_KIND_COUNT] = {
     "bus_off", "mute", "encoder_frozen", "encoder_noise", "encoder_loss", "rx_loss",
 };
 
+bf_config bf_config_of(uint32_t fb_id, double period_s, uint64_t seed)
+{
+    bf_config c = {.fb_id = fb_id, .mute_id = UINT32_MAX, .period_s = period_s, .seed = seed};
+    for (size_t i = 0; i < BF_RX_LOSS_IDS; i++) {
+        c.rx_loss_id[i] = UINT32_MAX;
+    }
+    return c;
+}
+
 int bf_init(bus_fault *f, const bf_config *cfg)
 {
     if (!(cfg->period_s > 0.0) || !isfinite(cfg->period_s)) {

@@ -133,6 +133,10 @@ typedef struct {
     bf_counters n;
 } bus_fault;
 
+/** The configuration of a bus whose only known message is fb_id: no BF_MUTE or BF_RX_LOSS message
+ * (UINT32_MAX), the command period period_s [s], the generators' seed. */
+bf_config bf_config_of(uint32_t fb_id, double period_s, uint64_t seed);
+
 /** No fault in force. 0 or -EINVAL. */
 int bf_init(bus_fault *f, const bf_config *cfg);
 

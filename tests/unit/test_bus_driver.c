@@ -432,7 +432,7 @@ static void test_faults_on_period_frames(void **state)
     (void)state;
     bench *b = bench_new(CLK_LOCKSTEP, 0.06);
     static bus_fault faults;
-    const bf_config fc = {0x7FF, UINT32_MAX, 0.01, 1, {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
+    const bf_config fc = bf_config_of(0x7FF, 0.01, 1);
     assert_int_equal(bf_init(&faults, &fc), 0);
     assert_int_equal(bf_count(&faults, 0x100, false, 3, false), 0);
     b->s.faults = &faults;

@@ -222,7 +222,7 @@ static void test_refusals(void **state)
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         assert_int_equal(bf_start(f, &bad[i], 0.0), -EINVAL);
     }
-    const bf_config zero = {FB, BIT, 0.0, 1, {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
+    const bf_config zero = bf_config_of(FB, 0.0, 1);
     assert_int_equal(bf_init(f, &zero), -EINVAL);
     assert_string_equal(bf_kind_name(BF_ENCODER_LOSS), "encoder_loss");
 }

@@ -104,6 +104,30 @@ static void test_period_cost_measured(void **state)
     rig_close(&r);
 }
 
+/* The bus faults' messages follow the rig's protocol: the DBC's TD_FB and BIT_STATE, then a CiA 402
+ * node's TPDO1, heartbeat and RPDOs. */
+static void test_rig_fault_messages(void **state)
+{
+    (void)state;
+    rig r;
+    assert_int_equal(preset_apply("seed-lab", &sc), 0);
+    assert_int_equal(rig_open(&r, &sc, &hc, "dbc/drillstring.dbc", msg, sizeof msg), 0);
+    bf_config c = rig_fault_config(&r, 7);
+    assert_int_equal(c.fb_id, 0x181);
+    assert_int_equal(c.mute_id, 0x201);
+    assert_int_equal(c.rx_loss_id[0], UINT32_MAX);
+    assert_true(c.period_s == r.map.period_s && c.seed == 7);
+    assert_int_equal(rig_use_cia402(&r, &sc, &hc, 5, true, msg, sizeof msg), 0);
+    c = rig_fault_config(&r, 7);
+    assert_int_equal(c.fb_id, 0x185);
+    assert_int_equal(c.mute_id, 0x705);
+    const uint32_t rpdo[] = {0x205, 0x305, 0x405, 0x505};
+    for (size_t i = 0; i < BF_RX_LOSS_IDS; i++) {
+        assert_int_equal(c.rx_loss_id[i], rpdo[i]);
+    }
+    rig_close(&r);
+}
+
 /* A file holding text; its path in path (mkstemp under TMPDIR or /tmp). */
 static void write_file(char *path, size_t len, const char *text)
 {
@@ -166,6 +190,7 @@ int main(void)
         cmocka_unit_test_setup(test_rig_refuses_costly_plant, setup),
         cmocka_unit_test_setup(test_stop_flag_inside_period, setup),
         cmocka_unit_test_setup(test_period_cost_measured, setup),
+        cmocka_unit_test_setup(test_rig_fault_messages, setup),
         cmocka_unit_test_setup(test_ini_long_line_refused, setup),
         cmocka_unit_test_setup(test_scenario_long_line_refused, setup),
     };

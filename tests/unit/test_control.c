@@ -65,7 +65,7 @@ static int setup(void **state)
     char spec[16], msg[256];
     snprintf(spec, sizeof spec, "%d", sv[1]);
     const dbc_message *fb = dbc_message_by_name(&fx->db, "TD_FB");
-    const bf_config fc = {fb->id, UINT32_MAX, 0.01, 1, {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
+    const bf_config fc = bf_config_of(fb->id, 0.01, 1);
     assert_int_equal(bf_init(&fx->faults, &fc), 0);
     const control_target to = {&fx->db, &fx->cfg, fx->sc.plant.model, &fx->l, fx->p, &fx->faults};
     assert_int_equal(control_open(&fx->c, spec, &to, msg, sizeof msg), 0);
