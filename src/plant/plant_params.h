@@ -287,6 +287,7 @@ typedef enum plant_reason {
     PLANT_REASON_CELLS_MISFIT,     /* -ERANGE: the cells do not fit dt (other = PLANT_PARAM_DT) */
     PLANT_REASON_NOT_INCREASING,   /* survey: station index's md (value) <= the previous (limit) */
     PLANT_REASON_ABOVE,            /* must be <= limit (value) */
+    PLANT_REASON_ZERO_OR_AT_LEAST, /* must be 0 (its default meaning) or >= limit (value) */
     PLANT_REASON_NOT_FOR_MODEL,    /* not supported by diag.model (value) */
     PLANT_REASON_NO_MEMORY,        /* -ENOMEM */
     PLANT_REASON_NOT_RUNTIME,      /* plant_set_param: cannot change during a run on diag.model (value) */

@@ -133,6 +133,8 @@ static const refusal refusals[] = {
      PLANT_REASON_UNKNOWN, "sim.integrator: unknown integrator"},
     {"field-2dof", NO_FIELD, 0.0, -1.0, -EINVAL, PLANT_PARAM_DT, PLANT_PARAM_NONE,
      PLANT_REASON_NOT_POSITIVE, "sim.dt must be > 0 (got -1)"},
+    {"rgd-2dof", DBL_AT(rgd_step_epsilon), 1e-300, 0, -EINVAL, PLANT_PARAM_RGD_STEP_EPSILON, PLANT_PARAM_NONE,
+     PLANT_REASON_ZERO_OR_AT_LEAST, "rgd.step_epsilon must be 0 or >= 100000 (got 1e-300)"},
     {"seed-lab", NO_FIELD, 0.0, 10.0, -ERANGE, PLANT_PARAM_DT, PLANT_PARAM_NONE,
      PLANT_REASON_DT_UNSTABLE, "sim.dt=10 s is too large for rk4 on seed2dof: highest natural"
                                " frequency about 1.561 rad/s, stable up to 1.812 s"},
