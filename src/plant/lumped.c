@@ -12,6 +12,9 @@
  * term; internal damping: a dashpot damping_beta k_s beside each segment's spring (the
  * stiffness-proportional Rayleigh term, so mode omega gets the ratio beta omega / 2). Friction
  * along the string is the wave model's (plant_validate refuses it here).
+ * With the gearbox on (topdrive.h) the motor is a node before node 0, joined to it by the gear's
+ * law instead of a segment: node 0 takes the gear's torque, the motor the drive's, and both
+ * integrators take it with the chain (state [theta, phi_0..phi_N, Omega, w_0..w_N, work, diss]).
  */
 #include <errno.h>
 #include <math.h>
@@ -26,6 +29,8 @@ typedef struct lumped_state {
     double *j_node, *c_node, *k_seg, *c_seg;
     int n;  /* segments; nodes 0..n */
     int kv; /* some segment has an internal dashpot */
+    int m;  /* 1: the gearbox's motor is the state's first body (then gear), else 0 */
+    td_gear gear;
 } lumped_state;
 
 static lumped_state *lumped_of(const plant *p)
@@ -139,6 +144,11 @@ static double lumped_omega_max(const plant_params *prm, double *rate_max)
         w2 = fmax(w2, 2.0 * d.k_sum / d.j);
         rate = fmax(rate, (d.c + 2.0 * d.cs_sum) / d.j);
     }
+    if (td_gear_on(prm)) { /* the gear's damper in the motor's and node 0's rows */
+        const lumped_node d = node(prm, &lay, 0);
+        const double cg = prm->td_gear_damping;
+        rate = fmax(rate, fmax(2.0 * cg / td_gear_inertia(prm), (d.c + 2.0 * (d.cs_sum + cg)) / d.j));
+    }
     *rate_max = rate;
     return sqrt(w2);
 }
@@ -155,15 +165,14 @@ static double seg_torque(const lumped_state *ls, int i, const double *phi, const
     return tau;
 }
 
-static void lumped_rhs(plant *p, double t, const double *x, double *dx)
+/* The chain under the torque tq on node 0: the rates of phi and w into dphi and dw; returns the
+ * power its dampers and the bit take. */
+static double lumped_chain(plant *p, double tq, const double *phi, const double *w, double *dphi, double *dw)
 {
     lumped_state *ls = lumped_of(p);
     const int n = ls->n;
-    const double *phi = x, *w = x + n + 1;
-    double *dphi = dx, *dw = dx + n + 1;
-    const double tm = p->desc->top->torque(p, t);
     double diss = 0.0;
-    double tau_left = tm; /* torque acting on node i from above */
+    double tau_left = tq; /* torque acting on node i from above */
     for (int i = 0; i < n; i++) {
         const double tau = seg_torque(ls, i, phi, w, &diss);
         dphi[i] = w[i];
@@ -176,15 +185,49 @@ static void lumped_rhs(plant *p, double t, const double *x, double *dx)
     p->desc->bit->eval(&p->prm, p->u, w[n], t_ext, &ls->ode.fmemo, &b);
     dphi[n] = w[n];
     dw[n] = (t_ext - b.torque_nm) / ls->j_node[n];
-    dx[2 * n + 2] = tm * w[0];
-    dx[2 * n + 3] = diss + ls->c_node[n] * w[n] * w[n] + b.torque_nm * w[n];
+    return diss + ls->c_node[n] * w[n] * w[n] + b.torque_nm * w[n];
+}
+
+static void lumped_rhs(plant *p, double t, const double *x, double *dx)
+{
+    const int n = lumped_of(p)->n;
+    const double tm = p->desc->top->torque(p, t);
+    dx[2 * n + 3] = lumped_chain(p, tm, x, x + n + 1, dx, dx + n + 1);
+    dx[2 * n + 2] = tm * x[n + 1];
+}
+
+/* The motor (theta = x[0], Omega = x[n + 2]) drives node 0 through the gear; the work in is the
+ * motor's, the gear's damper dissipates. */
+static void lumped_gear_rhs(plant *p, double t, const double *x, double *dx)
+{
+    lumped_state *ls = lumped_of(p);
+    const int n = ls->n;
+    const double *phi = x + 1, *w = x + n + 3;
+    double power;
+    const double tg = td_gear_law(&ls->gear, x[0] - phi[0], x[n + 2] - w[0], &power);
+    const double tm = p->desc->top->torque(p, t);
+    dx[0] = x[n + 2];
+    dx[n + 2] = (tm - tg) / ls->gear.j;
+    dx[2 * n + 5] = lumped_chain(p, tg, phi, w, dx + 1, dx + n + 3) + power;
+    dx[2 * n + 4] = tm * x[n + 2];
+}
+
+/* The chain's angles and speeds in the state (after the motor's with the gearbox). */
+static const double *lumped_phi(const lumped_state *ls)
+{
+    return ls->ode.x + ls->m;
+}
+
+static const double *lumped_w(const lumped_state *ls)
+{
+    return ls->ode.x + ls->n + 1 + 2 * ls->m;
 }
 
 static plant_energy lumped_energy(const plant *p)
 {
     const lumped_state *ls = lumped_of(p);
     const int n = ls->n;
-    const double *phi = ls->ode.x, *w = ls->ode.x + n + 1;
+    const double *phi = lumped_phi(ls), *w = lumped_w(ls);
     double e = 0.0;
     for (int i = 0; i <= n; i++) {
         e += 0.5 * ls->j_node[i] * w[i] * w[i];
@@ -193,6 +236,9 @@ static plant_energy lumped_energy(const plant *p)
             e += 0.5 * ls->k_seg[i] * tw * tw;
         }
     }
+    if (ls->m) {
+        e += td_gear_stored_at(&ls->gear, ls->ode.x[0] - phi[0], ls->ode.x[n + 2]);
+    }
     return plant_ode_energy(p, e);
 }
 
@@ -200,7 +246,7 @@ static void lumped_observe(plant *p)
 {
     lumped_state *ls = lumped_of(p);
     const int n = ls->n;
-    const double *phi = ls->ode.x, *w = ls->ode.x + n + 1;
+    const double *phi = lumped_phi(ls), *w = lumped_w(ls);
     plant_outputs *o = &p->out;
     double unused = 0.0;
     const double t_ext = seg_torque(ls, n - 1, phi, w, &unused) - ls->c_node[n] * w[n];
@@ -216,6 +262,10 @@ static void lumped_observe(plant *p)
     o->wob_n = b.wob_n;
     o->torque_bit_nm = b.torque_nm;
     o->stuck = b.stuck;
+    if (ls->m) {
+        o->phi_motor_rad = p->prm.gear_ratio * ls->ode.x[0];
+        o->omega_motor_rad_s = p->prm.gear_ratio * ls->ode.x[n + 2];
+    }
 }
 
 static int lumped_validate(const plant_params *q, plant_diag *diag)
@@ -233,11 +283,27 @@ static int lumped_validate(const plant_params *q, plant_diag *diag)
     return plant_tube_validate(q, diag);
 }
 
-/* Nodes 0..n_segments: the ODE state (angles, speeds, work, dissipation), then j, c per node
- * and k, c per segment (one more than needed, for a simple layout). */
+/* Nodes 0..n_segments (and the motor with the gearbox): the ODE state (angles, speeds, work,
+ * dissipation), then j, c per node and k, c per segment (one more than needed, for a simple
+ * layout). */
 static size_t lumped_state_n(const plant_params *q)
 {
-    return 2 * ((size_t)q->n_segments + 1) + 2;
+    return 2 * ((size_t)q->n_segments + 1 + (td_gear_on(q) ? 1u : 0u)) + 2;
+}
+
+/* plant_check_dt_bound, then the gear's stiffness against the same Gershgorin bound with the
+ * motor's row, 2 k_g / J, and node 0's, 2 (k_g + k_0) / j_0: k_g <= min(W^2 J / 2,
+ * W^2 j_0 / 2 - k_0), W = h_omega_max / dt. */
+static int lumped_check_dt(const plant_params *q, double dt_s, plant_diag *diag)
+{
+    const int rc = plant_check_dt_bound(q, dt_s, diag);
+    lumped_layout lay;
+    if (rc < 0 || !td_gear_on(q) || lumped_lay(q, &lay) < 0) {
+        return rc;
+    }
+    const lumped_node d = node(q, &lay, 0);
+    const double w = plant_h_omega_max(q->integrator) / dt_s, w2 = w * w;
+    return td_gear_refuse(q, fmin(0.5 * w2 * td_gear_inertia(q), 0.5 * w2 * d.j - d.k_sum), diag);
 }
 
 static void lumped_cost(const plant_params *q, double dt_s, plant_cost *c)
@@ -259,13 +325,16 @@ static int lumped_setup(plant *p, plant_diag *diag)
                             2.0);
     }
     const int n = lay.n;
-    const plant_state_desc sd = {.n_pos = (size_t)n + 1,
-                                 .i_work = 2 * (size_t)n + 2,
-                                 .i_diss = 2 * (size_t)n + 3,
-                                 .i_bit_speed = 2 * (size_t)n + 1,
+    const size_t m = p->td_gear ? 1u : 0u;
+    const plant_state_desc sd = {.n_pos = (size_t)n + 1 + m,
+                                 .i_work = 2 * (size_t)n + 2 + 2 * m,
+                                 .i_diss = 2 * (size_t)n + 3 + 2 * m,
+                                 .i_bit_speed = 2 * (size_t)n + 1 + 2 * m,
                                  .n = lumped_state_n(&p->prm)};
-    plant_ode_init(p, (double *)(ls + 1), &sd, lumped_rhs);
+    plant_ode_init(p, (double *)(ls + 1), &sd, m ? lumped_gear_rhs : lumped_rhs);
     ls->n = n;
+    ls->m = (int)m;
+    td_gear_init(&ls->gear, &p->prm);
     ls->j_node = ls->ode.scratch + 5 * sd.n;
     ls->c_node = ls->j_node + n + 1;
     ls->k_seg = ls->c_node + n + 1;
@@ -286,11 +355,12 @@ static int lumped_setup(plant *p, plant_diag *diag)
     return 0;
 }
 
-const plant_model_desc plant_lumped_desc = {PLANT_CAP_SECTIONS | PLANT_CAP_RT_BIT_MU | PLANT_CAP_RT_TORQUE_LIMIT,
+const plant_model_desc plant_lumped_desc = {PLANT_CAP_SECTIONS | PLANT_CAP_GEARBOX | PLANT_CAP_RT_BIT_MU |
+                                                PLANT_CAP_RT_TORQUE_LIMIT,
                                             &plant_top_motor,
                                             &plant_bit_karnopp,
                                             lumped_validate,
-                                            plant_check_dt_bound,
+                                            lumped_check_dt,
                                             lumped_omega_max,
                                             lumped_cost,
                                             lumped_setup,

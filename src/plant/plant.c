@@ -66,7 +66,7 @@ double plant_dt_max(const plant_params *prm)
     if (!m || !m->omega_max) {
         return INFINITY;
     }
-    const double lim_im = prm->integrator == PLANT_RK4 ? 2.0 * sqrt(2.0) : 2.0;
+    const double lim_im = plant_h_omega_max(prm->integrator);
     const double lim_re = prm->integrator == PLANT_RK4 ? 2.785 : 2.0;
     double r;
     const double w = m->omega_max(prm, &r);

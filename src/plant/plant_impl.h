@@ -45,6 +45,8 @@
 #ifndef DRILLHIL_PLANT_IMPL_H
 #define DRILLHIL_PLANT_IMPL_H
 
+#include <math.h>
+
 #include "plant/friction.h"
 #include "plant/plant.h"
 #include "plant/topdrive.h"
@@ -278,6 +280,13 @@ static inline void plant_rk4(plant *p, double *x, double h, size_t n, plant_rhs_
     }
 }
 
+/* The explicit integrators' stable h omega on the imaginary axis (plant.c, plant_dt_max): RK4
+ * 2 sqrt(2), symplectic Euler 2. */
+static inline double plant_h_omega_max(plant_integrator integrator)
+{
+    return integrator == PLANT_RK4 ? 2.0 * sqrt(2.0) : 2.0;
+}
+
 /* ode.c: one step of the ODE state with its rhs and p->prm.integrator. */
 void plant_ode_step(plant *p, double h);
 /* ode.c: the ops shared by the ODE strings (step with the stick catch, reset, energy). */
@@ -288,15 +297,30 @@ plant_energy plant_ode_energy(const plant *p, double stored_j);
 /* check_dt of the explicit integrators: dt_s against plant_dt_max. */
 int plant_check_dt_bound(const plant_params *prm, double dt_s, plant_diag *diag);
 
-/* twobody.c: the two-body string of seed2dof and twodof (angles, speeds, work, dissipation). */
+/* twobody.c: the two-body string of seed2dof and twodof (angles, speeds, work, dissipation).
+ * With the gearbox on (td_gear_on) the motor is a third body: the state is [phi_top, phi_bit,
+ * theta, w_top, w_bit, Omega, work in, dissipated] (PLANT_TWOBODY_GEAR_STATE) and the model's
+ * rhs is wrapped by plant_twobody_gear_rhs (the generic integrator of ode.c). */
 #define PLANT_TWOBODY_STATE 6
+#define PLANT_TWOBODY_GEAR_STATE 8
 int plant_twobody_validate(const plant_params *q, plant_diag *diag);
 double plant_twobody_omega_max(const plant_params *q, double *rate);
+/* plant_check_dt_bound, then the gear's stiffness against the exact bound of the three bodies. */
+int plant_twobody_check_dt(const plant_params *q, double dt_s, plant_diag *diag);
 void plant_twobody_cost(const plant_params *prm, double dt_s, plant_cost *c);
 plant_energy plant_twobody_energy(const plant *p);
+/* The state in the two-body layout: the state itself, or with the gearbox its string's entries
+ * copied into buf. */
+const double *plant_twobody_x(const plant *p, double buf[PLANT_TWOBODY_STATE]);
 void plant_twobody_observe(plant *p, double string_nm, double bit_nm, int stuck);
-/* Lays out the state, the rhs and the model's own RK4 (used when prm.integrator is rk4). */
-int plant_twobody_setup(plant *p, plant_diag *diag, plant_rhs_fn rhs, void (*rk4)(plant *p, double h));
+/* A two-body rhs with the quill torque tq [N.m] given (x, dx in the two-body layout). */
+typedef void (*plant_twobody_core)(plant *p, double tq, const double *x, double *dx);
+/* The gear's state from the string's under the core law: the quill takes the gear's torque. */
+void plant_twobody_gear_rhs(plant *p, double t, const double *x, double *dx, plant_twobody_core core);
+/* Lays out the state, the rhs and the model's own RK4 (used when prm.integrator is rk4); with the
+ * gearbox on, gear_rhs and the generic integrator. */
+int plant_twobody_setup(plant *p, plant_diag *diag, plant_rhs_fn rhs, void (*rk4)(plant *p, double h),
+                        plant_rhs_fn gear_rhs);
 
 /* string.c: common checks of the distributed strings (lumped, wave): g, rho, damping, the tubes
  * or the sections. */

@@ -87,12 +87,26 @@ int td_gear_on(const plant_params *q)
     return isfinite(q->td_gear_stiffness);
 }
 
+double td_gear_inertia(const plant_params *q)
+{
+    return q->gear_ratio * q->gear_ratio * q->motor_inertia;
+}
+
 void td_gear_init(td_gear *g, const plant_params *q)
 {
-    *g = (td_gear){.j = q->gear_ratio * q->gear_ratio * q->motor_inertia,
+    *g = (td_gear){.j = td_gear_inertia(q),
                    .k = q->td_gear_stiffness,
                    .c = q->td_gear_damping,
                    .half_band = 0.5 * q->td_backlash};
+}
+
+int td_gear_refuse(const plant_params *q, double k_max, plant_diag *diag)
+{
+    if (td_gear_on(q) && !(q->td_gear_stiffness < k_max)) {
+        return plant_refuse(diag, -ERANGE, PLANT_PARAM_TD_GEAR_STIFFNESS, PLANT_REASON_ABOVE, q->td_gear_stiffness,
+                            k_max);
+    }
+    return 0;
 }
 
 int td_gear_check(const plant_params *q, double h, plant_diag *diag)
@@ -100,13 +114,7 @@ int td_gear_check(const plant_params *q, double h, plant_diag *diag)
     if (!td_gear_on(q)) {
         return 0;
     }
-    const double j = q->gear_ratio * q->gear_ratio * q->motor_inertia;
-    const double k_max = 4.0 / (h * h * (1.0 / j + 1.0 / q->j_top));
-    if (!(q->td_gear_stiffness < k_max)) {
-        return plant_refuse(diag, -ERANGE, PLANT_PARAM_TD_GEAR_STIFFNESS, PLANT_REASON_ABOVE, q->td_gear_stiffness,
-                            k_max);
-    }
-    return 0;
+    return td_gear_refuse(q, 4.0 / (h * h * (1.0 / td_gear_inertia(q) + 1.0 / q->j_top)), diag);
 }
 
 /* The twist beyond the dead band (0 inside it). */
@@ -115,10 +123,21 @@ static double dead_zone(const td_gear *g, double x)
     return x > g->half_band ? x - g->half_band : x < -g->half_band ? x + g->half_band : 0.0;
 }
 
+double td_gear_law(const td_gear *g, double x, double v, double *power)
+{
+    const double z = dead_zone(g, x);
+    if (z > 0.0 || z < 0.0) {
+        *power = g->c * v * v;
+        return g->k * z + g->c * v;
+    }
+    *power = 0.0;
+    return 0.0;
+}
+
 double td_gear_torque(const td_gear *g, double phi, double w)
 {
-    const double z = dead_zone(g, g->theta - phi);
-    return z > 0.0 || z < 0.0 ? g->k * z + g->c * (g->omega - w) : 0.0;
+    double power;
+    return td_gear_law(g, g->theta - phi, g->omega - w, &power);
 }
 
 void td_gear_advance(td_gear *g, double tm, double tg, double phi, double w, double h)
@@ -134,10 +153,15 @@ void td_gear_advance(td_gear *g, double tm, double tg, double phi, double w, dou
     g->theta += h * g->omega;
 }
 
+double td_gear_stored_at(const td_gear *g, double x, double omega)
+{
+    const double z = dead_zone(g, x);
+    return 0.5 * g->j * omega * omega + 0.5 * g->k * z * z;
+}
+
 double td_gear_stored(const td_gear *g, double phi)
 {
-    const double z = dead_zone(g, g->theta - phi);
-    return 0.5 * g->j * g->omega * g->omega + 0.5 * g->k * z * z;
+    return td_gear_stored_at(g, g->theta - phi, g->omega);
 }
 
 int td_feedback_on(const plant_params *q)

@@ -13,15 +13,18 @@
  *             (T_ref w_m > 0) is 0 beyond speed_max, a braking one keeps T_env. All four
  *             limits +inf by default: no clip, today's bits.
  *   lag       T' = (T_ref - T) / tau with |T'| <= rate (td_lag_nm), solved exactly in the step.
- *   gearbox   (wave, rgdwave; td_gear) topdrive.gear_stiffness finite: the motor is a body of its
- *             own, J = gear_ratio^2 motor_inertia at the quill, angle theta and speed Omega (at the
- *             quill), joined to the quill (phi, w) by a contact stiffness k with a dead band b
+ *   gearbox   (every model above; td_gear) topdrive.gear_stiffness finite: the motor is a body of
+ *             its own, J = gear_ratio^2 motor_inertia at the quill, angle theta and speed Omega (at
+ *             the quill), joined to the quill (phi, w) by a contact stiffness k with a dead band b
  *             (topdrive.backlash) and a contact damping c:
  *               x = theta - phi,  dz(x) = x - b/2 sgn(x) for |x| > b/2, else 0,
  *               T_g = k dz(x) + c (Omega - w) while in contact (dz != 0), else 0,
  *               J Omega' = gear_ratio T_m - T_g,   the quill takes T_g instead of gear_ratio T_m;
- *             semi-implicit Euler at the wave's internal step h, T_g from the start of the step
- *             (stable for h sqrt(k (1/J + 1/j_top)) < 2, refused otherwise).
+ *             wave, rgdwave: semi-implicit Euler at the wave's internal step h, T_g from the start
+ *             of the step (stable for h sqrt(k (1/J + 1/j_top)) < 2, refused otherwise); the ODE
+ *             models (seed2dof, twodof, lumped): theta and Omega are one more body of their state,
+ *             integrated with it by the model's integrator (td_gear_law; the bound is the model's,
+ *             docs/model.md).
  * Feedback side (sim/loop.c, once per command period, td_feedback):
  *   speed     from an encoder of N counts per motor revolution: the count is
  *             floor(phi_m N / 2 pi), phi_m the motor's angle (plant_outputs.phi_motor_rad:
@@ -72,14 +75,25 @@ typedef struct td_gear {
 /** Nonzero when the gearbox is compliant (topdrive.gear_stiffness finite). */
 int td_gear_on(const plant_params *q);
 
+/** The motor's inertia at the quill, J = gear_ratio^2 motor_inertia [kg.m^2]. */
+double td_gear_inertia(const plant_params *q);
+
 /** At rest, untwisted, in the middle of the dead band. */
 void td_gear_init(td_gear *g, const plant_params *q);
 
-/** The gearbox's stiffness against the internal step h [s] of q's model: 0, or -ERANGE with diag
- * (topdrive.gear_stiffness above the stable bound 4 / (h^2 (1/J + 1/j_top))). */
+/** With the gearbox on, topdrive.gear_stiffness against the stable limit k_max [N.m/rad] of the
+ * model's scheme: 0, or -ERANGE with diag (PLANT_REASON_ABOVE, the limit k_max). */
+int td_gear_refuse(const plant_params *q, double k_max, plant_diag *diag);
+
+/** The gearbox's stiffness against the internal step h [s] of q's model (semi-implicit Euler):
+ * td_gear_refuse with k_max = 4 / (h^2 (1/J + 1/j_top)). */
 int td_gear_check(const plant_params *q, double h, plant_diag *diag);
 
-/** The gear's torque on the quill at angle phi [rad] turning at w [rad/s]. */
+/** The law: the gear's torque on the quill [N.m] at the twist x = theta - phi [rad] and the slip
+ * v = Omega - w [rad/s]; *power [W] gets what its damper takes, c v^2 (0 in the dead band). */
+double td_gear_law(const td_gear *g, double x, double v, double *power);
+
+/** The gear's torque on the quill at angle phi [rad] turning at w [rad/s] (td_gear_law). */
 double td_gear_torque(const td_gear *g, double phi, double w);
 
 /** Advances the motor by h under its quill torque tm and the gear's tg (semi-implicit Euler). */
@@ -87,6 +101,9 @@ void td_gear_advance(td_gear *g, double tm, double tg, double phi, double w, dou
 
 /** Kinetic energy of the motor and elastic energy of the gear now [J] (the quill at phi). */
 double td_gear_stored(const td_gear *g, double phi);
+
+/** The same for the motor at the twist x [rad] turning at omega [rad/s] (a state kept elsewhere). */
+double td_gear_stored_at(const td_gear *g, double x, double omega);
 
 /** The drive's estimates of the top's speed and torque (feedback side above). */
 typedef struct td_feedback {

@@ -26,10 +26,10 @@ FRICTION_HOT twodof_torques twodof_eval(plant *p, const double *x)
     return r;
 }
 
-FRICTION_HOT void twodof_rhs(plant *p, double t, const double *x, double *dx)
+/* The rhs under the quill torque tm: the motor's (twodof_rhs) or the gearbox's (twodof_gear_rhs). */
+FRICTION_HOT void twodof_rhs_at(plant *p, double tm, const double *x, double *dx)
 {
     const plant_params *q = &p->prm;
-    const double tm = plant_motor_torque(p, t);
     const twodof_torques r = twodof_eval(p, x);
     const double dw = x[2] - x[3];
     dx[0] = x[2];
@@ -38,6 +38,16 @@ FRICTION_HOT void twodof_rhs(plant *p, double t, const double *x, double *dx)
     dx[3] = (r.string_nm - q->c_bit * x[3] - r.bit_nm) / q->j_bit;
     dx[4] = tm * x[2];
     dx[5] = q->c_top * x[2] * x[2] + q->c * dw * dw + q->c_bit * x[3] * x[3] + r.bit_nm * x[3];
+}
+
+FRICTION_HOT void twodof_rhs(plant *p, double t, const double *x, double *dx)
+{
+    twodof_rhs_at(p, plant_motor_torque(p, t), x, dx);
+}
+
+static void twodof_gear_rhs(plant *p, double t, const double *x, double *dx)
+{
+    plant_twobody_gear_rhs(p, t, x, dx, twodof_rhs_at);
 }
 
 /* RK4 with the state size, the rhs and the friction law inlined (plant_impl.h): about twice
@@ -50,22 +60,23 @@ static void twodof_rk4(plant *p, double h)
 
 static void twodof_observe(plant *p)
 {
-    const twodof_torques r = twodof_eval(p, plant_ode_of(p)->x);
+    double buf[PLANT_TWOBODY_STATE];
+    const twodof_torques r = twodof_eval(p, plant_twobody_x(p, buf));
     plant_twobody_observe(p, r.string_nm, r.bit_nm, r.stuck);
 }
 
 static int twodof_setup(plant *p, plant_diag *diag)
 {
-    return plant_twobody_setup(p, diag, twodof_rhs, twodof_rk4);
+    return plant_twobody_setup(p, diag, twodof_rhs, twodof_rk4, twodof_gear_rhs);
 }
 
 const plant_model_desc plant_twodof_desc = {
     PLANT_CAP_RT_BIT_MU | PLANT_CAP_RT_STRING_C | PLANT_CAP_RT_END_DAMPERS | PLANT_CAP_RT_TORQUE_LIMIT |
-        PLANT_CAP_RT_PART,
+        PLANT_CAP_RT_PART | PLANT_CAP_GEARBOX,
     &plant_top_motor,
     &plant_bit_karnopp,
     plant_twobody_validate,
-    plant_check_dt_bound,
+    plant_twobody_check_dt,
     plant_twobody_omega_max,
     plant_twobody_cost,
     twodof_setup,
