@@ -167,7 +167,7 @@ static double seg_torque(const lumped_state *ls, int i, const double *phi, const
 
 /* The chain under the torque tq on node 0: the rates of phi and w into dphi and dw; returns the
  * power its dampers and the bit take. */
-static double lumped_chain(plant *p, double tq, const double *phi, const double *w, double *dphi, double *dw)
+FRICTION_HOT double lumped_chain(plant *p, double tq, const double *phi, const double *w, double *dphi, double *dw)
 {
     lumped_state *ls = lumped_of(p);
     const int n = ls->n;

@@ -94,10 +94,8 @@ double td_gear_inertia(const plant_params *q)
 
 void td_gear_init(td_gear *g, const plant_params *q)
 {
-    *g = (td_gear){.j = td_gear_inertia(q),
-                   .k = q->td_gear_stiffness,
-                   .c = q->td_gear_damping,
-                   .half_band = 0.5 * q->td_backlash};
+    *g = (td_gear){
+        .j = td_gear_inertia(q), .k = q->td_gear_stiffness, .c = q->td_gear_damping, .half_band = 0.5 * q->td_backlash};
 }
 
 int td_gear_refuse(const plant_params *q, double k_max, plant_diag *diag)

@@ -47,8 +47,8 @@ double plant_twobody_omega_max(const plant_params *q, double *rate)
     *rate = fmax((2.0 * q->c + q->c_top) / q->j_top, (2.0 * q->c + q->c_bit) / q->j_bit);
     if (td_gear_on(q)) {
         const double jm = td_gear_inertia(q);
-        *rate = fmax(*rate, fmax(2.0 * q->td_gear_damping / jm,
-                                 (2.0 * q->c + q->c_top + 2.0 * q->td_gear_damping) / q->j_top));
+        *rate = fmax(
+            *rate, fmax(2.0 * q->td_gear_damping / jm, (2.0 * q->c + q->c_top + 2.0 * q->td_gear_damping) / q->j_top));
     }
     return sqrt(q->k * (1.0 / q->j_top + 1.0 / q->j_bit));
 }

@@ -1,7 +1,8 @@
 /* test_plant_topdrive.c - the top drive (plant/topdrive.h) on every model with a torque command: the
  * motor torque's lag and rate limit against their closed forms, the gearbox and the reflected
  * motor inertia, the energy balance, the torque-speed envelope and TD_FbStatus LIMITED, the
- * encoder's quantised speed and the torque estimated from the motor's current. */
+ * encoder's quantised speed and the torque estimated from the motor's current; the gearbox's backlash,
+ * energy and stability bound on every model that has it. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -102,33 +103,63 @@ static void test_gearbox(void **state)
     plant_free(pb);
 }
 
-/* The work in is the quill's: the balance closes with the lag, the rate limit and the gearbox. */
+/* The models with the motor top, each on a field string: seed2dof on field-2dof's (its Coulomb
+ * torques 0 there). */
+static const struct gear_model {
+    const char *preset;
+    plant_model model;
+} gear_models[] = {{"field-wave", PLANT_WAVE},
+                   {"field-2dof", PLANT_TWODOF},
+                   {"field-2dof", PLANT_SEED2DOF},
+                   {"field-lumped", PLANT_LUMPED}};
+enum { N_GEAR_MODELS = sizeof gear_models / sizeof gear_models[0] };
+
+static sim_config gear_preset(const struct gear_model *m)
+{
+    sim_config sc = ptu_preset(m->preset);
+    sc.plant.model = m->model;
+    return sc;
+}
+
+/* The work in is the quill's, or with the gearbox the motor's: the balance closes with the lag,
+ * the rate limit and the gear ratio on every model, and with the gearbox's compliance, backlash
+ * and damping (the motor's kinetic and the gear's elastic energy stored, its damper's loss). */
 static void test_energy(void **state)
 {
     (void)state;
-    const char *presets[] = {"field-wave", "field-lumped"};
-    const double tol[] = {1e-9, 5e-3};
-    for (int i = 0; i < 2; i++) {
-        sim_config sc = ptu_preset(presets[i]);
-        sc.plant.topdrive_tau = 0.2;
-        sc.plant.topdrive_rate = 20e3;
-        sc.plant.gear_ratio = 3.0;
-        sc.plant.motor_inertia = 50.0;
-        sc.drive.kp /= 3.0; /* the command is the motor's: the loop sees three times the gain */
-        sc.drive.ki /= 3.0;
-        sc.drive.torque_max_nm /= 3.0;
-        sc.duration_s = 20.0;
-        batch_summary s;
-        char msg[256];
-        assert_int_equal(batch_run(&sc, NULL, NULL, &s, msg, sizeof msg), 0);
-        const plant_energy e = s.energy;
-        assert_true(e.work_in_j > 1e5);
-        assert_true(fabs(e.work_in_j - e.dissipated_j - e.stored_j - e.numerical_j) / e.work_in_j < tol[i]);
+    /* the wave's gear is semi-implicit Euler at its step, its own bookkeeping first order */
+    const double tol[N_GEAR_MODELS][2] = {{1e-9, 1e-4}, {1e-3, 1e-3}, {1e-12, 1e-7}, {5e-3, 5e-3}};
+    for (int i = 0; i < N_GEAR_MODELS; i++) {
+        for (int gear = 0; gear < 2; gear++) {
+            sim_config sc = gear_preset(&gear_models[i]);
+            sc.plant.topdrive_tau = 0.2;
+            sc.plant.topdrive_rate = 20e3;
+            sc.plant.gear_ratio = 3.0;
+            sc.plant.motor_inertia = 50.0;
+            if (gear) {
+                sc.plant.td_gear_stiffness = 5e6;
+                sc.plant.td_backlash = 0.01;
+                sc.plant.td_gear_damping = 2e3;
+            }
+            sc.drive.kp /= 3.0; /* the command is the motor's: the loop sees three times the gain */
+            sc.drive.ki /= 3.0;
+            sc.drive.torque_max_nm /= 3.0;
+            sc.duration_s = 20.0;
+            batch_summary s;
+            char msg[256];
+            assert_int_equal(batch_run(&sc, NULL, NULL, &s, msg, sizeof msg), 0);
+            const plant_energy e = s.energy;
+            const double res = fabs(e.work_in_j - e.dissipated_j - e.stored_j - e.numerical_j) / e.work_in_j;
+            print_message("energy %s/%s gear %d: work %.6g J, residual %.3g\n", gear_models[i].preset,
+                          plant_model_name(gear_models[i].model), gear, e.work_in_j, res);
+            assert_true(e.work_in_j > 1e5);
+            assert_true(res < tol[i][gear]);
+        }
     }
 }
 
 /* Every model with a torque command takes the drive: twodof's lag against the closed form; rgd2dof
- * (an imposed speed) refuses the drive's keys rather than ignore them. */
+ * (an imposed speed) refuses the drive's keys, the gearbox's too, rather than ignore them. */
 static void test_every_model(void **state)
 {
     (void)state;
@@ -152,6 +183,10 @@ static void test_every_model(void **state)
     sc.plant.td_encoder_counts = 1024;
     assert_int_equal(plant_validate(&sc.plant, sc.dt_s, &d), -EINVAL);
     assert_int_equal(d.param, PLANT_PARAM_TD_ENCODER_COUNTS);
+    sc.plant.td_encoder_counts = 0;
+    sc.plant.td_gear_stiffness = 1e6; /* no motor behind the imposed speed: no gearbox either */
+    assert_int_equal(plant_validate(&sc.plant, sc.dt_s, &d), -EINVAL);
+    assert_int_equal(d.param, PLANT_PARAM_TD_GEAR_STIFFNESS);
     sc = ptu_preset("field-wave");
     sc.plant.motor_base_speed = 20.0;
     sc.plant.motor_speed_max = 10.0;
@@ -331,11 +366,11 @@ static void test_torque_estimate(void **state)
 }
 
 /* x = motor angle - quill angle at the end of each phase of a speed reversal (+2 then -2 rad/s,
- * a P speed loop on the motor's speed, off bottom, dampers at the quill and the bit) on
- * field-wave with the gearbox's compliance; the energy balance's residual over the dissipation. */
-static void reversal(double backlash, double *x_fwd, double *x_rev, double *residual)
+ * a P speed loop on the motor's speed, off bottom, dampers at the quill and the bit) on model m
+ * with the gearbox's compliance; the energy balance's residual over the dissipation. */
+static void reversal(const struct gear_model *m, double backlash, double *x_fwd, double *x_rev, double *residual)
 {
-    sim_config sc = ptu_preset("field-wave");
+    sim_config sc = gear_preset(m);
     sc.plant.motor_inertia = 100.0;
     sc.plant.td_gear_stiffness = 1e6;
     sc.plant.td_gear_damping = 2e3;
@@ -361,22 +396,98 @@ static void reversal(double backlash, double *x_fwd, double *x_rev, double *resi
     plant_free(p);
 }
 
-/* A speed reversal through the backlash: the motor's angle leads the string's by half the dead
- * band going forward and trails it by half going back (plus the teeth's small deflection); a
- * rigid-band gearbox swings by its deflection alone. */
+/* A speed reversal through the backlash, on every model with the gearbox: the motor's angle leads
+ * the string's by half the dead band going forward and trails it by half going back (plus the
+ * teeth's small deflection); a rigid-band gearbox swings by its deflection alone. */
 static void test_backlash(void **state)
 {
     (void)state;
     const double b = 0.05;
-    double f = 0.0, r = 0.0, f0 = 0.0, r0 = 0.0, res = 0.0, res0 = 0.0;
-    reversal(b, &f, &r, &res);
-    reversal(0.0, &f0, &r0, &res0);
-    assert_true(f > 0.5 * b && r < -0.5 * b);
-    assert_true(fabs((f - r) - (f0 - r0) - b) < 1e-3 * b);
-    assert_true(f0 - r0 > 0.0 && f0 - r0 < 0.5 * b);
-    assert_true(fabs(res) < 0.05 && fabs(res0) < 0.05);
-    print_message("backlash: x %.6f -> %.6f rad (rigid band %.6f -> %.6f), energy residual %.3g, %.3g\n", f, r, f0, r0,
-                  res, res0);
+    for (int i = 0; i < N_GEAR_MODELS; i++) {
+        double f = 0.0, r = 0.0, f0 = 0.0, r0 = 0.0, res = 0.0, res0 = 0.0;
+        reversal(&gear_models[i], b, &f, &r, &res);
+        reversal(&gear_models[i], 0.0, &f0, &r0, &res0);
+        print_message("backlash %s/%s: x %.6f -> %.6f rad (rigid band %.6f -> %.6f), energy residual %.3g, %.3g\n",
+                      gear_models[i].preset, plant_model_name(gear_models[i].model), f, r, f0, r0, res, res0);
+        assert_true(f > 0.5 * b && r < -0.5 * b);
+        assert_true(fabs((f - r) - (f0 - r0) - b) < 1e-3 * b);
+        assert_true(f0 - r0 > 0.0 && f0 - r0 < 0.5 * b);
+        assert_true(fabs(res) < 0.05 && fabs(res0) < 0.05);
+    }
+}
+
+/* A gear too stiff for the step is refused by name on every model; the ODE models' bound at
+ * 0.9 and 1.1 of the stiffness they accept. */
+static void test_gear_too_stiff(void **state)
+{
+    (void)state;
+    for (int i = 0; i < N_GEAR_MODELS; i++) {
+        sim_config sc = gear_preset(&gear_models[i]);
+        sc.plant.motor_inertia = 1.0;
+        sc.plant.td_gear_stiffness = 1e12;
+        plant_diag d;
+        char msg[256];
+        assert_int_equal(plant_validate(&sc.plant, sc.dt_s, &d), -ERANGE);
+        assert_int_equal(d.param, PLANT_PARAM_TD_GEAR_STIFFNESS);
+        plant_diag_format(&d, msg, sizeof msg);
+        assert_non_null(strstr(msg, "topdrive.gear_stiffness"));
+        const double k_max = d.limit;
+        assert_true(k_max > 0.0 && k_max < 1e12);
+        sc.plant.td_gear_stiffness = 1.1 * k_max;
+        assert_int_equal(plant_validate(&sc.plant, sc.dt_s, &d), -ERANGE);
+        sc.plant.td_gear_stiffness = 0.9 * k_max;
+        assert_int_equal(plant_validate(&sc.plant, sc.dt_s, &d), 0);
+    }
+}
+
+/* The stored energy after a torque pulse and n free steps of h, over the energy after the pulse,
+ * of q (no damping anywhere: the modes keep what they get unless the scheme adds or takes). */
+static double free_growth(const plant_params *q, double dt, double h, int n)
+{
+    plant *p;
+    assert_int_equal(plant_create(q, dt, &p, NULL), 0);
+    plant_input u = PLANT_INPUT_INIT;
+    u.torque_motor_nm = 1e4;
+    assert_int_equal(plant_step(p, &u, h), 0);
+    const double e0 = plant_energy_get(p).stored_j;
+    u.torque_motor_nm = 0.0;
+    for (int k = 0; k < n; k++) {
+        assert_int_equal(plant_step(p, &u, h), 0);
+    }
+    const double e = plant_energy_get(p).stored_j;
+    plant_free(p);
+    return e / e0;
+}
+
+/* The limit the ODE models refuse the gear's stiffness at is the scheme's own: on seed2dof (the
+ * three bodies, linear) the motion at that stiffness is stable at 0.98 of the step and grows at
+ * 1.02, for RK4 and symplectic Euler; on lumped (a Gershgorin bound) it is stable at the step. */
+static void test_gear_bound(void **state)
+{
+    (void)state;
+    for (int i = 2; i < N_GEAR_MODELS; i++) {
+        for (int integ = 0; integ < 2; integ++) {
+            sim_config sc = gear_preset(&gear_models[i]);
+            plant_params *q = &sc.plant;
+            q->integrator = integ ? PLANT_SYMPLECTIC : PLANT_RK4;
+            q->c = q->c_top = q->c_bit = q->damping = 0.0;
+            q->motor_inertia = 1.0;
+            q->td_gear_stiffness = 1e12;
+            plant_diag d;
+            assert_int_equal(plant_validate(q, sc.dt_s, &d), -ERANGE);
+            q->td_gear_stiffness = 0.999 * d.limit;
+            const double stable = free_growth(q, sc.dt_s, (q->model == PLANT_LUMPED ? 1.0 : 0.98) * sc.dt_s, 5000);
+            print_message("gear bound %s/%s %s: k_max %.6g N.m/rad at %g s, energy x %.3g after 5000 steps\n",
+                          gear_models[i].preset, plant_model_name(q->model), plant_integrator_name(q->integrator),
+                          d.limit, sc.dt_s, stable);
+            assert_true(stable < 100.0); /* symplectic Euler's energy swings near its bound */
+            if (q->model == PLANT_SEED2DOF) {
+                const double grows = free_growth(q, sc.dt_s, 1.02 * sc.dt_s, 1000);
+                print_message("  at 1.02 x the step: energy x %.3g\n", grows);
+                assert_true(grows > 1e6);
+            }
+        }
+    }
 }
 
 int main(void)
@@ -392,6 +503,8 @@ int main(void)
         cmocka_unit_test(test_encoder),
         cmocka_unit_test(test_torque_estimate),
         cmocka_unit_test(test_backlash),
+        cmocka_unit_test(test_gear_too_stiff),
+        cmocka_unit_test(test_gear_bound),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
