@@ -49,7 +49,8 @@
  * (plant_outputs.torque_limited says so), the motor follows it through a first-order lag
  * topdrive_tau with the rate limit topdrive_rate (exact within the step for the command held over
  * it: with any of these a torque_fn is sampled at the step's start), and the quill gets gear_ratio
- * times it, the motor inertia reflected as gear_ratio^2 motor_inertia on top of j_top.
+ * times it, the motor inertia reflected as gear_ratio^2 motor_inertia on top of j_top (with the
+ * gearbox's compliance, topdrive.gear_stiffness finite, the motor is a body of its own: topdrive.h).
  * plant_outputs.torque_motor_nm and the work in are the quill's. The defaults (+inf limits, 0,
  * +inf, 1, 0) are the ideal torque source, bit for bit. rgd2dof (an imposed speed) refuses them.
  *

@@ -287,16 +287,18 @@ static const plant_param_info params[PLANT_PARAM_COUNT] = {
                                         "sin(ripple_per_rev phi_motor))."),
     [PLANT_PARAM_TD_RIPPLE_PER_REV] = INT_NEEDS("topdrive.ripple_per_rev", td_ripple_per_rev, 6, 1, 1000, TOPDRIVE,
                                                 "torque_feedback = motor: ripple periods per motor revolution."),
-    [PLANT_PARAM_TD_GEAR_STIFFNESS] = DBL_NEEDS("topdrive.gear_stiffness", "N.m/rad", td_gear_stiffness, HUGE_VAL, 0.0,
-                                                BIG, LIMIT, GEARBOX,
-                                                "wave, rgdwave: contact stiffness of the gearbox at the quill; finite: "
-                                                "the motor (topdrive.motor_inertia > 0) turns apart from the quill "
-                                                "(inf: rigid)."),
-    [PLANT_PARAM_TD_BACKLASH] = DBL_NEEDS("topdrive.backlash", "rad", td_backlash, 0.0, 0.0, 1.0, 0, GEARBOX,
-                                          "wave, rgdwave: the gearbox's dead band at the quill, in all (needs a "
-                                          "finite gear_stiffness)."),
-    [PLANT_PARAM_TD_GEAR_DAMPING] = DBL_NEEDS("topdrive.gear_damping", "N.m.s/rad", td_gear_damping, 0.0, 0.0, BIG, 0,
-                                              GEARBOX, "wave, rgdwave: the gearbox's damping while the teeth touch."),
+    [PLANT_PARAM_TD_GEAR_STIFFNESS] = DBL_NEEDS(
+        "topdrive.gear_stiffness", "N.m/rad", td_gear_stiffness, HUGE_VAL, 0.0, BIG, LIMIT, GEARBOX,
+        "seed2dof, twodof, lumped, wave, rgdwave: contact stiffness of the gearbox at the quill; finite: "
+        "the motor (topdrive.motor_inertia > 0) turns apart from the quill "
+        "(inf: rigid)."),
+    [PLANT_PARAM_TD_BACKLASH] = DBL_NEEDS(
+        "topdrive.backlash", "rad", td_backlash, 0.0, 0.0, 1.0, 0, GEARBOX,
+        "seed2dof, twodof, lumped, wave, rgdwave: the gearbox's dead band at the quill, in all (needs a "
+        "finite gear_stiffness)."),
+    [PLANT_PARAM_TD_GEAR_DAMPING] =
+        DBL_NEEDS("topdrive.gear_damping", "N.m.s/rad", td_gear_damping, 0.0, 0.0, BIG, 0, GEARBOX,
+                  "seed2dof, twodof, lumped, wave, rgdwave: the gearbox's damping while the teeth touch."),
     [PLANT_PARAM_HOOK_BLOCK_SPEED] = DBL_NEEDS("hook.block_speed", "m/s", hook_block_speed, 0.0, -10.0, 10.0, 0,
                                                PLANT_CAP_AXIAL,
                                                "hook.mode = speed: the block's constant speed, down positive "

@@ -138,7 +138,7 @@ typedef struct plant_params {
     double td_current_tau;              /* s, lag of the torque estimate (0: none) */
     double td_ripple;                   /* relative amplitude of the torque estimate's ripple */
     int td_ripple_per_rev;              /* ripple periods per motor revolution */
-    /* the gearbox between the motor and the quill (wave, rgdwave; topdrive.h) */
+    /* the gearbox between the motor and the quill (every model with the motor top; topdrive.h) */
     double td_gear_stiffness; /* N.m/rad at the quill, the teeth in contact (+inf: rigid, no backlash) */
     double td_backlash;       /* rad at the quill, the whole dead band */
     double td_gear_damping;   /* N.m.s/rad at the quill, while in contact */
