@@ -220,7 +220,7 @@ static const double *lumped_phi(const lumped_state *ls)
 
 static const double *lumped_w(const lumped_state *ls)
 {
-    return ls->ode.x + ls->n + 1 + 2 * ls->m;
+    return ls->ode.x + ls->n + 1 + 2 * (ptrdiff_t)ls->m;
 }
 
 static plant_energy lumped_energy(const plant *p)
