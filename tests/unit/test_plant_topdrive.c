@@ -145,11 +145,8 @@ static void test_energy(void **state)
             sc.drive.ki /= 3.0;
             sc.drive.torque_max_nm /= 3.0;
             sc.duration_s = 20.0;
-            batch_summary s;
-            char msg[256];
-            assert_int_equal(batch_run(&sc, NULL, NULL, &s, msg, sizeof msg), 0);
-            const plant_energy e = s.energy;
-            const double res = fabs(e.work_in_j - e.dissipated_j - e.stored_j - e.numerical_j) / e.work_in_j;
+            plant_energy e;
+            const double res = ptu_batch_residual(&sc, &e);
             print_message("energy %s/%s gear %d: work %.6g J, residual %.3g\n", gear_models[i].preset,
                           plant_model_name(gear_models[i].model), gear, e.work_in_j, res);
             assert_true(e.work_in_j > 1e5);

@@ -4,6 +4,8 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "run/batch.h"
+
 sim_config ptu_preset(const char *name)
 {
     sim_config sc;
@@ -11,6 +13,17 @@ sim_config ptu_preset(const char *name)
         abort();
     }
     return sc;
+}
+
+double ptu_batch_residual(const sim_config *sc, plant_energy *e)
+{
+    batch_summary s;
+    char msg[256];
+    if (batch_run(sc, NULL, NULL, &s, msg, sizeof msg) != 0) {
+        abort();
+    }
+    *e = s.energy;
+    return fabs(e->work_in_j - e->dissipated_j - e->stored_j - e->numerical_j) / e->work_in_j;
 }
 
 static double dft_mag(const double *x, size_t n, double dt_s, double f)
