@@ -413,6 +413,38 @@ static void test_backlash(void **state)
     }
 }
 
+/* The encoder's angle is the motor's, at the motor: with a gear ratio of 2 in steady rotation the
+ * motor turns twice as fast as the quill, its angle twice the quill's plus the band and the teeth's
+ * deflection, on every model. */
+static void test_gear_motor_angle(void **state)
+{
+    (void)state;
+    for (int i = 0; i < N_GEAR_MODELS; i++) {
+        sim_config sc = gear_preset(&gear_models[i]);
+        sc.plant.gear_ratio = 2.0;
+        sc.plant.motor_inertia = 25.0;
+        sc.plant.td_gear_stiffness = 1e6;
+        sc.plant.td_gear_damping = 2e3;
+        sc.plant.td_backlash = 0.05;
+        sc.plant.c_top = 160.0;
+        sc.plant.c_bit = 5e3;
+        plant *p;
+        assert_int_equal(plant_create(&sc.plant, sc.dt_s, &p, NULL), 0);
+        plant_input u = PLANT_INPUT_INIT;
+        for (int k = 0; k < (int)(20.0 / sc.dt_s); k++) {
+            u.torque_motor_nm = 1e4 * (4.0 - plant_outputs_get(p)->omega_motor_rad_s);
+            assert_int_equal(plant_step(p, &u, sc.dt_s), 0);
+        }
+        const plant_outputs *y = plant_outputs_get(p);
+        const double x = 0.5 * y->phi_motor_rad - y->phi_top_rad;
+        print_message("motor angle %s/%s: w_m / w_top %.9f, theta - phi %.6f rad\n", gear_models[i].preset,
+                      plant_model_name(gear_models[i].model), y->omega_motor_rad_s / y->omega_top_rad_s, x);
+        assert_true(fabs(y->omega_motor_rad_s - 2.0 * y->omega_top_rad_s) < 1e-3 * y->omega_motor_rad_s);
+        assert_true(x > 0.025 && x < 0.025 + 0.01);
+        plant_free(p);
+    }
+}
+
 /* A gear too stiff for the step is refused by name on every model; the ODE models' bound at
  * 0.9 and 1.1 of the stiffness they accept. */
 static void test_gear_too_stiff(void **state)
@@ -500,6 +532,7 @@ int main(void)
         cmocka_unit_test(test_encoder),
         cmocka_unit_test(test_torque_estimate),
         cmocka_unit_test(test_backlash),
+        cmocka_unit_test(test_gear_motor_angle),
         cmocka_unit_test(test_gear_too_stiff),
         cmocka_unit_test(test_gear_bound),
     };
