@@ -362,10 +362,9 @@ static void test_torque_estimate(void **state)
     plant_free(r.p);
 }
 
-/* x = motor angle - quill angle at the end of each phase of a speed reversal (+2 then -2 rad/s,
- * a P speed loop on the motor's speed, off bottom, dampers at the quill and the bit) on model m
- * with the gearbox's compliance; the energy balance's residual over the dissipation. */
-static void reversal(const struct gear_model *m, double backlash, double *x_fwd, double *x_rev, double *residual)
+/* Model m off bottom behind a compliant gearbox with the dead band backlash, dampers at the quill
+ * and the bit. */
+static sim_config gear_rig(const struct gear_model *m, double backlash)
 {
     sim_config sc = gear_preset(m);
     sc.plant.motor_inertia = 100.0;
@@ -374,6 +373,15 @@ static void reversal(const struct gear_model *m, double backlash, double *x_fwd,
     sc.plant.td_backlash = backlash;
     sc.plant.c_top = 160.0; /* about the pipe's impedance: the string's ringing leaves at the top */
     sc.plant.c_bit = 5e3;   /* and the load: the bit turning in mud */
+    return sc;
+}
+
+/* x = motor angle - quill angle at the end of each phase of a speed reversal (+2 then -2 rad/s,
+ * a P speed loop on the motor's speed) on gear_rig; the energy balance's residual over the
+ * dissipation. */
+static void reversal(const struct gear_model *m, double backlash, double *x_fwd, double *x_rev, double *residual)
+{
+    sim_config sc = gear_rig(m, backlash);
     plant *p;
     assert_int_equal(plant_create(&sc.plant, sc.dt_s, &p, NULL), 0);
     plant_input u = PLANT_INPUT_INIT;
@@ -420,14 +428,9 @@ static void test_gear_motor_angle(void **state)
 {
     (void)state;
     for (int i = 0; i < N_GEAR_MODELS; i++) {
-        sim_config sc = gear_preset(&gear_models[i]);
+        sim_config sc = gear_rig(&gear_models[i], 0.05);
         sc.plant.gear_ratio = 2.0;
-        sc.plant.motor_inertia = 25.0;
-        sc.plant.td_gear_stiffness = 1e6;
-        sc.plant.td_gear_damping = 2e3;
-        sc.plant.td_backlash = 0.05;
-        sc.plant.c_top = 160.0;
-        sc.plant.c_bit = 5e3;
+        sc.plant.motor_inertia = 25.0; /* the same J at the quill */
         plant *p;
         assert_int_equal(plant_create(&sc.plant, sc.dt_s, &p, NULL), 0);
         plant_input u = PLANT_INPUT_INIT;
