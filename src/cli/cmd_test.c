@@ -425,7 +425,7 @@ static void print_verdicts(const tr_outcome *o)
 /* The files of --out for one scenario; a failure to write them is an error of the run. */
 static void write_files(const run_files *rf, const vrd_record *rec, tr_outcome *out)
 {
-    if (rf->dir[0] == '\0') {
+    if (rf->dir_fd < 0) { /* no --out, or DIR/NAME refused: never the bare names in the working directory */
         return;
     }
     char why[300];

@@ -75,9 +75,15 @@ must 2 "is a symbolic link" "$D" sweep --preset field-2dof --rpm 60:100:40 --wob
 scenario victim 0.2 >"$tmp/victim.ini"
 mkdir -p "$tmp/tout" "$tmp/elsewhere"
 ln -s "$tmp/elsewhere" "$tmp/tout/victim"
-must 1 "is a symbolic link" "${T[@]}" --out "$tmp/tout" "$tmp/victim.ini"
+# from an empty working directory: the refused DIR/NAME's files must not land there either
+# (trace.csv, events.csv and plot.gp did, by their bare names)
+mkdir "$tmp/cwd"
+abs_build=$(cd "$BUILD" && pwd)
+T_ABS=("$abs_build/drillhil" test --iface "$IFACE" --dbc "$PWD/$DBC" --controller "${fw//$BUILD\//$abs_build/}")
+(cd "$tmp/cwd" && must 1 "is a symbolic link" "${T_ABS[@]}" --out "$tmp/tout" "$tmp/victim.ini") || exit 1
 grep -q "^ERROR victim" "$tmp/out" || fail "no ERROR line for the linked DIR/NAME: $(cat "$tmp/out")"
 [ -z "$(ls -A "$tmp/elsewhere")" ] || fail "test wrote through the linked DIR/NAME: $(ls -A "$tmp/elsewhere")"
+[ -z "$(ls -A "$tmp/cwd")" ] || fail "a refused DIR/NAME's files were written to the working directory: $(ls -A "$tmp/cwd")"
 ln -s "$tmp/elsewhere" "$tmp/toutlink"
 must 1 "is a symbolic link" "${T[@]}" --out "$tmp/toutlink" "$tmp/victim.ini"
 [ -z "$(ls -A "$tmp/elsewhere")" ] || fail "test wrote through a linked --out: $(ls -A "$tmp/elsewhere")"
