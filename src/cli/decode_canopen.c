@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <inttypes.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -126,24 +127,44 @@ static int run(cli_out *o, const decode_canopen_args *a, co_decode *d, FILE *in,
     return 0;
 }
 
-int decode_canopen(const decode_canopen_args *a, FILE *in, const char *name)
+/* The command's large state, on the heap (commands.h). */
+typedef struct decode_canopen_state {
+    co_dict_obj store[CO_DICT_MAX];
+    co_dict dict;
+    co_decode d;
+    cli_out o;
+} decode_canopen_state;
+
+static int decode_canopen_body(decode_canopen_state *c, const decode_canopen_args *a, FILE *in, const char *name)
 {
-    static co_dict_obj store[CO_DICT_MAX];
-    static co_dict dict;
-    static co_decode d;
-    static cli_out o;
-    const int lrc = decode_canopen_dict(PROG, a->eds, &dict, store);
+    co_dict_obj *const store = c->store;
+    co_dict *const dict = &c->dict;
+    co_decode *const d = &c->d;
+    cli_out *const o = &c->o;
+    const int lrc = decode_canopen_dict(PROG, a->eds, dict, store);
     if (lrc != 0) {
         return lrc;
     }
-    co_decode_init(&d, &dict, (uint8_t)a->node_id);
-    cli_out_init(&o, stdout, a->line_buffered || isatty(STDOUT_FILENO));
+    co_decode_init(d, dict, (uint8_t)a->node_id);
+    cli_out_init(o, stdout, a->line_buffered || isatty(STDOUT_FILENO));
     setvbuf(stdout, NULL, _IONBF, 0); /* the buffer is ours */
-    int rc = run(&o, a, &d, in, name);
-    cli_out_flush(&o);
-    if ((o.err != 0 || fflush(stdout) != 0) && rc == 0) {
-        fprintf(stderr, PROG ": write error: %s\n", strerror(o.err != 0 ? o.err : errno));
+    int rc = run(o, a, d, in, name);
+    cli_out_flush(o);
+    if ((o->err != 0 || fflush(stdout) != 0) && rc == 0) {
+        fprintf(stderr, PROG ": write error: %s\n", strerror(o->err != 0 ? o->err : errno));
         rc = 1;
     }
+    return rc;
+}
+
+int decode_canopen(const decode_canopen_args *a, FILE *in, const char *name)
+{
+    decode_canopen_state *c = calloc(1, sizeof *c);
+    if (c == NULL) {
+        fprintf(stderr, PROG ": out of memory\n");
+        return 1;
+    }
+    const int rc = decode_canopen_body(c, a, in, name);
+    free(c);
     return rc;
 }
