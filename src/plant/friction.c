@@ -4,11 +4,6 @@
 #include "plant/friction.h"
 #include "plant/plant_impl.h"
 
-double friction_seed_nm(double c, double t_c, double w)
-{
-    return c * w + t_c * friction_sgn(w);
-}
-
 /* Seed: Coulomb torque t_coulomb_bit sgn(w) (the viscous c_bit is the string's), no stick. */
 static int seed_validate(const plant_params *q, plant_diag *diag)
 {

@@ -90,6 +90,9 @@ FRICTION_HOT double friction_karnopp_nm(const plant_params *prm, double w, doubl
 }
 
 /** Seed model friction: c w + t_c sgn(w), plain sign (sgn(0) = 0). */
-double friction_seed_nm(double c, double t_c, double w);
+FRICTION_HOT double friction_seed_nm(double c, double t_c, double w)
+{
+    return c * w + t_c * friction_sgn(w);
+}
 
 #endif

@@ -205,8 +205,24 @@ plant_energy plant_energy_get(const plant *p)
     return p->desc->ops.energy(p);
 }
 
+/* Nonzero when every output of y is finite and the speeds are within the limit, in one pass
+ * without branches per quantity: a sum is finite only when each term is (a NaN stays NaN, an inf
+ * stays inf or makes a NaN with an inf of the other sign); a sum that overflows with finite terms
+ * only sends the check to the itemised pass, which then finds nothing. */
+static int outputs_sound(const plant_outputs *y)
+{
+    const double sum = y->omega_top_rad_s + y->omega_bit_rad_s + y->phi_top_rad + y->phi_bit_rad +
+        y->torque_motor_nm + y->torque_string_nm + y->torque_bit_nm + y->wob_n + y->depth_m + y->rop_m_s +
+        y->hook_load_n;
+    return isfinite(sum) && fabs(y->omega_top_rad_s) <= PLANT_OMEGA_LIMIT &&
+        fabs(y->omega_bit_rad_s) <= PLANT_OMEGA_LIMIT;
+}
+
 int plant_outputs_check(const plant_outputs *y, plant_fault *f)
 {
+    if (outputs_sound(y)) {
+        return 0;
+    }
     const struct {
         const char *name;
         double value, limit;

@@ -174,7 +174,8 @@ typedef struct plant_fault {
 /**
  * 0 while every output of y is finite and the two speeds are within +-PLANT_OMEGA_LIMIT;
  * -EDOM with *f filled otherwise. O(1): the ends only, which an instability inside a
- * distributed string reaches within one travel time. Meant once per command period (sim/loop.h).
+ * distributed string reaches within one travel time; the common case (all sound) is one sum and
+ * two compares, cheap enough for every step of a batch.
  */
 int plant_outputs_check(const plant_outputs *y, plant_fault *f);
 

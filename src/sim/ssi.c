@@ -63,6 +63,7 @@ void ssi_free(ssi *s)
 void ssi_reset(ssi *s)
 {
     s->pushed = 0;
+    s->slot = 0;
     s->max_head = s->max_len = s->min_head = s->min_len = 0;
     s->sum = s->comp = 0.0;
     s->top_sum = s->top_comp = 0.0;
@@ -81,8 +82,9 @@ static size_t wrap(size_t i, size_t n)
     return i >= n ? i - n : i;
 }
 
-/* Monotonic deque of ring slots (oldest first): drops the dominated back entries. */
-static void deque_push(const ssi *s, size_t *q, const size_t *head, size_t *len, size_t slot, int want_max)
+/* Monotonic deque of ring slots (oldest first): drops the dominated back entries. Inline: with
+ * want_max a constant, each of the two calls of a push is its own loop without the choice. */
+static inline void deque_push(const ssi *s, size_t *q, const size_t *head, size_t *len, size_t slot, int want_max)
 {
     const double v = s->ring[slot];
     while (*len > 0) {
@@ -96,16 +98,9 @@ static void deque_push(const ssi *s, size_t *q, const size_t *head, size_t *len,
     (*len)++;
 }
 
-/* The ring slot of the next sample, pushed mod n: the one after the last pushed, which is the
- * back of the max deque (every push ends there, max_len >= 1 after it). */
-static size_t next_slot(const ssi *s)
-{
-    return s->pushed == 0 ? 0 : wrap(s->qmax[wrap(s->max_head + s->max_len - 1, s->n)] + 1, s->n);
-}
-
 void ssi_push(ssi *s, double omega_bit, double omega_top)
 {
-    const size_t slot = next_slot(s);
+    const size_t slot = s->slot;
     if (s->pushed >= s->n) {
         sum_add(&s->sum, &s->comp, -s->ring[slot]);
         sum_add(&s->top_sum, &s->top_comp, -s->top[slot]);
@@ -125,6 +120,7 @@ void ssi_push(ssi *s, double omega_bit, double omega_top)
     sum_add(&s->top_sum, &s->top_comp, omega_top);
     deque_push(s, s->qmax, &s->max_head, &s->max_len, slot, 1);
     deque_push(s, s->qmin, &s->min_head, &s->min_len, slot, 0);
+    s->slot = wrap(slot + 1, s->n);
     s->pushed++;
 }
 

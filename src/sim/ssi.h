@@ -41,6 +41,7 @@
 typedef struct ssi {
     size_t n;            /* window length in samples */
     uint64_t pushed;     /* samples seen */
+    size_t slot;         /* the ring slot of the next sample (pushed mod n) */
     double *ring;        /* n bit speeds */
     double *top;         /* n top-drive speeds */
     size_t *qmax, *qmin; /* ring of n sample indices (mod n) */
