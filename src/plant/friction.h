@@ -39,9 +39,13 @@ typedef struct friction_memo {
     int full;
 } friction_memo;
 
+/* sgn(v): 1, -1, or +0 for +-0 and NaN, as the integer (v > 0) - (v < 0) converted. Written as
+ * the sum of two compare masks, which GCC keeps branch-free in SSE registers (the conversion took
+ * twice the instructions, and a difference of the two becomes a branch on the sign of a speed
+ * that changes sign with every slip: ten sign calls a seed2dof step). */
 static inline double friction_sgn(double v)
 {
-    return (double)((v > 0.0) - (v < 0.0));
+    return (v > 0.0 ? 1.0 : 0.0) + (v < 0.0 ? -1.0 : 0.0);
 }
 
 /** Static friction limit T_s [N.m]. */
