@@ -69,7 +69,7 @@ void ssi_reset(ssi *s)
     s->top_sum = s->top_comp = 0.0;
 }
 
-static void sum_add(double *sum, double *comp, double v)
+static inline void sum_add(double *sum, double *comp, double v)
 {
     const double t = *sum + v;
     *comp += fabs(*sum) >= fabs(v) ? (*sum - t) + v : (v - t) + *sum;
@@ -82,45 +82,58 @@ static size_t wrap(size_t i, size_t n)
     return i >= n ? i - n : i;
 }
 
-/* Monotonic deque of ring slots (oldest first): drops the dominated back entries. Inline: with
- * want_max a constant, each of the two calls of a push is its own loop without the choice. */
-static inline void deque_push(const ssi *s, size_t *q, const size_t *head, size_t *len, size_t slot, int want_max)
+/* One of the two monotonic deques of ring slots (oldest first), copied into locals for a push:
+ * through the struct, each store to the queue or the ring would make the compiler reload the rest. */
+typedef struct deque_view {
+    size_t *q;
+    size_t head, len;
+} deque_view;
+
+/* The deque's step for the sample v now in slot: the sample it overwrote leaves the window (if it
+ * is still in the deque it is the front, the oldest), then the entries v dominates leave the back.
+ * Inline: with want_max a constant, each of the two calls is its own loop without the choice. */
+static inline void deque_push(deque_view *d, const double *ring, size_t n, size_t slot, double v, int want_max)
 {
-    const double v = s->ring[slot];
-    while (*len > 0) {
-        const double back = s->ring[q[wrap(*head + *len - 1, s->n)]];
+    if (d->len > 0 && d->q[d->head] == slot) {
+        d->head = wrap(d->head + 1, n);
+        d->len--;
+    }
+    size_t len = d->len;
+    while (len > 0) {
+        const double back = ring[d->q[wrap(d->head + len - 1, n)]];
         if (want_max ? back > v : back < v) {
             break;
         }
-        (*len)--;
+        len--;
     }
-    q[wrap(*head + *len, s->n)] = slot;
-    (*len)++;
+    d->q[wrap(d->head + len, n)] = slot;
+    d->len = len + 1;
 }
 
 void ssi_push(ssi *s, double omega_bit, double omega_top)
 {
-    const size_t slot = s->slot;
-    if (s->pushed >= s->n) {
-        sum_add(&s->sum, &s->comp, -s->ring[slot]);
-        sum_add(&s->top_sum, &s->top_comp, -s->top[slot]);
-    }
-    /* the sample in this slot leaves the window: if it is a deque's front (the oldest), drop it */
-    if (s->max_len > 0 && s->qmax[s->max_head] == slot) {
-        s->max_head = wrap(s->max_head + 1, s->n);
-        s->max_len--;
-    }
-    if (s->min_len > 0 && s->qmin[s->min_head] == slot) {
-        s->min_head = wrap(s->min_head + 1, s->n);
-        s->min_len--;
+    const size_t n = s->n, slot = s->slot;
+    double sum = s->sum, comp = s->comp, top_sum = s->top_sum, top_comp = s->top_comp;
+    if (s->pushed >= n) {
+        sum_add(&sum, &comp, -s->ring[slot]);
+        sum_add(&top_sum, &top_comp, -s->top[slot]);
     }
     s->ring[slot] = omega_bit;
     s->top[slot] = omega_top;
-    sum_add(&s->sum, &s->comp, omega_bit);
-    sum_add(&s->top_sum, &s->top_comp, omega_top);
-    deque_push(s, s->qmax, &s->max_head, &s->max_len, slot, 1);
-    deque_push(s, s->qmin, &s->min_head, &s->min_len, slot, 0);
-    s->slot = wrap(slot + 1, s->n);
+    sum_add(&sum, &comp, omega_bit);
+    sum_add(&top_sum, &top_comp, omega_top);
+    deque_view mx = {s->qmax, s->max_head, s->max_len}, mn = {s->qmin, s->min_head, s->min_len};
+    deque_push(&mx, s->ring, n, slot, omega_bit, 1);
+    deque_push(&mn, s->ring, n, slot, omega_bit, 0);
+    s->max_head = mx.head;
+    s->max_len = mx.len;
+    s->min_head = mn.head;
+    s->min_len = mn.len;
+    s->sum = sum;
+    s->comp = comp;
+    s->top_sum = top_sum;
+    s->top_comp = top_comp;
+    s->slot = wrap(slot + 1, n);
     s->pushed++;
 }
 
