@@ -211,9 +211,8 @@ plant_energy plant_energy_get(const plant *p)
  * only sends the check to the itemised pass, which then finds nothing. */
 static int outputs_sound(const plant_outputs *y)
 {
-    const double sum = y->omega_top_rad_s + y->omega_bit_rad_s + y->phi_top_rad + y->phi_bit_rad +
-        y->torque_motor_nm + y->torque_string_nm + y->torque_bit_nm + y->wob_n + y->depth_m + y->rop_m_s +
-        y->hook_load_n;
+    const double sum = y->omega_top_rad_s + y->omega_bit_rad_s + y->phi_top_rad + y->phi_bit_rad + y->torque_motor_nm +
+        y->torque_string_nm + y->torque_bit_nm + y->wob_n + y->depth_m + y->rop_m_s + y->hook_load_n;
     return isfinite(sum) && fabs(y->omega_top_rad_s) <= PLANT_OMEGA_LIMIT &&
         fabs(y->omega_bit_rad_s) <= PLANT_OMEGA_LIMIT;
 }

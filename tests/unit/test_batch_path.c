@@ -87,9 +87,16 @@ static void sample(int i, uint32_t *r, double *w_bit, double *w_top)
     *w_top = (i / 90) % 3 == 1 ? 0.1 * u : 1.0 + u;
 }
 
+static uint64_t bits_of(double v)
+{
+    uint64_t b;
+    memcpy(&b, &v, sizeof b);
+    return b;
+}
+
 static void same_bits(double a, double b, int i)
 {
-    if (memcmp(&a, &b, sizeof a) != 0) {
+    if (bits_of(a) != bits_of(b)) {
         fail_msg("sample %d: ssi %.17g, naive %.17g", i, a, b);
     }
 }
@@ -131,7 +138,7 @@ static void test_sgn_bits(void **state)
                         -DBL_MAX, INFINITY, -INFINITY, NAN, -NAN, 0.3, -1e-300};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
         const double want = (double)((v[i] > 0.0) - (v[i] < 0.0)), got = friction_sgn(v[i]);
-        if (memcmp(&want, &got, sizeof want) != 0) {
+        if (bits_of(want) != bits_of(got)) {
             fail_msg("friction_sgn(%g) = %g, want %g", v[i], got, want);
         }
     }
