@@ -221,6 +221,12 @@ typedef struct {
     long long bias;  /* offset * 10^decimals */
     bool plain;      /* factor 1, offset 0: the raw integer itself */
     bool in_range;   /* fixed, and raw * scale + bias cannot overflow for any raw of the signal */
+    /* dbc_value_format_word: the signal read from a frame's first 8 bytes as one word */
+    bool word;     /* it applies: plain or in_range, at most 63 bits, within the first 8 bytes */
+    bool big;      /* Motorola: the word is big-endian */
+    uint8_t shift; /* the raw value's place in the word */
+    uint64_t mask; /* of its length */
+    uint64_t sign; /* the sign bit of a signed signal (0 for unsigned) */
 } dbc_value_fmt;
 
 /** The format of sig's values (-EINVAL on NULL). */
@@ -234,6 +240,17 @@ int dbc_value_format_init(dbc_value_fmt *f, const dbc_signal *sig);
  * No allocation: for a decoder's inner loop.
  */
 size_t dbc_value_format(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t raw, char *buf, size_t size);
+
+#define DBC_VALUE_WORD_MAX 48u /* the room dbc_value_format_word writes to, NUL included */
+
+/**
+ * The same text as dbc_value_format for a signal whose f->word is set, read from the frame's
+ * first 8 bytes (data holds at least 8): one load, no bounds to check, no branch on the
+ * signal's kind. Writes DBC_VALUE_WORD_MAX bytes to buf (the text, NUL-terminated, then
+ * whatever); returns the text's length (at most 37). For a decoder's inner loop; 0 and
+ * nothing written when f->word is false.
+ */
+size_t dbc_value_format_word(const dbc_value_fmt *f, const uint8_t *data, char *buf);
 
 /** Name of a raw value in the signal's VAL_ table, or NULL. */
 const char *dbc_value_name(const dbc_signal *sig, int64_t raw);

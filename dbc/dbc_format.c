@@ -46,6 +46,17 @@ int dbc_value_format_init(dbc_value_fmt *f, const dbc_signal *sig)
     const double most_raw = ldexp(1.0, (int)sig->length);
     f->in_range = f->fixed && sig->length < 62u &&
         fabs((double)f->scale) * most_raw + fabs((double)f->bias) < ldexp(1.0, 61);
+    if (f->plain) { /* what factor 1 and offset 0 are on the decimal grid of 0 decimals */
+        f->scale = 1;
+        f->bias = 0;
+    }
+    f->word = (f->plain || f->in_range) && sig->length <= 63u && sig->layout_pos + sig->length <= 64u;
+    if (f->word) {
+        f->big = sig->order == DBC_MOTOROLA;
+        f->shift = (uint8_t)(f->big ? 64u - sig->layout_pos - sig->length : sig->layout_pos);
+        f->mask = (UINT64_C(1) << sig->length) - 1u;
+        f->sign = sig->is_signed ? UINT64_C(1) << (sig->length - 1u) : 0u;
+    }
     return 0;
 }
 
@@ -185,4 +196,16 @@ size_t dbc_value_format(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t 
     int n = f->decimals < 0 ? snprintf(buf, size, "%.*g", sig->value_type == DBC_VT_FLOAT32 ? 9 : 17, v)
                             : snprintf(buf, size, "%.*f", f->decimals, v);
     return n < 0 ? 0 : ((size_t)n < size ? (size_t)n : size - 1u);
+}
+
+size_t dbc_value_format_word(const dbc_value_fmt *f, const uint8_t *data, char *buf)
+{
+    if (!f->word) {
+        return 0;
+    }
+    const uint64_t raw = (dbc_word(data, f->big) >> f->shift) & f->mask;
+    /* sign-extended without a branch (raw < 2^63); an unsigned signal's sign is 0 */
+    const long long v = ((long long)(raw ^ f->sign) - (long long)f->sign) * f->scale + f->bias;
+    return fixed_text(v < 0, v < 0 ? (unsigned long long)(-(v + 1)) + 1u : (unsigned long long)v, f->decimals, buf,
+                      DBC_VALUE_WORD_MAX);
 }

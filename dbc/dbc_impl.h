@@ -24,6 +24,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "dbc/dbc.h"
 
@@ -203,5 +204,17 @@ size_t dbc_id_slot(const dbc_db *db, uint32_t id, bool extended);
 
 /** (Re)build db->id_slots for dbc_message_by_id; 0, or -ENOMEM. */
 int dbc_build_id_index(dbc_db *db);
+
+/* The 8 bytes from p as a little- or big-endian word (compilers make it one load; pack and
+ * the decoder's word path read the same bits). */
+static inline uint64_t dbc_word(const uint8_t *p, bool big)
+{
+    if (big) {
+        return (uint64_t)p[0] << 56 | (uint64_t)p[1] << 48 | (uint64_t)p[2] << 40 | (uint64_t)p[3] << 32 |
+            (uint64_t)p[4] << 24 | (uint64_t)p[5] << 16 | (uint64_t)p[6] << 8 | (uint64_t)p[7];
+    }
+    return (uint64_t)p[7] << 56 | (uint64_t)p[6] << 48 | (uint64_t)p[5] << 40 | (uint64_t)p[4] << 32 |
+        (uint64_t)p[3] << 24 | (uint64_t)p[2] << 16 | (uint64_t)p[1] << 8 | (uint64_t)p[0];
+}
 
 #endif

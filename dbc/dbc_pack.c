@@ -135,26 +135,15 @@ static uint64_t mask_of(unsigned length)
     return length >= 64u ? UINT64_MAX : (UINT64_C(1) << length) - 1u;
 }
 
-/* The 8 bytes from p as a little- or big-endian word (compilers make it one load). */
-static uint64_t word_of(const uint8_t *p, bool big)
-{
-    if (big) {
-        return (uint64_t)p[0] << 56 | (uint64_t)p[1] << 48 | (uint64_t)p[2] << 40 | (uint64_t)p[3] << 32 |
-            (uint64_t)p[4] << 24 | (uint64_t)p[5] << 16 | (uint64_t)p[6] << 8 | (uint64_t)p[7];
-    }
-    return (uint64_t)p[7] << 56 | (uint64_t)p[6] << 48 | (uint64_t)p[5] << 40 | (uint64_t)p[4] << 32 |
-        (uint64_t)p[3] << 24 | (uint64_t)p[2] << 16 | (uint64_t)p[1] << 8 | (uint64_t)p[0];
-}
-
 /* The 8 bytes from data[at], zeros beyond len. */
 static uint64_t load_word(const uint8_t *data, size_t len, size_t at, bool big)
 {
     if (len - at >= 8u) {
-        return word_of(data + at, big);
+        return dbc_word(data + at, big);
     }
     uint8_t b[8] = {0};
     memcpy(b, data + at, len - at);
-    return word_of(b, big);
+    return dbc_word(b, big);
 }
 
 /* The first n (<= 8) bytes of word w to p, in load_word's byte order. */
@@ -177,7 +166,7 @@ int dbc_signal_decode_raw(const dbc_signal *sig, const uint8_t *data, size_t len
     if (len >= 8u && sig->layout_pos + sig->length <= 64u) {
         /* within the frame's first 8 bytes: one load of them, the same bits as the word from the
          * signal's first byte (load_word) shifted by that byte */
-        const uint64_t w = word_of(data, big);
+        const uint64_t w = dbc_word(data, big);
         *raw = (big ? w >> (64u - sig->layout_pos - sig->length) : w >> sig->layout_pos) & mask_of(sig->length);
         return 0;
     }

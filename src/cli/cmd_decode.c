@@ -77,10 +77,12 @@ static void usage(FILE *out)
 
 typedef enum { FMT_TEXT, FMT_CSV, FMT_LONG } out_format;
 
-/* One chosen signal of a message: its output column and its index in the message. */
+/* One chosen signal of a message: its output column, the signal and its format. */
 typedef struct {
     size_t col;
-    size_t k;
+    const dbc_signal *sig;
+    const dbc_value_fmt *fmt;
+    bool word; /* always carried by a frame of 8 bytes or more, its value by dbc_value_format_word */
 } col_entry;
 
 /* What a column shows: a signal and the index of its message. */
@@ -107,11 +109,18 @@ typedef struct {
 
 #define CELL 64
 
-/* The value of signal k of message mi as text into the output. */
-static void out_value(decoder *d, size_t mi, const dbc_signal *s, size_t k, uint64_t raw)
+/* Whether a chosen signal's value is read as one word of the frame (raw is not needed). */
+static bool by_word(const col_entry *c, const can_msg *m)
 {
-    char *at = cli_out_reserve(d->out, CELL);
-    d->out->len += dbc_value_format(&d->fmt[d->base[mi] + k], s, raw, at, CELL);
+    return c->word && m->len >= 8u;
+}
+
+/* The value of a chosen signal carried by m as text into the output; raw (from carried) unless
+ * it is read by word. */
+static void out_value(cli_out *o, const col_entry *c, const can_msg *m, uint64_t raw)
+{
+    char *at = cli_out_reserve(o, CELL);
+    o->len += by_word(c, m) ? dbc_value_format_word(c->fmt, m->data, at) : dbc_value_format(c->fmt, c->sig, raw, at, CELL);
 }
 
 static void out_frame_text(cli_out *o, const can_msg *m)
@@ -159,11 +168,13 @@ static void out_error_frame(cli_out *o, const can_msg *m)
     }
 }
 
-/* The raw value of a chosen signal when the frame carries it. */
-static bool carried(const dbc_message *dm, const dbc_signal *s, const can_msg *m, uint64_t *raw)
+/* Whether the frame carries a chosen signal; its raw value into *raw unless read by word. */
+static bool carried(const dbc_message *dm, const col_entry *c, const can_msg *m, uint64_t *raw)
 {
-    return (s->mux != DBC_MUX_MULTIPLEXED || dbc_signal_active(dm, s, m->data, m->len)) &&
-        dbc_signal_decode_raw(s, m->data, m->len, raw) == 0;
+    *raw = 0;
+    return by_word(c, m) ||
+        ((c->sig->mux != DBC_MUX_MULTIPLEXED || dbc_signal_active(dm, c->sig, m->data, m->len)) &&
+         dbc_signal_decode_raw(c->sig, m->data, m->len, raw) == 0);
 }
 
 /* One wide CSV row: time, message (or the raw frame when dm is NULL), then a cell per column;
@@ -190,13 +201,20 @@ static void csv_row(decoder *d, const can_msg *m, const dbc_message *dm, const c
     cli_out_char(o, ',');
     cli_out_write(o, dm->name, d->name_len[mi]);
     size_t next = 0; /* the column the next comma opens */
+    const bool word = m->len >= 8u;
     for (; c < end; c++) {
         uint64_t raw;
-        if (carried(dm, &dm->signals[c->k], m, &raw)) {
+        if (word && c->word) { /* the usual cell, spelled out: carried, one load */
             cli_out_commas(o, c->col - next + 1u);
-            out_value(d, mi, &dm->signals[c->k], c->k, raw);
-            next = c->col + 1u;
+            char *at = cli_out_reserve(o, DBC_VALUE_WORD_MAX);
+            o->len += dbc_value_format_word(c->fmt, m->data, at);
+        } else if (carried(dm, c, m, &raw)) {
+            cli_out_commas(o, c->col - next + 1u);
+            out_value(o, c, m, raw);
+        } else {
+            continue;
         }
+        next = c->col + 1u;
     }
     cli_out_commas(o, d->n_cols - next);
     cli_out_eol(o);
@@ -208,9 +226,10 @@ static void long_rows(decoder *d, const can_msg *m, const dbc_message *dm, const
     cli_out *o = d->out;
     const size_t mi = (size_t)(dm - d->db->messages);
     for (size_t i = d->col_start[mi]; i < d->col_start[mi + 1u]; i++) {
-        const dbc_signal *s = &dm->signals[d->cols[i].k];
+        const col_entry *c = &d->cols[i];
+        const dbc_signal *s = c->sig;
         uint64_t raw;
-        if (!carried(dm, s, m, &raw)) {
+        if (!carried(dm, c, m, &raw)) {
             continue;
         }
         cli_out_write(o, t, tlen);
@@ -219,7 +238,7 @@ static void long_rows(decoder *d, const can_msg *m, const dbc_message *dm, const
         cli_out_char(o, ',');
         cli_out_str(o, s->name);
         cli_out_char(o, ',');
-        out_value(d, mi, s, d->cols[i].k, raw);
+        out_value(o, c, m, raw);
         cli_out_char(o, ',');
         cli_out_csv_cell(o, s->unit);
         cli_out_eol(o);
@@ -233,19 +252,21 @@ static void text_signals(decoder *d, const can_msg *m, const dbc_message *dm)
     const size_t mi = (size_t)(dm - d->db->messages);
     cli_out_str(o, dm->name);
     for (size_t i = d->col_start[mi]; i < d->col_start[mi + 1u]; i++) {
-        const dbc_signal *s = &dm->signals[d->cols[i].k];
+        const col_entry *c = &d->cols[i];
+        const dbc_signal *s = c->sig;
         uint64_t raw;
-        if (!carried(dm, s, m, &raw)) {
+        if (!carried(dm, c, m, &raw)) {
             continue;
         }
         cli_out_char(o, ' ');
         cli_out_str(o, s->name);
         cli_out_char(o, '=');
+        /* a signal with a value table is never read by word in this format (index_columns) */
         const char *name = s->value_type == DBC_VT_INT ? dbc_value_name(s, dbc_raw_to_signed(s, raw)) : NULL;
         if (name != NULL) {
             cli_out_str(o, name);
         } else {
-            out_value(d, mi, s, d->cols[i].k, raw);
+            out_value(o, c, m, raw);
         }
         if (s->unit[0] != '\0') {
             cli_out_char(o, ' ');
@@ -606,7 +627,10 @@ static void index_columns(decoder *d, const size_t *col_of)
                 d->cols[at] = d->cols[at - 1u];
                 at--;
             }
-            d->cols[at] = (col_entry){col, k};
+            const dbc_signal *s = &d->db->messages[i].signals[k];
+            const dbc_value_fmt *f = &d->fmt[d->base[i] + k];
+            const bool word = f->word && s->mux != DBC_MUX_MULTIPLEXED && (d->format != FMT_TEXT || s->n_values == 0);
+            d->cols[at] = (col_entry){col, s, f, word};
         }
     }
     d->col_start[d->db->n_messages] = n;
