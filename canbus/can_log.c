@@ -281,6 +281,96 @@ static int parse_frame(const char *s, size_t n, size_t *i, can_msg *m, can_log_d
     return rc;
 }
 
+/* The decimal digits from s[*p] up to the first non-digit (at most max of them) as a value; how
+ * many were read. */
+static size_t digits_at(const char *s, size_t n, size_t *p, size_t max, uint64_t *value)
+{
+    const size_t p0 = *p, end = n - p0 < max ? n : p0 + max;
+    size_t i = p0; /* a local index: a store through p could alias s, every digit would reload */
+    uint64_t v = 0;
+    for (; i < end; i++) {
+        const unsigned d = (unsigned)(unsigned char)s[i] - '0';
+        if (d > 9u) {
+            break;
+        }
+        v = v * 10u + d;
+    }
+    *value = v;
+    *p = i;
+    return i - p0;
+}
+
+/* "SEC.FRAC) " after the canonical line's '(' (see can_log_parse_canonical) into t; false for
+ * anything else, a time stamp beyond the range included. */
+static bool canonical_time(const char *s, size_t n, size_t *p, can_log_time *t)
+{
+    uint64_t sec, frac;
+    *p = 1;
+    const size_t sd = digits_at(s, n, p, 19, &sec);
+    if (sd == 0 || *p >= n || s[*p] != '.') {
+        return false;
+    }
+    (*p)++;
+    const size_t fd = digits_at(s, n, p, 9, &frac);
+    if ((fd != 6u && fd != 9u) || *p + 1u >= n || s[*p] != ')' || s[*p + 1u] != ' ') {
+        return false;
+    }
+    *p += 2;
+    *t = (can_log_time){.sec = sec, .frac = (uint32_t)frac, .frac_digits = (uint8_t)fd, .sec_digits = (uint8_t)sd};
+    return sec < MAX_SEC || (sec == MAX_SEC && frac_ns(t) <= MAX_FRAC_NS);
+}
+
+/* "ID#DATA" of the canonical line, to its end, into m; false for anything else. */
+static bool canonical_frame(const char *s, size_t n, size_t p, can_msg *m)
+{
+    const size_t id0 = p;
+    uint32_t id = 0;
+    for (; p < n && p - id0 < 8u && hexval(s[p]) >= 0; p++) {
+        id = id * 16u + (uint32_t)hexval(s[p]);
+    }
+    const size_t nd = p - id0;
+    if ((nd == 3u && id > 0x7FFu) || (nd == 8u && id > EFF_MASK) || (nd != 3u && nd != 8u) || p >= n ||
+        s[p] != '#') {
+        return false; /* error frames (8 digits with CAN_ERR_FLAG) are above EFF_MASK: the careful path */
+    }
+    m->id = id;
+    m->flags = nd == 8u ? CAN_MSG_EXT : 0u;
+    size_t count = 0;
+    for (p++; p + 1u < n && count < 8u; p += 2) {
+        const int hi = hexval(s[p]), lo = hexval(s[p + 1u]);
+        if ((hi | lo) < 0) {
+            return false;
+        }
+        m->data[count++] = (uint8_t)(hi * 16 + lo);
+    }
+    m->len = (uint8_t)count;
+    return p == n;
+}
+
+int can_log_parse_canonical(const char *line, size_t len, can_log_record *rec)
+{
+    if (line == NULL || rec == NULL) {
+        return 0;
+    }
+    const size_t n = len > 0 && line[len - 1u] == '\n' ? len - 1u : len;
+    if (n == 0 || line[0] != '(') {
+        return 0; /* comments and blank lines among them: rec untouched, as can_log_parse leaves it */
+    }
+    memset(rec, 0, sizeof *rec);
+    size_t p, if0;
+    if (!canonical_time(line, n, &p, &rec->t)) {
+        return 0;
+    }
+    for (if0 = p; p < n && (unsigned char)line[p] > ' ';) { /* control bytes: the careful path */
+        p++;
+    }
+    if (p == if0 || p - if0 >= CAN_LOG_IFNAME_MAX || p >= n || line[p] != ' ') {
+        return 0;
+    }
+    memcpy(rec->iface, line + if0, p - if0);
+    return canonical_frame(line, n, p + 1u, &rec->msg) ? 1 : 0;
+}
+
 int can_log_parse(const char *line, size_t len, can_log_record *rec, can_log_diag *diag)
 {
     if (diag != NULL) {
@@ -288,6 +378,9 @@ int can_log_parse(const char *line, size_t len, can_log_record *rec, can_log_dia
     }
     if (line == NULL || rec == NULL) {
         return -EINVAL;
+    }
+    if (can_log_parse_canonical(line, len, rec) == 1) {
+        return 1;
     }
     const char *s = line;
     size_t n = len;

@@ -101,6 +101,14 @@ int64_t can_log_time_ns(const can_log_time *t);
 int can_log_parse(const char *line, size_t len, can_log_record *rec, can_log_diag *diag);
 
 /**
+ * The fast path can_log_parse takes first: the line as candump -L writes it (a data frame, no
+ * blank but one space after the time stamp and one after the interface, an optional '\n' and
+ * nothing else) gives 1 and rec filled exactly as can_log_parse fills it; any other line gives
+ * 0 (rec undefined), can_log_parse's careful path then says what it is.
+ */
+int can_log_parse_canonical(const char *line, size_t len, can_log_record *rec);
+
+/**
  * Format rec as one line without '\n' into buf (NUL-terminated).
  * Returns the length, -ENOSPC or -EINVAL.
  */

@@ -1,7 +1,8 @@
 /* test_decode_fast.c - the fast paths of `drillhil decode` (issue 26) against the generic code
  * they stand in for, on random input: dbc_value_format_word against dbc_signal_decode_raw +
  * dbc_value_format over random signals (byte orders, signedness, lengths, places, factors and
- * offsets) and random frames. Each check also counts that the fast path was taken. */
+ * offsets) and random frames; can_log_parse_canonical against can_log_parse's careful path on
+ * random candump lines, good and damaged. Each check also counts that the fast path was taken. */
 #include <errno.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -12,6 +13,7 @@
 
 #include <cmocka.h>
 
+#include "canbus/can_log.h"
 #include "dbc/dbc.h"
 
 /* xorshift64: the same numbers on every run */
@@ -101,10 +103,93 @@ static void test_value_word(void **state)
     assert_true(generic > 100);
 }
 
+/* A random candump -L line: mostly as candump writes it, often damaged by one byte changed,
+ * dropped or added (a blank, a '\r', a NUL, a digit, a '#', ...) somewhere. Returns its length. */
+static size_t random_line(uint64_t *s, char *line, size_t size)
+{
+    static const char *const ids[] = {"123", "7FF", "000", "800", "1ABCDEF0", "1FFFFFFF", "20000004", "3FFFFFFF",
+                                      "12",  "1234", "abc", "18f00001"};
+    static const char *const times[] = {"1700000000.123456", "0.000000", "1.123456789", "9223372036.854775807",
+                                        "9223372036.854775808", "9999999999999999999.000000", "12345678901234567890.000000",
+                                        "1.12345", "1.1234567", ".123456", "00001700000000.999999"};
+    static const char *const ifaces[] = {"vcan0", "can1", "x", "abcdefghijklmno", "abcdefghijklmnop"};
+    char data[40] = "";
+    const unsigned bytes = pick(s, 10);
+    for (unsigned i = 0; i < bytes; i++) {
+        snprintf(data + 2u * i, sizeof data - 2u * i, "%02X", (unsigned)pick(s, 256));
+    }
+    int n = snprintf(line, size, "(%s) %s %s#%s", times[pick(s, sizeof times / sizeof times[0])],
+                     ifaces[pick(s, sizeof ifaces / sizeof ifaces[0])], ids[pick(s, sizeof ids / sizeof ids[0])],
+                     pick(s, 4) == 0 ? "R" : data);
+    size_t len = (size_t)n;
+    static const char edits[] = " \t\r\n#.()Zz09aF";
+    const unsigned kind = pick(s, 6);
+    const size_t at = pick(s, (unsigned)len + 1u);
+    if (kind == 0 && at < len) { /* one byte changed (a NUL among them) */
+        line[at] = pick(s, 8) == 0 ? '\0' : edits[pick(s, sizeof edits - 1u)];
+    } else if (kind == 1 && at < len) { /* one dropped */
+        memmove(line + at, line + at + 1u, len - at);
+        len--;
+    } else if (kind == 2 && len + 2u < size) { /* one added */
+        memmove(line + at + 1u, line + at, len - at + 1u);
+        line[at] = edits[pick(s, sizeof edits - 1u)];
+        len++;
+    } else if (kind == 3) {
+        line[len++] = '\n';
+    }
+    return len;
+}
+
+/* can_log_parse_canonical takes a line only as can_log_parse's careful path reads it. The line
+ * after a blank is never canonical (the careful path skips the blank): the same record from the
+ * careful path, the same verdict and diagnostic one column on. */
+static void test_parse_canonical(void **state)
+{
+    (void)state;
+    uint64_t seed = 0x2545F4914F6CDD1Du;
+    unsigned fast = 0, careful = 0;
+    for (unsigned n = 0; n < 200000; n++) {
+        char line[128], shifted[130];
+        const size_t len = random_line(&seed, line, sizeof line - 2u);
+        shifted[0] = ' ';
+        memcpy(shifted + 1, line, len);
+        can_log_record a, b, c;
+        can_log_diag da, db;
+        const int canonical = can_log_parse_canonical(line, len, &c);
+        const int ra = can_log_parse(line, len, &a, &da);
+        const int rb = can_log_parse(shifted, len + 1u, &b, &db);
+        if (ra != rb || da.kind != db.kind || (ra < 0 && da.col + 1u != db.col)) {
+            fail_msg("'%.*s': %d (kind %d col %zu), after a blank %d (kind %d col %zu)", (int)len, line, ra,
+                     (int)da.kind, da.col, rb, (int)db.kind, db.col);
+        }
+        assert_true(canonical == 0 || canonical == 1);
+        if (canonical == 1) {
+            fast++;
+            assert_int_equal(rb, 1);
+        } else {
+            careful++;
+        }
+        const can_log_record *got[] = {&a, &c};
+        for (unsigned k = 0; k < (canonical == 1 ? 2u : ra == 1 ? 1u : 0u); k++) {
+            const can_log_record *r = got[k];
+            if (r->t.sec != b.t.sec || r->t.frac != b.t.frac || r->t.frac_digits != b.t.frac_digits ||
+                r->t.sec_digits != b.t.sec_digits || memcmp(r->iface, b.iface, sizeof b.iface) != 0 ||
+                r->msg.id != b.msg.id || r->msg.len != b.msg.len || r->msg.flags != b.msg.flags ||
+                memcmp(r->msg.data, b.msg.data, sizeof b.msg.data) != 0) {
+                fail_msg("'%.*s': the %s path's record differs from the careful path's", (int)len, line,
+                         k == 1 ? "canonical" : "default");
+            }
+        }
+    }
+    assert_true(fast > 10000);
+    assert_true(careful > 100000);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_value_word),
+        cmocka_unit_test(test_parse_canonical),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
