@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include "canbus/can_log.h"
+#include "canbus/can_log_fd.h"
 #include "canbus/can_socket.h"
 #include "cli/cli_config.h"
 #include "cli/cli_out.h"
@@ -342,16 +343,16 @@ static bool decode_frame(decoder *d, const can_log_record *r, const char *t, siz
 /* The timestamp as written in the log: the text between the parentheses of the line just
  * parsed (digits kept, as can_log_time promises), else formatted from t. A line that starts
  * with '(' has it at once: the digits can_log_parse counted, the point between them. */
-static size_t time_text(const can_log_reader *rd, const can_log_time *t, char *buf, size_t size)
+static size_t time_text(const can_log_fd_reader *rd, const can_log_time *t, char *buf, size_t size)
 {
     const size_t digits = (size_t)t->sec_digits + 1u + t->frac_digits;
-    if (rd->len > digits + 1u && rd->buf[0] == '(' && digits < size) {
-        memcpy(buf, rd->buf + 1, digits);
+    if (rd->len > digits + 1u && rd->text[0] == '(' && digits < size) {
+        memcpy(buf, rd->text + 1, digits);
         buf[digits] = '\0';
         return digits;
     }
-    const char *open = memchr(rd->buf, '(', rd->len);
-    const char *close = open != NULL ? memchr(open, ')', rd->len - (size_t)(open - rd->buf)) : NULL;
+    const char *open = memchr(rd->text, '(', rd->len);
+    const char *close = open != NULL ? memchr(open, ')', rd->len - (size_t)(open - rd->text)) : NULL;
     if (close != NULL && (size_t)(close - open) <= size) {
         size_t n = (size_t)(close - open) - 1u;
         memcpy(buf, open + 1, n);
@@ -405,15 +406,15 @@ static void header(decoder *d)
 
 static int run(decoder *d, FILE *in, const char *name)
 {
-    static char line[CAN_LOG_LINE_MAX]; /* the limit of every trace reader (can_log.h) */
-    can_log_reader rd;
-    can_log_reader_init(&rd, in, line, sizeof line);
+    static char block[1u << 20]; /* reads of up to 1 MiB (a live pipe's read returns what came) */
+    can_log_fd_reader rd;
+    can_log_fd_init(&rd, fileno(in), block, sizeof block); /* nothing read through in before */
     unsigned long bad = 0;
     header(d);
     for (;;) {
         can_log_record r;
         can_log_diag diag;
-        int rc = can_log_read(&rd, &r, &diag);
+        int rc = can_log_fd_read(&rd, &r, &diag);
         if (rc == 0) {
             break;
         }
@@ -700,8 +701,6 @@ static int decode_stream(decoder *d, const decode_args *a, FILE *in, const char 
     cli_out_init(o, stdout, a->line_buffered || isatty(STDOUT_FILENO));
     d->out = o;
     setvbuf(stdout, NULL, _IONBF, 0); /* the buffer is ours */
-    static char in_buf[1u << 20];     /* reads of 1 MiB, not 4 KiB (a live pipe's read returns what came) */
-    setvbuf(in, in_buf, _IOFBF, sizeof in_buf);
     int rc = run(d, in, name);
     cli_out_flush(o);
     if ((o->err != 0 || fflush(stdout) != 0) && rc == 0) {

@@ -2,18 +2,24 @@
  * they stand in for, on random input: dbc_value_format_word against dbc_signal_decode_raw +
  * dbc_value_format over random signals (byte orders, signedness, lengths, places, factors and
  * offsets) and random frames; can_log_parse_canonical against can_log_parse's careful path on
- * random candump lines, good and damaged. Each check also counts that the fast path was taken. */
+ * random candump lines, good and damaged; the block reader over a descriptor (can_log_fd_read)
+ * against can_log_read over a stream on random traces with lines too long and blocks that
+ * end inside lines. Each check also counts that the fast path was taken. */
 #include <errno.h>
+#include <fcntl.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cmocka.h>
 
 #include "canbus/can_log.h"
+#include "canbus/can_log_fd.h"
 #include "dbc/dbc.h"
 
 /* xorshift64: the same numbers on every run */
@@ -185,11 +191,152 @@ static void test_parse_canonical(void **state)
     assert_true(careful > 100000);
 }
 
+/* One answer of a reader: its return, the diagnostic, the record and the line's number. */
+typedef struct {
+    int rc;
+    can_log_diag diag;
+    can_log_record rec;
+    unsigned long line;
+} event;
+
+/* Every answer of can_log_read over f from its start (at most max); how many. */
+static size_t read_stream(FILE *f, event *ev, size_t max)
+{
+    static char buf[CAN_LOG_LINE_MAX];
+    rewind(f);
+    can_log_reader rd;
+    can_log_reader_init(&rd, f, buf, sizeof buf);
+    size_t n = 0;
+    for (; n < max; n++) {
+        memset(&ev[n], 0, sizeof ev[n]);
+        ev[n].rc = can_log_read(&rd, &ev[n].rec, &ev[n].diag);
+        ev[n].line = rd.line;
+        if (ev[n].rc == 0 || ev[n].rc == -EIO) {
+            return n + 1u;
+        }
+    }
+    return n;
+}
+
+/* The same through can_log_fd_read over fd with a buffer of cap bytes. */
+static size_t read_fd(int fd, size_t cap, event *ev, size_t max)
+{
+    char *buf = malloc(cap);
+    assert_non_null(buf);
+    assert_int_equal(lseek(fd, 0, SEEK_SET), 0);
+    can_log_fd_reader rd;
+    can_log_fd_init(&rd, fd, buf, cap);
+    size_t n = 0;
+    for (; n < max; n++) {
+        memset(&ev[n], 0, sizeof ev[n]);
+        ev[n].rc = can_log_fd_read(&rd, &ev[n].rec, &ev[n].diag);
+        ev[n].line = rd.line;
+        if (ev[n].rc == 0 || ev[n].rc == -EIO) {
+            n++;
+            break;
+        }
+    }
+    free(buf);
+    return n;
+}
+
+static void same_events(const event *a, size_t na, const event *b, size_t nb)
+{
+    assert_int_equal(na, nb);
+    for (size_t i = 0; i < na; i++) {
+        const can_log_diag *x = &a[i].diag, *y = &b[i].diag;
+        if (a[i].rc != b[i].rc || a[i].line != b[i].line || x->kind != y->kind || x->line != y->line ||
+            x->col != y->col || x->sys_errno != y->sys_errno) {
+            fail_msg("answer %zu: rc %d line %lu diag %d %lu:%zu, the fd reader rc %d line %lu diag %d %lu:%zu", i,
+                     a[i].rc, a[i].line, (int)x->kind, x->line, x->col, b[i].rc, b[i].line, (int)y->kind, y->line,
+                     y->col);
+        }
+        if (a[i].rc == 1 && memcmp(&a[i].rec, &b[i].rec, sizeof a[i].rec) != 0) {
+            fail_msg("answer %zu (line %lu): the records differ", i, a[i].line);
+        }
+    }
+}
+
+/* A random trace: random lines, now and then one too long (around the limit), blank lines and
+ * comments, CRLF endings; the last line with or without its newline. */
+static void random_trace(uint64_t *s, FILE *f)
+{
+    static char big[3u * CAN_LOG_LINE_MAX];
+    memset(big, 'x', sizeof big);
+    const size_t longs[] = {CAN_LOG_LINE_MAX - 2u, CAN_LOG_LINE_MAX - 1u, CAN_LOG_LINE_MAX, CAN_LOG_LINE_MAX + 1u,
+                            2u * CAN_LOG_LINE_MAX + 5u};
+    const unsigned lines = 2000u + pick(s, 2000);
+    for (unsigned i = 0; i < lines; i++) {
+        const unsigned kind = pick(s, 50);
+        if (kind == 0) {
+            fwrite(big, 1, longs[pick(s, sizeof longs / sizeof longs[0])], f);
+        } else if (kind == 1) {
+            fputs(pick(s, 2) ? "# comment" : "  ", f);
+        } else {
+            char line[128];
+            const size_t n = random_line(s, line, sizeof line - 2u);
+            fwrite(line, 1, n, f);
+            if (kind == 2) {
+                fputc('\r', f);
+            }
+        }
+        if (i + 1u < lines || pick(s, 2)) {
+            fputc('\n', f);
+        }
+    }
+    fflush(f);
+}
+
+/* can_log_fd_read answers as can_log_read does, whatever the block size. */
+static void test_fd_reader(void **state)
+{
+    (void)state;
+    enum { MAX = 5000 };
+    event *a = calloc(MAX, sizeof *a), *b = calloc(MAX, sizeof *b);
+    assert_non_null(a);
+    assert_non_null(b);
+    uint64_t seed = 0xD1B54A32D192ED03u;
+    unsigned records = 0, toolong = 0;
+    for (unsigned t = 0; t < 12; t++) {
+        FILE *f = tmpfile();
+        assert_non_null(f);
+        random_trace(&seed, f);
+        const size_t na = read_stream(f, a, MAX);
+        const size_t caps[] = {2u * CAN_LOG_LINE_MAX, 2u * CAN_LOG_LINE_MAX + 1u + pick(&seed, 5000), 1u << 20};
+        for (size_t c = 0; c < sizeof caps / sizeof caps[0]; c++) {
+            same_events(a, na, b, read_fd(fileno(f), caps[c], b, MAX));
+        }
+        for (size_t i = 0; i < na; i++) {
+            records += a[i].rc == 1;
+            toolong += a[i].rc == -EMSGSIZE;
+        }
+        fclose(f);
+    }
+    assert_true(records > 3000);
+    assert_true(toolong > 100);
+    /* a read error: the same diagnostic (a directory: EISDIR at line 1) */
+    FILE *dir = fopen(".", "r");
+    assert_non_null(dir);
+    const size_t na = read_stream(dir, a, MAX);
+    assert_int_equal(a[0].rc, -EIO);
+    same_events(a, na, b, read_fd(fileno(dir), 1u << 16, b, MAX));
+    fclose(dir);
+    can_log_fd_reader rd;
+    can_log_record r;
+    can_log_fd_init(&rd, 0, (char *)a, 2u * CAN_LOG_LINE_MAX - 1u);
+    assert_int_equal(can_log_fd_read(&rd, &r, NULL), -EINVAL); /* a buffer too small */
+    can_log_fd_init(&rd, -1, (char *)a, 2u * CAN_LOG_LINE_MAX);
+    assert_int_equal(can_log_fd_read(&rd, &r, NULL), -EINVAL);
+    free(a);
+    free(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_value_word),
         cmocka_unit_test(test_parse_canonical),
+        cmocka_unit_test(test_fd_reader),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
