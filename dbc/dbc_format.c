@@ -198,6 +198,22 @@ size_t dbc_value_format(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t 
     return n < 0 ? 0 : ((size_t)n < size ? (size_t)n : size - 1u);
 }
 
+/* v / 10^d (d <= 15, |v| < 2^63) as dbc_value_format writes it, into buf (DBC_VALUE_WORD_MAX
+ * bytes): written backwards into a scratch whose tail is zeroed, then one copy of fixed size,
+ * without counting its digits first. At most 21 characters: 19 digits, the sign and the point. */
+static size_t word_text(long long v, int d, char *buf)
+{
+    char tmp[2u * DBC_VALUE_WORD_MAX];
+    char *const end = tmp + DBC_VALUE_WORD_MAX;
+    memset(end, 0, DBC_VALUE_WORD_MAX); /* the NUL, and what the copy reads after the text */
+    char *s = fixed_back(v < 0 ? 0u - (unsigned long long)v : (unsigned long long)v, d, end);
+    if (v < 0) {
+        *--s = '-';
+    }
+    memcpy(buf, s, DBC_VALUE_WORD_MAX);
+    return (size_t)(end - s);
+}
+
 size_t dbc_value_format_word(const dbc_value_fmt *f, const uint8_t *data, char *buf)
 {
     if (!f->word) {
@@ -205,7 +221,5 @@ size_t dbc_value_format_word(const dbc_value_fmt *f, const uint8_t *data, char *
     }
     const uint64_t raw = (dbc_word(data, f->big) >> f->shift) & f->mask;
     /* sign-extended without a branch (raw < 2^63); an unsigned signal's sign is 0 */
-    const long long v = ((long long)(raw ^ f->sign) - (long long)f->sign) * f->scale + f->bias;
-    return fixed_text(v < 0, v < 0 ? (unsigned long long)(-(v + 1)) + 1u : (unsigned long long)v, f->decimals, buf,
-                      DBC_VALUE_WORD_MAX);
+    return word_text(((long long)(raw ^ f->sign) - (long long)f->sign) * f->scale + f->bias, f->decimals, buf);
 }
