@@ -281,13 +281,78 @@ static int parse_frame(const char *s, size_t n, size_t *i, can_msg *m, can_log_d
     return rc;
 }
 
+/* The 8 characters at s as a word, the first in the low byte (compilers make it one load). */
+static inline uint64_t text_word(const char *s)
+{
+    const unsigned char *u = (const unsigned char *)s;
+    return (uint64_t)u[7] << 56 | (uint64_t)u[6] << 48 | (uint64_t)u[5] << 40 | (uint64_t)u[4] << 32 |
+        (uint64_t)u[3] << 24 | (uint64_t)u[2] << 16 | (uint64_t)u[1] << 8 | (uint64_t)u[0];
+}
+
+#define ONES UINT64_C(0x0101010101010101) /* a byte's constant in every byte of a word */
+
+/* Of the 8 characters at s, how many leading ones are decimal digits (0..8), and their number:
+ * all 8 at once (the pairs, the fours, the eight, each by one multiplication). */
+static inline unsigned leading_digits(const char *s, uint64_t *v)
+{
+    const uint64_t x = text_word(s), high = 0x80u * ONES, low7 = x & 0x7Fu * ONES;
+    /* for bytes below 0x80, b + (0x80 - k) has its top bit set exactly when b >= k (no carry) */
+    const uint64_t digit = (low7 + (0x80u - '0') * ONES) & ~(low7 + (0x80u - '9' - 1u) * ONES) & ~x & high;
+    const unsigned k = digit == high ? 8u : (unsigned)__builtin_ctzll(~digit & high) / 8u;
+    if (k == 0) {
+        *v = 0;
+        return 0;
+    }
+    /* the k digits (the low bytes: no borrow reaches them) to the top, zeros (leading) below */
+    uint64_t y = (x - 0x30u * ONES) << (8u * (8u - k));
+    y = (y & 0x0Fu * ONES) * (10u * 256u + 1u) >> 8;
+    y = (y & UINT64_C(0x00FF00FF00FF00FF)) * (100u * 65536u + 1u) >> 16;
+    *v = (y & UINT64_C(0x0000FFFF0000FFFF)) * (UINT64_C(10000) << 32 | 1u) >> 32;
+    return k;
+}
+
+/* 8 hex digits at s as 4 bytes to out (8 at once); false, nothing written, when one is not a hex
+ * digit of either case. */
+static inline bool eight_hex(const char *s, uint8_t *out)
+{
+    const uint64_t x = text_word(s), high = 0x80u * ONES;
+    const uint64_t l = x | 0x20u * ONES; /* 'A'..'F' as 'a'..'f' (the digits have the bit already) */
+    /* for bytes below 0x80, b + (0x80 - k) has its top bit set exactly when b >= k (no carry) */
+    const uint64_t digit = (x + (0x80u - '0') * ONES) & ~(x + (0x80u - '9' - 1u) * ONES);
+    const uint64_t alpha = (l + (0x80u - 'a') * ONES) & ~(l + (0x80u - 'f' - 1u) * ONES);
+    if ((x & high) != 0 || ((digit | alpha) & high) != high) {
+        return false;
+    }
+    const uint64_t v = (x & 0x0Fu * ONES) + ((x >> 6) & ONES) * 9u; /* letters have bit 6: + 9 */
+    const uint64_t lanes = UINT64_C(0x00FF00FF00FF00FF);
+    uint64_t w = (v & lanes) << 4 | (v >> 8 & lanes); /* a byte per 16-bit lane */
+    w = (w | w >> 8) & UINT64_C(0x0000FFFF0000FFFF);
+    w = (w | w >> 16) & UINT64_C(0xFFFFFFFF);
+    out[0] = (uint8_t)w;
+    out[1] = (uint8_t)(w >> 8);
+    out[2] = (uint8_t)(w >> 16);
+    out[3] = (uint8_t)(w >> 24);
+    return true;
+}
+
 /* The decimal digits from s[*p] up to the first non-digit (at most max of them) as a value; how
  * many were read. */
-static size_t digits_at(const char *s, size_t n, size_t *p, size_t max, uint64_t *value)
+static inline size_t digits_at(const char *s, size_t n, size_t *p, size_t max, uint64_t *value)
 {
     const size_t p0 = *p, end = n - p0 < max ? n : p0 + max;
     size_t i = p0; /* a local index: a store through p could alias s, every digit would reload */
-    uint64_t v = 0;
+    uint64_t v = 0, part;
+    static const uint64_t scale[9] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000};
+    while (end - i >= 8u) { /* 8 characters at a time while they are there; max <= 19: no overflow */
+        const unsigned k = leading_digits(s + i, &part);
+        v = v * scale[k] + part;
+        i += k;
+        if (k < 8u) {
+            *value = v;
+            *p = i;
+            return i - p0;
+        }
+    }
     for (; i < end; i++) {
         const unsigned d = (unsigned)(unsigned char)s[i] - '0';
         if (d > 9u) {
@@ -336,7 +401,10 @@ static bool canonical_frame(const char *s, size_t n, size_t p, can_msg *m)
     m->id = id;
     m->flags = nd == 8u ? CAN_MSG_EXT : 0u;
     size_t count = 0;
-    for (p++; p + 1u < n && count < 8u; p += 2) {
+    for (p++; count < 8u && n - p >= 8u && eight_hex(s + p, m->data + count); p += 8) {
+        count += 4;
+    }
+    for (; p + 1u < n && count < 8u; p += 2) {
         const int hi = hexval(s[p]), lo = hexval(s[p + 1u]);
         if ((hi | lo) < 0) {
             return false;

@@ -121,14 +121,15 @@ static size_t random_line(uint64_t *s, char *line, size_t size)
     static const char *const ifaces[] = {"vcan0", "can1", "x", "abcdefghijklmno", "abcdefghijklmnop"};
     char data[40] = "";
     const unsigned bytes = pick(s, 10);
+    const bool lower = pick(s, 4) == 0;
     for (unsigned i = 0; i < bytes; i++) {
-        snprintf(data + 2u * i, sizeof data - 2u * i, "%02X", (unsigned)pick(s, 256));
+        snprintf(data + 2u * i, sizeof data - 2u * i, lower ? "%02x" : "%02X", (unsigned)pick(s, 256));
     }
     int n = snprintf(line, size, "(%s) %s %s#%s", times[pick(s, sizeof times / sizeof times[0])],
                      ifaces[pick(s, sizeof ifaces / sizeof ifaces[0])], ids[pick(s, sizeof ids / sizeof ids[0])],
                      pick(s, 4) == 0 ? "R" : data);
     size_t len = (size_t)n;
-    static const char edits[] = " \t\r\n#.()Zz09aF";
+    static const char edits[] = " \t\r\n#.()Zz09aAfF/:@G`g\x7f\xb0\xc1\x10\x19";
     const unsigned kind = pick(s, 6);
     const size_t at = pick(s, (unsigned)len + 1u);
     if (kind == 0 && at < len) { /* one byte changed (a NUL among them) */
