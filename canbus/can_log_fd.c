@@ -78,8 +78,7 @@ int can_log_fd_read(can_log_fd_reader *r, can_log_record *rec, can_log_diag *dia
         return -EINVAL;
     }
     for (;;) {
-        errno = 0;
-        const int got = next_line(r);
+        const int got = next_line(r); /* -EIO: errno is read(2)'s */
         if (got == 0) {
             return 0;
         }
@@ -95,7 +94,8 @@ int can_log_fd_read(can_log_fd_reader *r, can_log_record *rec, can_log_diag *dia
             }
             return -EMSGSIZE;
         }
-        const int rc = can_log_parse(r->text, r->len, rec, diag);
+        /* the usual line at once, without can_log_parse's entry (diag is clear already) */
+        const int rc = can_log_parse_canonical(r->text, r->len, rec) == 1 ? 1 : can_log_parse(r->text, r->len, rec, diag);
         if (rc < 0 && diag != NULL) {
             diag->line = r->line;
         }

@@ -85,14 +85,6 @@ void cli_out_printf(cli_out *o, const char *fmt, ...)
     }
 }
 
-void cli_out_eol(cli_out *o)
-{
-    cli_out_char(o, '\n');
-    if (o->line) {
-        cli_out_flush(o);
-    }
-}
-
 void cli_out_comma_run(cli_out *o, size_t n)
 {
     while (n > 0) { /* pieces of the comma block between the buffer's */

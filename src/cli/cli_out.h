@@ -69,7 +69,13 @@ void cli_out_str(cli_out *o, const char *s);
 /** At most 511 bytes. */
 void cli_out_printf(cli_out *o, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 /** '\n', and a flush when line-buffered. */
-void cli_out_eol(cli_out *o);
+static inline void cli_out_eol(cli_out *o)
+{
+    cli_out_char(o, '\n');
+    if (o->line) {
+        cli_out_flush(o);
+    }
+}
 /** n >= CLI_OUT_COMMAS_MIN commas, not copied (cli_out_commas' long runs). */
 void cli_out_comma_run(cli_out *o, size_t n);
 

@@ -101,6 +101,7 @@ typedef struct {
     dbc_value_fmt *fmt; /* one per signal, in catalog order */
     size_t *base;       /* per message: catalog index of its first signal */
     size_t *name_len;   /* per message: strlen of its name (not measured per row) */
+    const dbc_message **std_id; /* per 11-bit ID: dbc_message_by_id's answer, asked once */
     col_entry *cols;    /* message i's chosen signals by column: cols[col_start[i] .. col_start[i+1]) */
     size_t *col_start;
     size_t n_cols;
@@ -109,6 +110,7 @@ typedef struct {
 } decoder;
 
 #define CELL 64
+#define STD_ID_MASK 0x7FFu
 
 /* Whether a chosen signal's value is read as one word of the frame (raw is not needed). */
 static bool by_word(const col_entry *c, const can_msg *m)
@@ -301,8 +303,10 @@ static bool decode_frame(decoder *d, const can_log_record *r, const char *t, siz
 {
     const can_msg *m = &r->msg;
     const dbc_message *dm = NULL;
-    if (!(m->flags & (CAN_MSG_ERR | CAN_MSG_RTR))) {
-        dm = dbc_message_by_id(d->db, m->id, (m->flags & CAN_MSG_EXT) != 0);
+    if (!(m->flags & (CAN_MSG_ERR | CAN_MSG_RTR | CAN_MSG_EXT))) {
+        dm = d->std_id[m->id & STD_ID_MASK]; /* the parser refuses an 11-bit ID above it */
+    } else if (!(m->flags & (CAN_MSG_ERR | CAN_MSG_RTR))) {
+        dm = dbc_message_by_id(d->db, m->id, true);
     }
     bool ok = true;
     if (dm != NULL && m->len != dm->dlc) {
@@ -650,13 +654,17 @@ static int decoder_init(decoder *d, const char *signals, const char *path)
         d->name_len[i] = strlen(db->messages[i].name);
         total += db->messages[i].n_signals;
     }
+    d->std_id = calloc(STD_ID_MASK + 1u, sizeof *d->std_id);
+    for (uint32_t id = 0; d->std_id != NULL && id <= STD_ID_MASK; id++) {
+        d->std_id[id] = dbc_message_by_id(db, id, false);
+    }
     d->e2e = calloc(db->n_messages + 1u, sizeof *d->e2e);
     d->fmt = calloc(total + 1u, sizeof *d->fmt);
     d->cols = calloc(total + 1u, sizeof *d->cols);
     d->col_start = calloc(db->n_messages + 1u, sizeof *d->col_start);
     d->col_sig = calloc(total + 1u, sizeof *d->col_sig);
     size_t *col_of = calloc(total + 1u, sizeof *col_of);
-    if (d->base == NULL || d->name_len == NULL || d->e2e == NULL || d->fmt == NULL || d->cols == NULL ||
+    if (d->base == NULL || d->name_len == NULL || d->std_id == NULL || d->e2e == NULL || d->fmt == NULL || d->cols == NULL ||
         d->col_start == NULL || d->col_sig == NULL || col_of == NULL) {
         free(col_of);
         fprintf(stderr, "drillhil decode: out of memory\n");
@@ -683,6 +691,7 @@ static void decoder_free(decoder *d)
 {
     free(d->base);
     free(d->name_len);
+    free(d->std_id);
     free(d->e2e);
     free(d->fmt);
     free(d->cols);
