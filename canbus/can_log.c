@@ -1,25 +1,12 @@
 /* can_log.c - candump -L lines <-> frames (see can_log.h). */
 #include "canbus/can_log.h"
+#include "canbus/can_log_impl.h"
 
 #include <errno.h>
 #include <stdint.h>
 #include <limits.h>
 #include <string.h>
 
-#define ERR_FLAG 0x20000000u /* CAN_ERR_FLAG as candump writes it into the ID */
-#define EFF_MASK 0x1FFFFFFFu
-
-/* A hex digit's value, -1 for any other byte: one load per digit (decode parses every data digit). */
-static const signed char HEX[256] = {
-    ['0'] = 1,  ['1'] = 2,  ['2'] = 3,  ['3'] = 4,  ['4'] = 5,  ['5'] = 6,  ['6'] = 7,  ['7'] = 8,
-    ['8'] = 9,  ['9'] = 10, ['A'] = 11, ['B'] = 12, ['C'] = 13, ['D'] = 14, ['E'] = 15, ['F'] = 16,
-    ['a'] = 11, ['b'] = 12, ['c'] = 13, ['d'] = 14, ['e'] = 15, ['f'] = 16,
-}; /* value + 1: the table's zeros are the non-digits */
-
-static int hexval(char c)
-{
-    return HEX[(unsigned char)c] - 1;
-}
 
 static bool is_blank(char c)
 {
@@ -37,20 +24,13 @@ double can_log_time_seconds(const can_log_time *t)
     return (double)t->sec + (double)t->frac * scale;
 }
 
-#define MAX_SEC ((uint64_t)(INT64_MAX / 1000000000))                        /* 9223372036 */
-#define MAX_FRAC_NS ((uint32_t)(INT64_MAX - (int64_t)MAX_SEC * 1000000000)) /* 854775807 */
-
-static uint32_t frac_ns(const can_log_time *t)
-{
-    return t->frac_digits == 9 ? t->frac : t->frac * 1000u;
-}
 
 int64_t can_log_time_ns(const can_log_time *t)
 {
-    if (t->sec > MAX_SEC || (t->sec == MAX_SEC && frac_ns(t) > MAX_FRAC_NS)) {
+    if (!can_log_time_in_range(t)) {
         return INT64_MAX;
     }
-    return (int64_t)t->sec * 1000000000 + (int64_t)frac_ns(t);
+    return (int64_t)t->sec * 1000000000 + (int64_t)can_log_frac_ns(t);
 }
 
 /* Record a malformed line: kind at 0-based pos. */
@@ -105,7 +85,7 @@ static int parse_time(const char *s, size_t n, size_t *i, can_log_time *t, can_l
     t->sec = sec;
     t->frac = frac;
     t->frac_digits = (uint8_t)nd;
-    if (sec > MAX_SEC || (sec == MAX_SEC && frac_ns(t) > MAX_FRAC_NS)) {
+    if (!can_log_time_in_range(t)) {
         return fail(diag, d0, CAN_LOG_DIAG_TIME_RANGE); /* the tools count time in int64 ns */
     }
     *i = p + 1u;
@@ -142,11 +122,11 @@ static int parse_id(const char *s, size_t n, size_t *i, can_msg *m, can_log_diag
     p = skip_blanks(s, n, p);
     size_t id0 = p;
     uint32_t id = 0;
-    while (p < n && hexval(s[p]) >= 0) {
+    while (p < n && can_log_hexval(s[p]) >= 0) {
         if (p - id0 >= 8u) {
             return fail(diag, id0, CAN_LOG_DIAG_ID);
         }
-        id = id * 16u + (uint32_t)hexval(s[p]);
+        id = id * 16u + (uint32_t)can_log_hexval(s[p]);
         p++;
     }
     size_t nd = p - id0;
@@ -158,13 +138,13 @@ static int parse_id(const char *s, size_t n, size_t *i, can_msg *m, can_log_diag
         if (id > 0x7FFu) {
             return fail(diag, id0, CAN_LOG_DIAG_ID);
         }
-    } else if (id & ERR_FLAG) {
-        if (id & ~(ERR_FLAG | EFF_MASK)) {
+    } else if (id & CAN_LOG_ERR_FLAG) {
+        if (id & ~(CAN_LOG_ERR_FLAG | CAN_LOG_EFF_MASK)) {
             return fail(diag, id0, CAN_LOG_DIAG_ID);
         }
         m->flags |= CAN_MSG_ERR;
-        id &= EFF_MASK;
-    } else if (id > EFF_MASK) {
+        id &= CAN_LOG_EFF_MASK;
+    } else if (id > CAN_LOG_EFF_MASK) {
         return fail(diag, id0, CAN_LOG_DIAG_ID);
     } else {
         m->flags |= CAN_MSG_EXT;
@@ -180,7 +160,7 @@ static int parse_data(const char *s, size_t n, size_t *i, can_msg *m, size_t max
     size_t p = *i;
     size_t count = 0;
     while (p + 1u < n && count < max) { /* the common case: pairs of hex digits, one load each */
-        const int hi = hexval(s[p]), lo = hexval(s[p + 1u]);
+        const int hi = can_log_hexval(s[p]), lo = can_log_hexval(s[p + 1u]);
         if ((hi | lo) < 0) {
             break; /* anything else: the careful loop below says what */
         }
@@ -192,17 +172,17 @@ static int parse_data(const char *s, size_t n, size_t *i, can_msg *m, size_t max
             p++;
             continue;
         }
-        int hi = hexval(s[p]);
+        int hi = can_log_hexval(s[p]);
         if (hi < 0) {
             return fail(diag, p, CAN_LOG_DIAG_HEX);
         }
-        if (p + 1u >= n || hexval(s[p + 1u]) < 0) {
+        if (p + 1u >= n || can_log_hexval(s[p + 1u]) < 0) {
             return fail(diag, p + 1u, CAN_LOG_DIAG_HEX);
         }
         if (count >= max) {
             return fail(diag, p, CAN_LOG_DIAG_LEN);
         }
-        m->data[count++] = (uint8_t)(hi * 16 + hexval(s[p + 1u]));
+        m->data[count++] = (uint8_t)(hi * 16 + can_log_hexval(s[p + 1u]));
         p += 2;
     }
     m->len = (uint8_t)count;
@@ -217,7 +197,7 @@ static int parse_fd(const char *s, size_t n, size_t *i, can_msg *m, can_log_diag
     if (m->flags & CAN_MSG_ERR) {
         return fail(diag, p - 1u, CAN_LOG_DIAG_SEP);
     }
-    int fl = p < n ? hexval(s[p]) : -EINVAL;
+    int fl = p < n ? can_log_hexval(s[p]) : -EINVAL;
     if (fl < 0) {
         return fail(diag, p, CAN_LOG_DIAG_HEX);
     }
@@ -281,164 +261,6 @@ static int parse_frame(const char *s, size_t n, size_t *i, can_msg *m, can_log_d
     return rc;
 }
 
-/* The 8 characters at s as a word, the first in the low byte (compilers make it one load). */
-static inline uint64_t text_word(const char *s)
-{
-    const unsigned char *u = (const unsigned char *)s;
-    return (uint64_t)u[7] << 56 | (uint64_t)u[6] << 48 | (uint64_t)u[5] << 40 | (uint64_t)u[4] << 32 |
-        (uint64_t)u[3] << 24 | (uint64_t)u[2] << 16 | (uint64_t)u[1] << 8 | (uint64_t)u[0];
-}
-
-#define ONES UINT64_C(0x0101010101010101) /* a byte's constant in every byte of a word */
-
-/* Of the 8 characters at s, how many leading ones are decimal digits (0..8), and their number:
- * all 8 at once (the pairs, the fours, the eight, each by one multiplication). */
-static inline unsigned leading_digits(const char *s, uint64_t *v)
-{
-    const uint64_t x = text_word(s), high = 0x80u * ONES, low7 = x & 0x7Fu * ONES;
-    /* for bytes below 0x80, b + (0x80 - k) has its top bit set exactly when b >= k (no carry) */
-    const uint64_t digit = (low7 + (0x80u - '0') * ONES) & ~(low7 + (0x80u - '9' - 1u) * ONES) & ~x & high;
-    const unsigned k = digit == high ? 8u : (unsigned)__builtin_ctzll(~digit & high) / 8u;
-    if (k == 0) {
-        *v = 0;
-        return 0;
-    }
-    /* the k digits (the low bytes: no borrow reaches them) to the top, zeros (leading) below */
-    uint64_t y = (x - 0x30u * ONES) << (8u * (8u - k));
-    y = (y & 0x0Fu * ONES) * (10u * 256u + 1u) >> 8;
-    y = (y & UINT64_C(0x00FF00FF00FF00FF)) * (100u * 65536u + 1u) >> 16;
-    *v = (y & UINT64_C(0x0000FFFF0000FFFF)) * (UINT64_C(10000) << 32 | 1u) >> 32;
-    return k;
-}
-
-/* 8 hex digits at s as 4 bytes to out (8 at once); false, nothing written, when one is not a hex
- * digit of either case. */
-static inline bool eight_hex(const char *s, uint8_t *out)
-{
-    const uint64_t x = text_word(s), high = 0x80u * ONES;
-    const uint64_t l = x | 0x20u * ONES; /* 'A'..'F' as 'a'..'f' (the digits have the bit already) */
-    /* for bytes below 0x80, b + (0x80 - k) has its top bit set exactly when b >= k (no carry) */
-    const uint64_t digit = (x + (0x80u - '0') * ONES) & ~(x + (0x80u - '9' - 1u) * ONES);
-    const uint64_t alpha = (l + (0x80u - 'a') * ONES) & ~(l + (0x80u - 'f' - 1u) * ONES);
-    if ((x & high) != 0 || ((digit | alpha) & high) != high) {
-        return false;
-    }
-    const uint64_t v = (x & 0x0Fu * ONES) + ((x >> 6) & ONES) * 9u; /* letters have bit 6: + 9 */
-    const uint64_t lanes = UINT64_C(0x00FF00FF00FF00FF);
-    uint64_t w = (v & lanes) << 4 | (v >> 8 & lanes); /* a byte per 16-bit lane */
-    w = (w | w >> 8) & UINT64_C(0x0000FFFF0000FFFF);
-    w = (w | w >> 16) & UINT64_C(0xFFFFFFFF);
-    out[0] = (uint8_t)w;
-    out[1] = (uint8_t)(w >> 8);
-    out[2] = (uint8_t)(w >> 16);
-    out[3] = (uint8_t)(w >> 24);
-    return true;
-}
-
-/* The decimal digits from s[*p] up to the first non-digit (at most max of them) as a value; how
- * many were read. */
-static inline size_t digits_at(const char *s, size_t n, size_t *p, size_t max, uint64_t *value)
-{
-    const size_t p0 = *p, end = n - p0 < max ? n : p0 + max;
-    size_t i = p0; /* a local index: a store through p could alias s, every digit would reload */
-    uint64_t v = 0, part;
-    static const uint64_t scale[9] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000};
-    while (end - i >= 8u) { /* 8 characters at a time while they are there; max <= 19: no overflow */
-        const unsigned k = leading_digits(s + i, &part);
-        v = v * scale[k] + part;
-        i += k;
-        if (k < 8u) {
-            *value = v;
-            *p = i;
-            return i - p0;
-        }
-    }
-    for (; i < end; i++) {
-        const unsigned d = (unsigned)(unsigned char)s[i] - '0';
-        if (d > 9u) {
-            break;
-        }
-        v = v * 10u + d;
-    }
-    *value = v;
-    *p = i;
-    return i - p0;
-}
-
-/* "SEC.FRAC) " after the canonical line's '(' (see can_log_parse_canonical) into t; false for
- * anything else, a time stamp beyond the range included. */
-static bool canonical_time(const char *s, size_t n, size_t *p, can_log_time *t)
-{
-    uint64_t sec, frac;
-    *p = 1;
-    const size_t sd = digits_at(s, n, p, 19, &sec);
-    if (sd == 0 || *p >= n || s[*p] != '.') {
-        return false;
-    }
-    (*p)++;
-    const size_t fd = digits_at(s, n, p, 9, &frac);
-    if ((fd != 6u && fd != 9u) || *p + 1u >= n || s[*p] != ')' || s[*p + 1u] != ' ') {
-        return false;
-    }
-    *p += 2;
-    *t = (can_log_time){.sec = sec, .frac = (uint32_t)frac, .frac_digits = (uint8_t)fd, .sec_digits = (uint8_t)sd};
-    return sec < MAX_SEC || (sec == MAX_SEC && frac_ns(t) <= MAX_FRAC_NS);
-}
-
-/* "ID#DATA" of the canonical line, to its end, into m; false for anything else. */
-static bool canonical_frame(const char *s, size_t n, size_t p, can_msg *m)
-{
-    const size_t id0 = p;
-    uint32_t id = 0;
-    for (; p < n && p - id0 < 8u && hexval(s[p]) >= 0; p++) {
-        id = id * 16u + (uint32_t)hexval(s[p]);
-    }
-    const size_t nd = p - id0;
-    if ((nd == 3u && id > 0x7FFu) || (nd == 8u && id > EFF_MASK) || (nd != 3u && nd != 8u) || p >= n ||
-        s[p] != '#') {
-        return false; /* error frames (8 digits with CAN_ERR_FLAG) are above EFF_MASK: the careful path */
-    }
-    m->id = id;
-    m->flags = nd == 8u ? CAN_MSG_EXT : 0u;
-    size_t count = 0;
-    for (p++; count < 8u && n - p >= 8u && eight_hex(s + p, m->data + count); p += 8) {
-        count += 4;
-    }
-    for (; p + 1u < n && count < 8u; p += 2) {
-        const int hi = hexval(s[p]), lo = hexval(s[p + 1u]);
-        if ((hi | lo) < 0) {
-            return false;
-        }
-        m->data[count++] = (uint8_t)(hi * 16 + lo);
-    }
-    m->len = (uint8_t)count;
-    return p == n;
-}
-
-int can_log_parse_canonical(const char *line, size_t len, can_log_record *rec)
-{
-    if (line == NULL || rec == NULL) {
-        return 0;
-    }
-    const size_t n = len > 0 && line[len - 1u] == '\n' ? len - 1u : len;
-    if (n == 0 || line[0] != '(') {
-        return 0; /* comments and blank lines among them: rec untouched, as can_log_parse leaves it */
-    }
-    memset(rec, 0, sizeof *rec);
-    size_t p, if0;
-    if (!canonical_time(line, n, &p, &rec->t)) {
-        return 0;
-    }
-    for (if0 = p; p < n && (unsigned char)line[p] > ' ';) { /* control bytes: the careful path */
-        p++;
-    }
-    if (p == if0 || p - if0 >= CAN_LOG_IFNAME_MAX || p >= n || line[p] != ' ') {
-        return 0;
-    }
-    memcpy(rec->iface, line + if0, p - if0);
-    return canonical_frame(line, n, p + 1u, &rec->msg) ? 1 : 0;
-}
-
 int can_log_parse(const char *line, size_t len, can_log_record *rec, can_log_diag *diag)
 {
     if (diag != NULL) {
@@ -495,10 +317,10 @@ int can_log_format_frame(const can_msg *m, char *buf, size_t size)
     uint32_t id = m->id;
     int digits;
     if (m->flags & CAN_MSG_ERR) {
-        id = (id & EFF_MASK) | ERR_FLAG;
+        id = (id & CAN_LOG_EFF_MASK) | CAN_LOG_ERR_FLAG;
         digits = 8;
     } else if (m->flags & CAN_MSG_EXT) {
-        id &= EFF_MASK;
+        id &= CAN_LOG_EFF_MASK;
         digits = 8;
     } else {
         id &= 0x7FFu;
