@@ -89,7 +89,7 @@ void cli_out_comma_run(cli_out *o, size_t n)
 {
     while (n > 0) { /* pieces of the comma block between the buffer's */
         const size_t k = n < CLI_OUT_COMMAS ? n : CLI_OUT_COMMAS;
-        if (o->n_iov + 2u > CLI_OUT_IOV) {
+        if (o->n_iov + 3u > CLI_OUT_IOV) { /* its two pieces, and the flush's last one */
             cli_out_flush(o);
         }
         close_piece(o);

@@ -28,7 +28,7 @@ typedef struct {
     int err;   /* errno of the first failed write, 0 while fine */
     size_t len;
     size_t piece; /* buf[piece .. len) is not yet in iov */
-    size_t n_iov;
+    size_t n_iov; /* < CLI_OUT_IOV between calls: room for the last piece a flush adds */
     struct iovec iov[CLI_OUT_IOV];
     char commas[CLI_OUT_COMMAS];
     char buf[CLI_OUT_CAP];
@@ -42,7 +42,7 @@ void cli_out_flush(cli_out *o);
 /** Room for n more bytes (n <= CLI_OUT_CAP) at the returned place; the caller adds to len. */
 static inline char *cli_out_reserve(cli_out *o, size_t n)
 {
-    if (CLI_OUT_CAP - o->len < n || o->n_iov + 2u > CLI_OUT_IOV) {
+    if (CLI_OUT_CAP - o->len < n) { /* the pieces are cli_out_comma_run's to count */
         cli_out_flush(o);
     }
     return o->buf + o->len;
