@@ -213,20 +213,21 @@ long dbc_signal_index(const dbc_db *db, const dbc_signal *sig);
  * step), -EINVAL on NULL. */
 int dbc_signal_decimals(const dbc_signal *sig);
 
-/** How dbc_value_format prints one signal (dbc_value_format_init fills it; caller-owned). */
+/** How dbc_value_format prints one signal (dbc_value_format_init fills it; caller-owned). 32
+ * bytes: a decoder holds one per signal, and a frame's few share cache lines. */
 typedef struct {
+    long long scale; /* factor * 10^decimals (1 when plain) */
+    long long bias;  /* offset * 10^decimals (0 when plain) */
     int decimals;    /* dbc_signal_decimals, or -1 for floats */
     bool fixed;      /* the value is (raw * scale + bias) / 10^decimals exactly */
-    long long scale; /* factor * 10^decimals */
-    long long bias;  /* offset * 10^decimals */
     bool plain;      /* factor 1, offset 0: the raw integer itself */
     bool in_range;   /* fixed, and raw * scale + bias cannot overflow for any raw of the signal */
     /* dbc_value_format_word: the signal read from a frame's first 8 bytes as one word */
-    bool word;     /* it applies: plain or in_range, at most 63 bits, within the first 8 bytes */
-    bool big;      /* Motorola: the word is big-endian */
-    uint8_t shift; /* the raw value's place in the word */
-    uint64_t mask; /* of its length */
-    uint64_t sign; /* the sign bit of a signed signal (0 for unsigned) */
+    bool word;      /* it applies: plain or in_range, at most 63 bits, within the first 8 bytes */
+    bool big;       /* Motorola: the word is big-endian */
+    bool is_signed; /* the raw value is sign-extended */
+    uint8_t shift;  /* the raw value's place in the word */
+    uint8_t length; /* its bits (1..63) */
 } dbc_value_fmt;
 
 /** The format of sig's values (-EINVAL on NULL). */

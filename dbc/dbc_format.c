@@ -53,9 +53,9 @@ int dbc_value_format_init(dbc_value_fmt *f, const dbc_signal *sig)
     f->word = (f->plain || f->in_range) && sig->length <= 63u && sig->layout_pos + sig->length <= 64u;
     if (f->word) {
         f->big = sig->order == DBC_MOTOROLA;
+        f->is_signed = sig->is_signed;
         f->shift = (uint8_t)(f->big ? 64u - sig->layout_pos - sig->length : sig->layout_pos);
-        f->mask = (UINT64_C(1) << sig->length) - 1u;
-        f->sign = sig->is_signed ? UINT64_C(1) << (sig->length - 1u) : 0u;
+        f->length = (uint8_t)sig->length;
     }
     return 0;
 }
@@ -219,7 +219,8 @@ size_t dbc_value_format_word(const dbc_value_fmt *f, const uint8_t *data, char *
     if (!f->word) {
         return 0;
     }
-    const uint64_t raw = (dbc_word(data, f->big) >> f->shift) & f->mask;
-    /* sign-extended without a branch (raw < 2^63); an unsigned signal's sign is 0 */
-    return word_text(((long long)(raw ^ f->sign) - (long long)f->sign) * f->scale + f->bias, f->decimals, buf);
+    const uint64_t raw = (dbc_word(data, f->big) >> f->shift) & ((UINT64_C(1) << f->length) - 1u);
+    /* sign-extended without a branch (raw < 2^63): an unsigned signal's sign bit is taken as 0 */
+    const uint64_t sign = (uint64_t)f->is_signed << (f->length - 1u);
+    return word_text(((long long)(raw ^ sign) - (long long)sign) * f->scale + f->bias, f->decimals, buf);
 }
