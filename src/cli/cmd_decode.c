@@ -344,27 +344,26 @@ static bool decode_frame(decoder *d, const can_log_record *r, const char *t, siz
     return ok;
 }
 
-/* The timestamp as written in the log: the text between the parentheses of the line just
- * parsed (digits kept, as can_log_time promises), else formatted from t. A line that starts
- * with '(' has it at once: the digits can_log_parse counted, the point between them. */
-static size_t time_text(const can_log_fd_reader *rd, const can_log_time *t, char *buf, size_t size)
+/* The timestamp as written in the log, *len bytes (not NUL-terminated): the text between the
+ * parentheses of the line just parsed (digits kept, as can_log_time promises), in the line
+ * itself (no copy), else formatted from t into buf. A line that starts with '(' has it at once:
+ * the digits can_log_parse counted, the point between them. */
+static const char *time_text(const can_log_fd_reader *rd, const can_log_time *t, char *buf, size_t size, size_t *len)
 {
     const size_t digits = (size_t)t->sec_digits + 1u + t->frac_digits;
-    if (rd->len > digits + 1u && rd->text[0] == '(' && digits < size) {
-        memcpy(buf, rd->text + 1, digits);
-        buf[digits] = '\0';
-        return digits;
+    if (rd->len > digits + 1u && rd->text[0] == '(') {
+        *len = digits;
+        return rd->text + 1;
     }
     const char *open = memchr(rd->text, '(', rd->len);
     const char *close = open != NULL ? memchr(open, ')', rd->len - (size_t)(open - rd->text)) : NULL;
-    if (close != NULL && (size_t)(close - open) <= size) {
-        size_t n = (size_t)(close - open) - 1u;
-        memcpy(buf, open + 1, n);
-        buf[n] = '\0';
-        return n;
+    if (close != NULL) {
+        *len = (size_t)(close - open) - 1u;
+        return open + 1;
     }
     int n = snprintf(buf, size, "%0*" PRIu64 ".%0*" PRIu32, (int)t->sec_digits, t->sec, (int)t->frac_digits, t->frac);
-    return n > 0 ? (size_t)n : 0u;
+    *len = n > 0 ? (size_t)n : 0u;
+    return buf;
 }
 
 static int by_name(const void *a, const void *b)
@@ -432,8 +431,9 @@ static int run(decoder *d, FILE *in, const char *name)
             bad++;
             continue;
         }
-        char t[48];
-        const size_t tlen = time_text(&rd, &r.t, t, sizeof t);
+        char buf[48];
+        size_t tlen;
+        const char *t = time_text(&rd, &r.t, buf, sizeof buf, &tlen);
         const char *why = NULL;
         if (!decode_frame(d, &r, t, tlen, &why)) {
             const dbc_message *dm = dbc_message_by_id(d->db, r.msg.id, (r.msg.flags & CAN_MSG_EXT) != 0);
