@@ -78,12 +78,13 @@ static void usage(FILE *out)
 
 typedef enum { FMT_TEXT, FMT_CSV, FMT_LONG } out_format;
 
-/* One chosen signal of a message: its output column, the signal and its format. */
+/* One chosen signal of a message: its format (a copy: a frame's cells in few cache lines, 48
+ * bytes each), the signal and its output column. */
 typedef struct {
-    size_t col;
+    dbc_value_fmt fmt;
     const dbc_signal *sig;
-    const dbc_value_fmt *fmt;
-    bool word; /* always carried by a frame of 8 bytes or more, its value by dbc_value_format_word */
+    uint32_t col; /* < n_cols, at most the catalog's signals */
+    bool word;    /* always carried by a frame of 8 bytes or more, its value by dbc_value_format_word */
 } col_entry;
 
 /* What a column shows: a signal and the index of its message. */
@@ -123,7 +124,7 @@ static bool by_word(const col_entry *c, const can_msg *m)
 static void out_value(cli_out *o, const col_entry *c, const can_msg *m, uint64_t raw)
 {
     char *at = cli_out_reserve(o, CELL);
-    o->len += by_word(c, m) ? dbc_value_format_word(c->fmt, m->data, at) : dbc_value_format(c->fmt, c->sig, raw, at, CELL);
+    o->len += by_word(c, m) ? dbc_value_format_word(&c->fmt, m->data, at) : dbc_value_format(&c->fmt, c->sig, raw, at, CELL);
 }
 
 static void out_frame_text(cli_out *o, const can_msg *m)
@@ -210,7 +211,7 @@ static void csv_row(decoder *d, const can_msg *m, const dbc_message *dm, const c
         if (word && c->word) { /* the usual cell, spelled out: carried, one load */
             cli_out_commas(o, c->col - next + 1u);
             char *at = cli_out_reserve(o, DBC_VALUE_WORD_MAX);
-            o->len += dbc_value_format_word(c->fmt, m->data, at);
+            o->len += dbc_value_format_word(&c->fmt, m->data, at);
         } else if (carried(dm, c, m, &raw)) {
             cli_out_commas(o, c->col - next + 1u);
             out_value(o, c, m, raw);
@@ -635,7 +636,7 @@ static void index_columns(decoder *d, const size_t *col_of)
             const dbc_signal *s = &d->db->messages[i].signals[k];
             const dbc_value_fmt *f = &d->fmt[d->base[i] + k];
             const bool word = f->word && s->mux != DBC_MUX_MULTIPLEXED && (d->format != FMT_TEXT || s->n_values == 0);
-            d->cols[at] = (col_entry){col, s, f, word};
+            d->cols[at] = (col_entry){*f, s, (uint32_t)col, word};
         }
     }
     d->col_start[d->db->n_messages] = n;
