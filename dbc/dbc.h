@@ -247,8 +247,8 @@ size_t dbc_value_format(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t 
 /**
  * The same text as dbc_value_format for a signal whose f->word is set, read from the frame's
  * first 8 bytes (data holds at least 8): one load, no bounds to check, no branch on the
- * signal's kind. Writes DBC_VALUE_WORD_MAX bytes to buf (the text, NUL-terminated, then
- * zeros); returns the text's length (at most 21). For a decoder's inner loop; 0 and
+ * signal's kind. buf holds DBC_VALUE_WORD_MAX bytes; the text is NUL-terminated, its length
+ * returned (at most 21). For a decoder's inner loop; 0 and
  * nothing written when f->word is false.
  */
 size_t dbc_value_format_word(const dbc_value_fmt *f, const uint8_t *data, char *buf);

@@ -78,11 +78,30 @@ static const char PAIRS[201] = "000102030405060708091011121314151617181920212223
 /* How many decimal digits v has (1 for 0). */
 static size_t digit_count(unsigned long long v)
 {
-    size_t n = 1;
-    for (; v >= 10000u; v /= 10000u) {
-        n += 4;
-    }
-    return n + (v >= 10u) + (v >= 100u) + (v >= 1000u);
+    static const unsigned long long pow10[20] = {1u,
+                                                 10u,
+                                                 100u,
+                                                 1000u,
+                                                 10000u,
+                                                 100000u,
+                                                 1000000u,
+                                                 10000000u,
+                                                 100000000u,
+                                                 1000000000u,
+                                                 10000000000u,
+                                                 100000000000u,
+                                                 1000000000000u,
+                                                 10000000000000u,
+                                                 100000000000000u,
+                                                 1000000000000000u,
+                                                 10000000000000000u,
+                                                 100000000000000000u,
+                                                 1000000000000000000u,
+                                                 10000000000000000000u};
+    /* without a branch (a value's digits are as random as its bits): log10 from the bit length,
+     * one comparison to correct it; v | 1 has v's digits (no power of ten is odd) and 0 has 1 */
+    const unsigned guess = (unsigned)(64 - __builtin_clzll(v | 1u)) * 1233u >> 12;
+    return guess + 1u - (size_t)((v | 1u) < pow10[guess]);
 }
 
 /* v / 10^d with exactly d decimals, written backwards from end: returns the start. The point
@@ -124,10 +143,8 @@ static size_t fixed_text(bool neg, unsigned long long mag, int d, char *buf, siz
     const size_t digits = digit_count(mag) > (size_t)d + 1u ? digit_count(mag) : (size_t)d + 1u;
     const size_t n = (size_t)neg + digits + (d > 0);
     if (n < size) {
+        buf[0] = '-'; /* the first digit's place when !neg: fixed_back writes over it */
         (void)fixed_back(mag, d, buf + n);
-        if (neg) {
-            buf[0] = '-';
-        }
         buf[n] = '\0';
         return n;
     }
@@ -198,22 +215,6 @@ size_t dbc_value_format(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t 
     return n < 0 ? 0 : ((size_t)n < size ? (size_t)n : size - 1u);
 }
 
-/* v / 10^d (d <= 15, |v| < 2^63) as dbc_value_format writes it, into buf (DBC_VALUE_WORD_MAX
- * bytes): written backwards into a scratch whose tail is zeroed, then one copy of fixed size,
- * without counting its digits first. At most 21 characters: 19 digits, the sign and the point. */
-static size_t word_text(long long v, int d, char *buf)
-{
-    char tmp[2u * DBC_VALUE_WORD_MAX];
-    char *const end = tmp + DBC_VALUE_WORD_MAX;
-    memset(end, 0, DBC_VALUE_WORD_MAX); /* the NUL, and what the copy reads after the text */
-    char *s = fixed_back(v < 0 ? 0u - (unsigned long long)v : (unsigned long long)v, d, end);
-    if (v < 0) {
-        *--s = '-';
-    }
-    memcpy(buf, s, DBC_VALUE_WORD_MAX);
-    return (size_t)(end - s);
-}
-
 size_t dbc_value_format_word(const dbc_value_fmt *f, const uint8_t *data, char *buf)
 {
     if (!f->word) {
@@ -222,5 +223,8 @@ size_t dbc_value_format_word(const dbc_value_fmt *f, const uint8_t *data, char *
     const uint64_t raw = (dbc_word(data, f->big) >> f->shift) & ((UINT64_C(1) << f->length) - 1u);
     /* sign-extended without a branch (raw < 2^63): an unsigned signal's sign bit is taken as 0 */
     const uint64_t sign = (uint64_t)f->is_signed << (f->length - 1u);
-    return word_text(((long long)(raw ^ sign) - (long long)sign) * f->scale + f->bias, f->decimals, buf);
+    const long long v = ((long long)(raw ^ sign) - (long long)sign) * f->scale + f->bias;
+    /* the digits straight into buf (a copy of bytes just stored would stall on their forwarding) */
+    return fixed_text(v < 0, v < 0 ? 0u - (unsigned long long)v : (unsigned long long)v, f->decimals, buf,
+                      DBC_VALUE_WORD_MAX);
 }
