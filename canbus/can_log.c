@@ -7,7 +7,6 @@
 #include <limits.h>
 #include <string.h>
 
-
 static bool is_blank(char c)
 {
     return c == ' ' || c == '\t';
@@ -23,7 +22,6 @@ double can_log_time_seconds(const can_log_time *t)
     double scale = t->frac_digits == 9 ? 1e-9 : 1e-6;
     return (double)t->sec + (double)t->frac * scale;
 }
-
 
 int64_t can_log_time_ns(const can_log_time *t)
 {

@@ -95,7 +95,8 @@ int can_log_fd_read(can_log_fd_reader *r, can_log_record *rec, can_log_diag *dia
             return -EMSGSIZE;
         }
         /* the usual line at once, without can_log_parse's entry (diag is clear already) */
-        const int rc = can_log_parse_canonical(r->text, r->len, rec) == 1 ? 1 : can_log_parse(r->text, r->len, rec, diag);
+        const int rc = can_log_parse_canonical(r->text, r->len, rec) == 1 ? 1
+                                                                          : can_log_parse(r->text, r->len, rec, diag);
         if (rc < 0 && diag != NULL) {
             diag->line = r->line;
         }

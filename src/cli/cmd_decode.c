@@ -6,10 +6,12 @@
  * file:line:col: message, shown raw on stdout when it held a frame, and counted;
  * the exit status is 2 when any line was bad.
  *
- * Speed (docs/performance.md): the message of a frame is found in constant time
- * (dbc_message_by_id), values are formatted without snprintf (dbc_value_format), a row only
- * touches the columns of its own message, and output goes through a block buffer of its own
- * (line by line only on a terminal or with --line-buffered, for live pipes).
+ * Speed (docs/performance.md): the trace is read in blocks (can_log_fd_read), the message of a
+ * frame is found in constant time (an 11-bit ID's from a table), values are formatted without
+ * snprintf (dbc_value_format; a classic frame's usual signal read as one word of its 8 bytes,
+ * dbc_value_format_word), a row only touches the columns of its own message, and output goes
+ * through a block buffer of its own (line by line only on a terminal or with --line-buffered,
+ * for live pipes).
  */
 #include <errno.h>
 #include <getopt.h>
@@ -102,12 +104,13 @@ typedef struct {
     dbc_value_fmt *fmt; /* one per signal, in catalog order */
     size_t *base;       /* per message: catalog index of its first signal */
     size_t *name_len;   /* per message: strlen of its name (not measured per row) */
-    const dbc_message **std_id; /* per 11-bit ID: dbc_message_by_id's answer, asked once */
     col_entry *cols;    /* message i's chosen signals by column: cols[col_start[i] .. col_start[i+1]) */
     size_t *col_start;
     size_t n_cols;
     col_ref *col_sig; /* per column */
     cli_out *out;
+
+    const dbc_message **std_id; /* per 11-bit ID: dbc_message_by_id's answer, asked once */
 } decoder;
 
 #define CELL 64
@@ -124,7 +127,8 @@ static bool by_word(const col_entry *c, const can_msg *m)
 static void out_value(cli_out *o, const col_entry *c, const can_msg *m, uint64_t raw)
 {
     char *at = cli_out_reserve(o, CELL);
-    o->len += by_word(c, m) ? dbc_value_format_word(&c->fmt, m->data, at) : dbc_value_format(&c->fmt, c->sig, raw, at, CELL);
+    o->len += by_word(c, m) ? dbc_value_format_word(&c->fmt, m->data, at)
+                            : dbc_value_format(&c->fmt, c->sig, raw, at, CELL);
 }
 
 static void out_frame_text(cli_out *o, const can_msg *m)
@@ -665,8 +669,8 @@ static int decoder_init(decoder *d, const char *signals, const char *path)
     d->col_start = calloc(db->n_messages + 1u, sizeof *d->col_start);
     d->col_sig = calloc(total + 1u, sizeof *d->col_sig);
     size_t *col_of = calloc(total + 1u, sizeof *col_of);
-    if (d->base == NULL || d->name_len == NULL || d->std_id == NULL || d->e2e == NULL || d->fmt == NULL || d->cols == NULL ||
-        d->col_start == NULL || d->col_sig == NULL || col_of == NULL) {
+    if (d->base == NULL || d->name_len == NULL || d->std_id == NULL || d->e2e == NULL || d->fmt == NULL ||
+        d->cols == NULL || d->col_start == NULL || d->col_sig == NULL || col_of == NULL) {
         free(col_of);
         fprintf(stderr, "drillhil decode: out of memory\n");
         return 1;
