@@ -74,7 +74,7 @@ int can_log_fd_read(can_log_fd_reader *r, can_log_record *rec, can_log_diag *dia
     if (diag != NULL) {
         memset(diag, 0, sizeof *diag);
     }
-    if (r == NULL || r->buf == NULL || r->fd < 0 || r->cap < 2u * CAN_LOG_LINE_MAX || rec == NULL) {
+    if (r == NULL || r->buf == NULL || r->fd < 0 || r->cap < (size_t)2 * CAN_LOG_LINE_MAX || rec == NULL) {
         return -EINVAL;
     }
     for (;;) {

@@ -110,7 +110,7 @@ typedef struct {
     col_ref *col_sig; /* per column */
     cli_out *out;
 
-    const dbc_message **std_id; /* per 11-bit ID: dbc_message_by_id's answer, asked once */
+    uint32_t *std_id; /* per 11-bit ID: dbc_message_by_id's answer (index + 1, 0: none), asked once */
 } decoder;
 
 #define CELL 64
@@ -309,7 +309,8 @@ static bool decode_frame(decoder *d, const can_log_record *r, const char *t, siz
     const can_msg *m = &r->msg;
     const dbc_message *dm = NULL;
     if (!(m->flags & (CAN_MSG_ERR | CAN_MSG_RTR | CAN_MSG_EXT))) {
-        dm = d->std_id[m->id & STD_ID_MASK]; /* the parser refuses an 11-bit ID above it */
+        const uint32_t at = d->std_id[m->id & STD_ID_MASK]; /* the parser refuses an 11-bit ID above it */
+        dm = at != 0 ? &d->db->messages[at - 1u] : NULL;
     } else if (!(m->flags & (CAN_MSG_ERR | CAN_MSG_RTR))) {
         dm = dbc_message_by_id(d->db, m->id, true);
     }
@@ -661,7 +662,8 @@ static int decoder_init(decoder *d, const char *signals, const char *path)
     }
     d->std_id = calloc(STD_ID_MASK + 1u, sizeof *d->std_id);
     for (uint32_t id = 0; d->std_id != NULL && id <= STD_ID_MASK; id++) {
-        d->std_id[id] = dbc_message_by_id(db, id, false);
+        const dbc_message *m = dbc_message_by_id(db, id, false);
+        d->std_id[id] = m != NULL ? (uint32_t)(m - db->messages) + 1u : 0u;
     }
     d->e2e = calloc(db->n_messages + 1u, sizeof *d->e2e);
     d->fmt = calloc(total + 1u, sizeof *d->fmt);

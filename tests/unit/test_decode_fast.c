@@ -123,7 +123,7 @@ static size_t random_line(uint64_t *s, char *line, size_t size)
     const unsigned bytes = pick(s, 10);
     const bool lower = pick(s, 4) == 0;
     for (unsigned i = 0; i < bytes; i++) {
-        snprintf(data + 2u * i, sizeof data - 2u * i, lower ? "%02x" : "%02X", (unsigned)pick(s, 256));
+        snprintf(data + (size_t)2 * i, sizeof data - (size_t)2 * i, lower ? "%02x" : "%02X", (unsigned)pick(s, 256));
     }
     int n = snprintf(line, size, "(%s) %s %s#%s", times[pick(s, sizeof times / sizeof times[0])],
                      ifaces[pick(s, sizeof ifaces / sizeof ifaces[0])], ids[pick(s, sizeof ids / sizeof ids[0])],
@@ -133,7 +133,10 @@ static size_t random_line(uint64_t *s, char *line, size_t size)
     const unsigned kind = pick(s, 6);
     const size_t at = pick(s, (unsigned)len + 1u);
     if (kind == 0 && at < len) { /* one byte changed (a NUL among them) */
-        line[at] = pick(s, 8) == 0 ? '\0' : edits[pick(s, sizeof edits - 1u)];
+        line[at] = edits[pick(s, sizeof edits - 1u)];
+        if (pick(s, 8) == 0) {
+            line[at] = '\0';
+        }
     } else if (kind == 1 && at < len) { /* one dropped */
         memmove(line + at, line + at + 1u, len - at);
         len--;
@@ -145,6 +148,15 @@ static size_t random_line(uint64_t *s, char *line, size_t size)
         line[len++] = '\n';
     }
     return len;
+}
+
+/* Whether two records hold the same time stamp, interface and frame (every data byte). */
+static bool same_record(const can_log_record *r, const can_log_record *b)
+{
+    return r->t.sec == b->t.sec && r->t.frac == b->t.frac && r->t.frac_digits == b->t.frac_digits &&
+        r->t.sec_digits == b->t.sec_digits && memcmp(r->iface, b->iface, sizeof b->iface) == 0 &&
+        r->msg.id == b->msg.id && r->msg.len == b->msg.len && r->msg.flags == b->msg.flags &&
+        memcmp(r->msg.data, b->msg.data, sizeof b->msg.data) == 0;
 }
 
 /* can_log_parse_canonical takes a line only as can_log_parse's careful path reads it. The line
@@ -178,11 +190,7 @@ static void test_parse_canonical(void **state)
         }
         const can_log_record *got[] = {&a, &c};
         for (unsigned k = 0; k < (canonical == 1 ? 2u : ra == 1 ? 1u : 0u); k++) {
-            const can_log_record *r = got[k];
-            if (r->t.sec != b.t.sec || r->t.frac != b.t.frac || r->t.frac_digits != b.t.frac_digits ||
-                r->t.sec_digits != b.t.sec_digits || memcmp(r->iface, b.iface, sizeof b.iface) != 0 ||
-                r->msg.id != b.msg.id || r->msg.len != b.msg.len || r->msg.flags != b.msg.flags ||
-                memcmp(r->msg.data, b.msg.data, sizeof b.msg.data) != 0) {
+            if (!same_record(got[k], &b)) {
                 fail_msg("'%.*s': the %s path's record differs from the careful path's", (int)len, line,
                          k == 1 ? "canonical" : "default");
             }
@@ -252,7 +260,7 @@ static void same_events(const event *a, size_t na, const event *b, size_t nb)
                      a[i].rc, a[i].line, (int)x->kind, x->line, x->col, b[i].rc, b[i].line, (int)y->kind, y->line,
                      y->col);
         }
-        if (a[i].rc == 1 && memcmp(&a[i].rec, &b[i].rec, sizeof a[i].rec) != 0) {
+        if (a[i].rc == 1 && !same_record(&a[i].rec, &b[i].rec)) {
             fail_msg("answer %zu (line %lu): the records differ", i, a[i].line);
         }
     }
@@ -303,7 +311,7 @@ static void test_fd_reader(void **state)
         assert_non_null(f);
         random_trace(&seed, f);
         const size_t na = read_stream(f, a, MAX);
-        const size_t caps[] = {2u * CAN_LOG_LINE_MAX, 2u * CAN_LOG_LINE_MAX + 1u + pick(&seed, 5000), 1u << 20};
+        const size_t caps[] = {(size_t)2 * CAN_LOG_LINE_MAX, (size_t)2 * CAN_LOG_LINE_MAX + 1u + pick(&seed, 5000), 1u << 20};
         for (size_t c = 0; c < sizeof caps / sizeof caps[0]; c++) {
             same_events(a, na, b, read_fd(fileno(f), caps[c], b, MAX));
         }
@@ -324,9 +332,9 @@ static void test_fd_reader(void **state)
     fclose(dir);
     can_log_fd_reader rd;
     can_log_record r;
-    can_log_fd_init(&rd, 0, (char *)a, 2u * CAN_LOG_LINE_MAX - 1u);
+    can_log_fd_init(&rd, 0, (char *)a, (size_t)2 * CAN_LOG_LINE_MAX - 1u);
     assert_int_equal(can_log_fd_read(&rd, &r, NULL), -EINVAL); /* a buffer too small */
-    can_log_fd_init(&rd, -1, (char *)a, 2u * CAN_LOG_LINE_MAX);
+    can_log_fd_init(&rd, -1, (char *)a, (size_t)2 * CAN_LOG_LINE_MAX);
     assert_int_equal(can_log_fd_read(&rd, &r, NULL), -EINVAL);
     free(a);
     free(b);
