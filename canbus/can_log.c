@@ -1,25 +1,11 @@
 /* can_log.c - candump -L lines <-> frames (see can_log.h). */
 #include "canbus/can_log.h"
+#include "canbus/can_log_impl.h"
 
 #include <errno.h>
 #include <stdint.h>
 #include <limits.h>
 #include <string.h>
-
-#define ERR_FLAG 0x20000000u /* CAN_ERR_FLAG as candump writes it into the ID */
-#define EFF_MASK 0x1FFFFFFFu
-
-/* A hex digit's value, -1 for any other byte: one load per digit (decode parses every data digit). */
-static const signed char HEX[256] = {
-    ['0'] = 1,  ['1'] = 2,  ['2'] = 3,  ['3'] = 4,  ['4'] = 5,  ['5'] = 6,  ['6'] = 7,  ['7'] = 8,
-    ['8'] = 9,  ['9'] = 10, ['A'] = 11, ['B'] = 12, ['C'] = 13, ['D'] = 14, ['E'] = 15, ['F'] = 16,
-    ['a'] = 11, ['b'] = 12, ['c'] = 13, ['d'] = 14, ['e'] = 15, ['f'] = 16,
-}; /* value + 1: the table's zeros are the non-digits */
-
-static int hexval(char c)
-{
-    return HEX[(unsigned char)c] - 1;
-}
 
 static bool is_blank(char c)
 {
@@ -37,20 +23,12 @@ double can_log_time_seconds(const can_log_time *t)
     return (double)t->sec + (double)t->frac * scale;
 }
 
-#define MAX_SEC ((uint64_t)(INT64_MAX / 1000000000))                        /* 9223372036 */
-#define MAX_FRAC_NS ((uint32_t)(INT64_MAX - (int64_t)MAX_SEC * 1000000000)) /* 854775807 */
-
-static uint32_t frac_ns(const can_log_time *t)
-{
-    return t->frac_digits == 9 ? t->frac : t->frac * 1000u;
-}
-
 int64_t can_log_time_ns(const can_log_time *t)
 {
-    if (t->sec > MAX_SEC || (t->sec == MAX_SEC && frac_ns(t) > MAX_FRAC_NS)) {
+    if (!can_log_time_in_range(t)) {
         return INT64_MAX;
     }
-    return (int64_t)t->sec * 1000000000 + (int64_t)frac_ns(t);
+    return (int64_t)t->sec * 1000000000 + (int64_t)can_log_frac_ns(t);
 }
 
 /* Record a malformed line: kind at 0-based pos. */
@@ -105,7 +83,7 @@ static int parse_time(const char *s, size_t n, size_t *i, can_log_time *t, can_l
     t->sec = sec;
     t->frac = frac;
     t->frac_digits = (uint8_t)nd;
-    if (sec > MAX_SEC || (sec == MAX_SEC && frac_ns(t) > MAX_FRAC_NS)) {
+    if (!can_log_time_in_range(t)) {
         return fail(diag, d0, CAN_LOG_DIAG_TIME_RANGE); /* the tools count time in int64 ns */
     }
     *i = p + 1u;
@@ -142,11 +120,11 @@ static int parse_id(const char *s, size_t n, size_t *i, can_msg *m, can_log_diag
     p = skip_blanks(s, n, p);
     size_t id0 = p;
     uint32_t id = 0;
-    while (p < n && hexval(s[p]) >= 0) {
+    while (p < n && can_log_hexval(s[p]) >= 0) {
         if (p - id0 >= 8u) {
             return fail(diag, id0, CAN_LOG_DIAG_ID);
         }
-        id = id * 16u + (uint32_t)hexval(s[p]);
+        id = id * 16u + (uint32_t)can_log_hexval(s[p]);
         p++;
     }
     size_t nd = p - id0;
@@ -158,13 +136,13 @@ static int parse_id(const char *s, size_t n, size_t *i, can_msg *m, can_log_diag
         if (id > 0x7FFu) {
             return fail(diag, id0, CAN_LOG_DIAG_ID);
         }
-    } else if (id & ERR_FLAG) {
-        if (id & ~(ERR_FLAG | EFF_MASK)) {
+    } else if (id & CAN_LOG_ERR_FLAG) {
+        if (id & ~(CAN_LOG_ERR_FLAG | CAN_LOG_EFF_MASK)) {
             return fail(diag, id0, CAN_LOG_DIAG_ID);
         }
         m->flags |= CAN_MSG_ERR;
-        id &= EFF_MASK;
-    } else if (id > EFF_MASK) {
+        id &= CAN_LOG_EFF_MASK;
+    } else if (id > CAN_LOG_EFF_MASK) {
         return fail(diag, id0, CAN_LOG_DIAG_ID);
     } else {
         m->flags |= CAN_MSG_EXT;
@@ -180,7 +158,7 @@ static int parse_data(const char *s, size_t n, size_t *i, can_msg *m, size_t max
     size_t p = *i;
     size_t count = 0;
     while (p + 1u < n && count < max) { /* the common case: pairs of hex digits, one load each */
-        const int hi = hexval(s[p]), lo = hexval(s[p + 1u]);
+        const int hi = can_log_hexval(s[p]), lo = can_log_hexval(s[p + 1u]);
         if ((hi | lo) < 0) {
             break; /* anything else: the careful loop below says what */
         }
@@ -192,17 +170,17 @@ static int parse_data(const char *s, size_t n, size_t *i, can_msg *m, size_t max
             p++;
             continue;
         }
-        int hi = hexval(s[p]);
+        int hi = can_log_hexval(s[p]);
         if (hi < 0) {
             return fail(diag, p, CAN_LOG_DIAG_HEX);
         }
-        if (p + 1u >= n || hexval(s[p + 1u]) < 0) {
+        if (p + 1u >= n || can_log_hexval(s[p + 1u]) < 0) {
             return fail(diag, p + 1u, CAN_LOG_DIAG_HEX);
         }
         if (count >= max) {
             return fail(diag, p, CAN_LOG_DIAG_LEN);
         }
-        m->data[count++] = (uint8_t)(hi * 16 + hexval(s[p + 1u]));
+        m->data[count++] = (uint8_t)(hi * 16 + can_log_hexval(s[p + 1u]));
         p += 2;
     }
     m->len = (uint8_t)count;
@@ -217,7 +195,7 @@ static int parse_fd(const char *s, size_t n, size_t *i, can_msg *m, can_log_diag
     if (m->flags & CAN_MSG_ERR) {
         return fail(diag, p - 1u, CAN_LOG_DIAG_SEP);
     }
-    int fl = p < n ? hexval(s[p]) : -EINVAL;
+    int fl = p < n ? can_log_hexval(s[p]) : -EINVAL;
     if (fl < 0) {
         return fail(diag, p, CAN_LOG_DIAG_HEX);
     }
@@ -289,6 +267,9 @@ int can_log_parse(const char *line, size_t len, can_log_record *rec, can_log_dia
     if (line == NULL || rec == NULL) {
         return -EINVAL;
     }
+    if (can_log_parse_canonical(line, len, rec) == 1) {
+        return 1;
+    }
     const char *s = line;
     size_t n = len;
     const char *nul = memchr(s, '\0', n);
@@ -334,10 +315,10 @@ int can_log_format_frame(const can_msg *m, char *buf, size_t size)
     uint32_t id = m->id;
     int digits;
     if (m->flags & CAN_MSG_ERR) {
-        id = (id & EFF_MASK) | ERR_FLAG;
+        id = (id & CAN_LOG_EFF_MASK) | CAN_LOG_ERR_FLAG;
         digits = 8;
     } else if (m->flags & CAN_MSG_EXT) {
-        id &= EFF_MASK;
+        id &= CAN_LOG_EFF_MASK;
         digits = 8;
     } else {
         id &= 0x7FFu;

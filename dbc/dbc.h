@@ -213,14 +213,21 @@ long dbc_signal_index(const dbc_db *db, const dbc_signal *sig);
  * step), -EINVAL on NULL. */
 int dbc_signal_decimals(const dbc_signal *sig);
 
-/** How dbc_value_format prints one signal (dbc_value_format_init fills it; caller-owned). */
+/** How dbc_value_format prints one signal (dbc_value_format_init fills it; caller-owned). 32
+ * bytes: a decoder holds one per signal, and a frame's few share cache lines. */
 typedef struct {
+    long long scale; /* factor * 10^decimals (1 when plain) */
+    long long bias;  /* offset * 10^decimals (0 when plain) */
     int decimals;    /* dbc_signal_decimals, or -1 for floats */
     bool fixed;      /* the value is (raw * scale + bias) / 10^decimals exactly */
-    long long scale; /* factor * 10^decimals */
-    long long bias;  /* offset * 10^decimals */
     bool plain;      /* factor 1, offset 0: the raw integer itself */
     bool in_range;   /* fixed, and raw * scale + bias cannot overflow for any raw of the signal */
+    /* dbc_value_format_word: the signal read from a frame's first 8 bytes as one word */
+    bool word;      /* it applies: plain or in_range, at most 63 bits, within the first 8 bytes */
+    bool big;       /* Motorola: the word is big-endian */
+    bool is_signed; /* the raw value is sign-extended */
+    uint8_t shift;  /* the raw value's place in the word */
+    uint8_t length; /* its bits (1..63) */
 } dbc_value_fmt;
 
 /** The format of sig's values (-EINVAL on NULL). */
@@ -234,6 +241,17 @@ int dbc_value_format_init(dbc_value_fmt *f, const dbc_signal *sig);
  * No allocation: for a decoder's inner loop.
  */
 size_t dbc_value_format(const dbc_value_fmt *f, const dbc_signal *sig, uint64_t raw, char *buf, size_t size);
+
+#define DBC_VALUE_WORD_MAX 32u /* the room dbc_value_format_word writes to, NUL included */
+
+/**
+ * The same text as dbc_value_format for a signal whose f->word is set, read from the frame's
+ * first 8 bytes (data holds at least 8): one load, no bounds to check, no branch on the
+ * signal's kind. buf holds DBC_VALUE_WORD_MAX bytes; the text is NUL-terminated, its length
+ * returned (at most 21). For a decoder's inner loop; 0 and
+ * nothing written when f->word is false.
+ */
+size_t dbc_value_format_word(const dbc_value_fmt *f, const uint8_t *data, char *buf);
 
 /** Name of a raw value in the signal's VAL_ table, or NULL. */
 const char *dbc_value_name(const dbc_signal *sig, int64_t raw);

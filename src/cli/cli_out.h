@@ -28,7 +28,7 @@ typedef struct {
     int err;   /* errno of the first failed write, 0 while fine */
     size_t len;
     size_t piece; /* buf[piece .. len) is not yet in iov */
-    size_t n_iov;
+    size_t n_iov; /* < CLI_OUT_IOV between calls: room for the last piece a flush adds */
     struct iovec iov[CLI_OUT_IOV];
     char commas[CLI_OUT_COMMAS];
     char buf[CLI_OUT_CAP];
@@ -42,7 +42,7 @@ void cli_out_flush(cli_out *o);
 /** Room for n more bytes (n <= CLI_OUT_CAP) at the returned place; the caller adds to len. */
 static inline char *cli_out_reserve(cli_out *o, size_t n)
 {
-    if (CLI_OUT_CAP - o->len < n || o->n_iov + 2u > CLI_OUT_IOV) {
+    if (CLI_OUT_CAP - o->len < n) { /* the pieces are cli_out_comma_run's to count */
         cli_out_flush(o);
     }
     return o->buf + o->len;
@@ -69,7 +69,13 @@ void cli_out_str(cli_out *o, const char *s);
 /** At most 511 bytes. */
 void cli_out_printf(cli_out *o, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 /** '\n', and a flush when line-buffered. */
-void cli_out_eol(cli_out *o);
+static inline void cli_out_eol(cli_out *o)
+{
+    cli_out_char(o, '\n');
+    if (o->line) {
+        cli_out_flush(o);
+    }
+}
 /** n >= CLI_OUT_COMMAS_MIN commas, not copied (cli_out_commas' long runs). */
 void cli_out_comma_run(cli_out *o, size_t n);
 

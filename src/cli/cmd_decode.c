@@ -6,10 +6,12 @@
  * file:line:col: message, shown raw on stdout when it held a frame, and counted;
  * the exit status is 2 when any line was bad.
  *
- * Speed (docs/performance.md): the message of a frame is found in constant time
- * (dbc_message_by_id), values are formatted without snprintf (dbc_value_format), a row only
- * touches the columns of its own message, and output goes through a block buffer of its own
- * (line by line only on a terminal or with --line-buffered, for live pipes).
+ * Speed (docs/performance.md): the trace is read in blocks (can_log_fd_read), the message of a
+ * frame is found in constant time (an 11-bit ID's from a table), values are formatted without
+ * snprintf (dbc_value_format; a classic frame's usual signal read as one word of its 8 bytes,
+ * dbc_value_format_word), a row only touches the columns of its own message, and output goes
+ * through a block buffer of its own (line by line only on a terminal or with --line-buffered,
+ * for live pipes).
  */
 #include <errno.h>
 #include <getopt.h>
@@ -20,6 +22,7 @@
 #include <unistd.h>
 
 #include "canbus/can_log.h"
+#include "canbus/can_log_fd.h"
 #include "canbus/can_socket.h"
 #include "cli/cli_config.h"
 #include "cli/cli_out.h"
@@ -77,10 +80,13 @@ static void usage(FILE *out)
 
 typedef enum { FMT_TEXT, FMT_CSV, FMT_LONG } out_format;
 
-/* One chosen signal of a message: its output column and its index in the message. */
+/* One chosen signal of a message: its format (a copy: a frame's cells in few cache lines, 48
+ * bytes each), the signal and its output column. */
 typedef struct {
-    size_t col;
-    size_t k;
+    dbc_value_fmt fmt;
+    const dbc_signal *sig;
+    uint32_t col; /* < n_cols, at most the catalog's signals */
+    bool word;    /* always carried by a frame of 8 bytes or more, its value by dbc_value_format_word */
 } col_entry;
 
 /* What a column shows: a signal and the index of its message. */
@@ -103,15 +109,26 @@ typedef struct {
     size_t n_cols;
     col_ref *col_sig; /* per column */
     cli_out *out;
+
+    uint32_t *std_id; /* per 11-bit ID: dbc_message_by_id's answer (index + 1, 0: none), asked once */
 } decoder;
 
 #define CELL 64
+#define STD_ID_MASK 0x7FFu
 
-/* The value of signal k of message mi as text into the output. */
-static void out_value(decoder *d, size_t mi, const dbc_signal *s, size_t k, uint64_t raw)
+/* Whether a chosen signal's value is read as one word of the frame (raw is not needed). */
+static bool by_word(const col_entry *c, const can_msg *m)
 {
-    char *at = cli_out_reserve(d->out, CELL);
-    d->out->len += dbc_value_format(&d->fmt[d->base[mi] + k], s, raw, at, CELL);
+    return c->word && m->len >= 8u;
+}
+
+/* The value of a chosen signal carried by m as text into the output; raw (from carried) unless
+ * it is read by word. */
+static void out_value(cli_out *o, const col_entry *c, const can_msg *m, uint64_t raw)
+{
+    char *at = cli_out_reserve(o, CELL);
+    o->len += by_word(c, m) ? dbc_value_format_word(&c->fmt, m->data, at)
+                            : dbc_value_format(&c->fmt, c->sig, raw, at, CELL);
 }
 
 static void out_frame_text(cli_out *o, const can_msg *m)
@@ -159,11 +176,13 @@ static void out_error_frame(cli_out *o, const can_msg *m)
     }
 }
 
-/* The raw value of a chosen signal when the frame carries it. */
-static bool carried(const dbc_message *dm, const dbc_signal *s, const can_msg *m, uint64_t *raw)
+/* Whether the frame carries a chosen signal; its raw value into *raw unless read by word. */
+static bool carried(const dbc_message *dm, const col_entry *c, const can_msg *m, uint64_t *raw)
 {
-    return (s->mux != DBC_MUX_MULTIPLEXED || dbc_signal_active(dm, s, m->data, m->len)) &&
-        dbc_signal_decode_raw(s, m->data, m->len, raw) == 0;
+    *raw = 0;
+    return by_word(c, m) ||
+        ((c->sig->mux != DBC_MUX_MULTIPLEXED || dbc_signal_active(dm, c->sig, m->data, m->len)) &&
+         dbc_signal_decode_raw(c->sig, m->data, m->len, raw) == 0);
 }
 
 /* One wide CSV row: time, message (or the raw frame when dm is NULL), then a cell per column;
@@ -190,13 +209,20 @@ static void csv_row(decoder *d, const can_msg *m, const dbc_message *dm, const c
     cli_out_char(o, ',');
     cli_out_write(o, dm->name, d->name_len[mi]);
     size_t next = 0; /* the column the next comma opens */
+    const bool word = m->len >= 8u;
     for (; c < end; c++) {
         uint64_t raw;
-        if (carried(dm, &dm->signals[c->k], m, &raw)) {
+        if (word && c->word) { /* the usual cell, spelled out: carried, one load */
             cli_out_commas(o, c->col - next + 1u);
-            out_value(d, mi, &dm->signals[c->k], c->k, raw);
-            next = c->col + 1u;
+            char *at = cli_out_reserve(o, DBC_VALUE_WORD_MAX);
+            o->len += dbc_value_format_word(&c->fmt, m->data, at);
+        } else if (carried(dm, c, m, &raw)) {
+            cli_out_commas(o, c->col - next + 1u);
+            out_value(o, c, m, raw);
+        } else {
+            continue;
         }
+        next = c->col + 1u;
     }
     cli_out_commas(o, d->n_cols - next);
     cli_out_eol(o);
@@ -208,9 +234,10 @@ static void long_rows(decoder *d, const can_msg *m, const dbc_message *dm, const
     cli_out *o = d->out;
     const size_t mi = (size_t)(dm - d->db->messages);
     for (size_t i = d->col_start[mi]; i < d->col_start[mi + 1u]; i++) {
-        const dbc_signal *s = &dm->signals[d->cols[i].k];
+        const col_entry *c = &d->cols[i];
+        const dbc_signal *s = c->sig;
         uint64_t raw;
-        if (!carried(dm, s, m, &raw)) {
+        if (!carried(dm, c, m, &raw)) {
             continue;
         }
         cli_out_write(o, t, tlen);
@@ -219,7 +246,7 @@ static void long_rows(decoder *d, const can_msg *m, const dbc_message *dm, const
         cli_out_char(o, ',');
         cli_out_str(o, s->name);
         cli_out_char(o, ',');
-        out_value(d, mi, s, d->cols[i].k, raw);
+        out_value(o, c, m, raw);
         cli_out_char(o, ',');
         cli_out_csv_cell(o, s->unit);
         cli_out_eol(o);
@@ -233,19 +260,21 @@ static void text_signals(decoder *d, const can_msg *m, const dbc_message *dm)
     const size_t mi = (size_t)(dm - d->db->messages);
     cli_out_str(o, dm->name);
     for (size_t i = d->col_start[mi]; i < d->col_start[mi + 1u]; i++) {
-        const dbc_signal *s = &dm->signals[d->cols[i].k];
+        const col_entry *c = &d->cols[i];
+        const dbc_signal *s = c->sig;
         uint64_t raw;
-        if (!carried(dm, s, m, &raw)) {
+        if (!carried(dm, c, m, &raw)) {
             continue;
         }
         cli_out_char(o, ' ');
         cli_out_str(o, s->name);
         cli_out_char(o, '=');
+        /* a signal with a value table is never read by word in this format (index_columns) */
         const char *name = s->value_type == DBC_VT_INT ? dbc_value_name(s, dbc_raw_to_signed(s, raw)) : NULL;
         if (name != NULL) {
             cli_out_str(o, name);
         } else {
-            out_value(d, mi, s, d->cols[i].k, raw);
+            out_value(o, c, m, raw);
         }
         if (s->unit[0] != '\0') {
             cli_out_char(o, ' ');
@@ -279,8 +308,11 @@ static bool decode_frame(decoder *d, const can_log_record *r, const char *t, siz
 {
     const can_msg *m = &r->msg;
     const dbc_message *dm = NULL;
-    if (!(m->flags & (CAN_MSG_ERR | CAN_MSG_RTR))) {
-        dm = dbc_message_by_id(d->db, m->id, (m->flags & CAN_MSG_EXT) != 0);
+    if (!(m->flags & (CAN_MSG_ERR | CAN_MSG_RTR | CAN_MSG_EXT))) {
+        const uint32_t at = d->std_id[m->id & STD_ID_MASK]; /* the parser refuses an 11-bit ID above it */
+        dm = at != 0 ? &d->db->messages[at - 1u] : NULL;
+    } else if (!(m->flags & (CAN_MSG_ERR | CAN_MSG_RTR))) {
+        dm = dbc_message_by_id(d->db, m->id, true);
     }
     bool ok = true;
     if (dm != NULL && m->len != dm->dlc) {
@@ -318,27 +350,26 @@ static bool decode_frame(decoder *d, const can_log_record *r, const char *t, siz
     return ok;
 }
 
-/* The timestamp as written in the log: the text between the parentheses of the line just
- * parsed (digits kept, as can_log_time promises), else formatted from t. A line that starts
- * with '(' has it at once: the digits can_log_parse counted, the point between them. */
-static size_t time_text(const can_log_reader *rd, const can_log_time *t, char *buf, size_t size)
+/* The timestamp as written in the log, *len bytes (not NUL-terminated): the text between the
+ * parentheses of the line just parsed (digits kept, as can_log_time promises), in the line
+ * itself (no copy), else formatted from t into buf. A line that starts with '(' has it at once:
+ * the digits can_log_parse counted, the point between them. */
+static const char *time_text(const can_log_fd_reader *rd, const can_log_time *t, char *buf, size_t size, size_t *len)
 {
     const size_t digits = (size_t)t->sec_digits + 1u + t->frac_digits;
-    if (rd->len > digits + 1u && rd->buf[0] == '(' && digits < size) {
-        memcpy(buf, rd->buf + 1, digits);
-        buf[digits] = '\0';
-        return digits;
+    if (rd->len > digits + 1u && rd->text[0] == '(') {
+        *len = digits;
+        return rd->text + 1;
     }
-    const char *open = memchr(rd->buf, '(', rd->len);
-    const char *close = open != NULL ? memchr(open, ')', rd->len - (size_t)(open - rd->buf)) : NULL;
-    if (close != NULL && (size_t)(close - open) <= size) {
-        size_t n = (size_t)(close - open) - 1u;
-        memcpy(buf, open + 1, n);
-        buf[n] = '\0';
-        return n;
+    const char *open = memchr(rd->text, '(', rd->len);
+    const char *close = open != NULL ? memchr(open, ')', rd->len - (size_t)(open - rd->text)) : NULL;
+    if (close != NULL) {
+        *len = (size_t)(close - open) - 1u;
+        return open + 1;
     }
     int n = snprintf(buf, size, "%0*" PRIu64 ".%0*" PRIu32, (int)t->sec_digits, t->sec, (int)t->frac_digits, t->frac);
-    return n > 0 ? (size_t)n : 0u;
+    *len = n > 0 ? (size_t)n : 0u;
+    return buf;
 }
 
 static int by_name(const void *a, const void *b)
@@ -384,15 +415,15 @@ static void header(decoder *d)
 
 static int run(decoder *d, FILE *in, const char *name)
 {
-    static char line[CAN_LOG_LINE_MAX]; /* the limit of every trace reader (can_log.h) */
-    can_log_reader rd;
-    can_log_reader_init(&rd, in, line, sizeof line);
+    static char block[1u << 20]; /* reads of up to 1 MiB (a live pipe's read returns what came) */
+    can_log_fd_reader rd;
+    can_log_fd_init(&rd, fileno(in), block, sizeof block); /* nothing read through in before */
     unsigned long bad = 0;
     header(d);
     for (;;) {
         can_log_record r;
         can_log_diag diag;
-        int rc = can_log_read(&rd, &r, &diag);
+        int rc = can_log_fd_read(&rd, &r, &diag);
         if (rc == 0) {
             break;
         }
@@ -406,8 +437,9 @@ static int run(decoder *d, FILE *in, const char *name)
             bad++;
             continue;
         }
-        char t[48];
-        const size_t tlen = time_text(&rd, &r.t, t, sizeof t);
+        char buf[48];
+        size_t tlen;
+        const char *t = time_text(&rd, &r.t, buf, sizeof buf, &tlen);
         const char *why = NULL;
         if (!decode_frame(d, &r, t, tlen, &why)) {
             const dbc_message *dm = dbc_message_by_id(d->db, r.msg.id, (r.msg.flags & CAN_MSG_EXT) != 0);
@@ -606,7 +638,10 @@ static void index_columns(decoder *d, const size_t *col_of)
                 d->cols[at] = d->cols[at - 1u];
                 at--;
             }
-            d->cols[at] = (col_entry){col, k};
+            const dbc_signal *s = &d->db->messages[i].signals[k];
+            const dbc_value_fmt *f = &d->fmt[d->base[i] + k];
+            const bool word = f->word && s->mux != DBC_MUX_MULTIPLEXED && (d->format != FMT_TEXT || s->n_values == 0);
+            d->cols[at] = (col_entry){*f, s, (uint32_t)col, word};
         }
     }
     d->col_start[d->db->n_messages] = n;
@@ -625,14 +660,19 @@ static int decoder_init(decoder *d, const char *signals, const char *path)
         d->name_len[i] = strlen(db->messages[i].name);
         total += db->messages[i].n_signals;
     }
+    d->std_id = calloc(STD_ID_MASK + 1u, sizeof *d->std_id);
+    for (uint32_t id = 0; d->std_id != NULL && id <= STD_ID_MASK; id++) {
+        const dbc_message *m = dbc_message_by_id(db, id, false);
+        d->std_id[id] = m != NULL ? (uint32_t)(m - db->messages) + 1u : 0u;
+    }
     d->e2e = calloc(db->n_messages + 1u, sizeof *d->e2e);
     d->fmt = calloc(total + 1u, sizeof *d->fmt);
     d->cols = calloc(total + 1u, sizeof *d->cols);
     d->col_start = calloc(db->n_messages + 1u, sizeof *d->col_start);
     d->col_sig = calloc(total + 1u, sizeof *d->col_sig);
     size_t *col_of = calloc(total + 1u, sizeof *col_of);
-    if (d->base == NULL || d->name_len == NULL || d->e2e == NULL || d->fmt == NULL || d->cols == NULL ||
-        d->col_start == NULL || d->col_sig == NULL || col_of == NULL) {
+    if (d->base == NULL || d->name_len == NULL || d->std_id == NULL || d->e2e == NULL || d->fmt == NULL ||
+        d->cols == NULL || d->col_start == NULL || d->col_sig == NULL || col_of == NULL) {
         free(col_of);
         fprintf(stderr, "drillhil decode: out of memory\n");
         return 1;
@@ -658,6 +698,7 @@ static void decoder_free(decoder *d)
 {
     free(d->base);
     free(d->name_len);
+    free(d->std_id);
     free(d->e2e);
     free(d->fmt);
     free(d->cols);
@@ -676,8 +717,6 @@ static int decode_stream(decoder *d, const decode_args *a, FILE *in, const char 
     cli_out_init(o, stdout, a->line_buffered || isatty(STDOUT_FILENO));
     d->out = o;
     setvbuf(stdout, NULL, _IONBF, 0); /* the buffer is ours */
-    static char in_buf[1u << 20];     /* reads of 1 MiB, not 4 KiB (a live pipe's read returns what came) */
-    setvbuf(in, in_buf, _IOFBF, sizeof in_buf);
     int rc = run(d, in, name);
     cli_out_flush(o);
     if ((o->err != 0 || fflush(stdout) != 0) && rc == 0) {
