@@ -1,49 +1,93 @@
 /* transport.c - see transport.h. */
 #include "plant/transport.h"
 
+#include <string.h>
+
 void plant_transport_interface(double zl, double zr, double dl, double ur, double *d_right, double *u_left)
 {
     *d_right = (2.0 * zl * dl + (zr - zl) * ur) / (zl + zr);
     *u_left = ((zl - zr) * dl + 2.0 * zr * ur) / (zl + zr);
 }
 
-/* The cell loops run as SIMD (omp simd, -fopenmp-simd: no OpenMP runtime). The cells' updates are
- * independent (each lane reads v[i - 1] and v[i] before any lane of its vector stores), so the
- * state has the bits of the scalar loop; the sum of the squared jumps is a reduction with one
- * partial sum per lane, so its last bits (the energy diagnostic's numerical_j only) depend on the
- * vector width the build targets (2 doubles with the default x86-64 and aarch64 flags). */
+/* One pass over the cells does both transports and the damping source: a cell's new invariants
+ * need the old d of the cell above and the old u of the cell below, so a block's old neighbours
+ * are copied first (od, ou: in L1) and every cell then updates in place, independently of the
+ * others, in SIMD (omp simd, -fopenmp-simd: no OpenMP runtime). Each cell's arithmetic is the
+ * scalar update's, operation for operation, so the state has the same bits at any vector width.
+ * The energies are reductions with one partial sum per lane, so their last bits (the energy
+ * diagnostic's numerical_j and the damping's part of dissipated_j) depend on the vector width the
+ * build targets (2 doubles with the default x86-64 and aarch64 flags) and on the block size. */
+#define TRANSPORT_BLOCK 512 /* cells a block: 8 KiB of old neighbours */
 
-/* Transports one row of invariants by lambda, inflow at the start; returns sum of squared jumps. */
-static double transport_down(double *v, int n, double lambda, double inflow)
+/* One cell's upwind transport by lambda from its old neighbours od (above) and ou (below);
+ * returns its squared jumps. */
+static inline double transport_cell(double *d, double *u, double od, double ou, double lambda)
 {
-    double jumps = 0.0;
-#pragma omp simd reduction(+ : jumps)
-    for (int i = n - 1; i > 0; i--) {
-        const double dv = v[i - 1] - v[i];
-        jumps += dv * dv;
-        v[i] += lambda * dv;
-    }
-    const double dv = inflow - v[0];
-    v[0] += lambda * dv;
-    return jumps + dv * dv;
+    const double dd = od - *d, du = ou - *u;
+    *d += lambda * dd;
+    *u += lambda * du;
+    return dd * dd + du * du;
 }
 
-static double transport_up(double *v, int n, double lambda, double inflow)
+/* One cell's damping source: decay x its speed (d + u) / 2 off both invariants; returns the
+ * energy removed, 4 delta w - 2 delta^2. */
+static inline double damp_cell(double *d, double *u, double decay)
 {
-    double jumps = 0.0;
+    const double delta = decay * 0.5 * (*d + *u);
+    const double w = 0.5 * (*d + *u);
+    *d -= delta;
+    *u -= delta;
+    return 4.0 * delta * w - 2.0 * delta * delta;
+}
+
+/* The m cells of a block from their old neighbours; with decay > 0 the source after each. */
+static void transport_block(double *restrict d, double *restrict u, const double *restrict od,
+                            const double *restrict ou, int m, double lambda, double decay, double *sums)
+{
+    double jumps = 0.0, removed = 0.0;
+    if (decay > 0.0) {
+#pragma omp simd reduction(+ : jumps, removed)
+        for (int k = 0; k < m; k++) {
+            jumps += transport_cell(&d[k], &u[k], od[k], ou[k], lambda);
+            removed += damp_cell(&d[k], &u[k], decay);
+        }
+    } else {
 #pragma omp simd reduction(+ : jumps)
-    for (int i = 0; i < n - 1; i++) {
-        const double dv = v[i + 1] - v[i];
-        jumps += dv * dv;
-        v[i] += lambda * dv;
+        for (int k = 0; k < m; k++) {
+            jumps += transport_cell(&d[k], &u[k], od[k], ou[k], lambda);
+        }
     }
-    const double dv = inflow - v[n - 1];
-    v[n - 1] += lambda * dv;
-    return jumps + dv * dv;
+    sums[0] += jumps;
+    sums[1] += removed;
+}
+
+static void transport_sweep(double *d, double *u, int n, double lambda, double d_in, double u_in, double decay,
+                            double *sums)
+{
+    double od[TRANSPORT_BLOCK], ou[TRANSPORT_BLOCK];
+    double d_above = d_in; /* the old d of the cell above the block */
+    for (int lo = 0; lo < n; lo += TRANSPORT_BLOCK) {
+        const int m = n - lo < TRANSPORT_BLOCK ? n - lo : TRANSPORT_BLOCK;
+        od[0] = d_above;
+        memcpy(od + 1, d + lo, (size_t)(m - 1) * sizeof od[0]);
+        d_above = d[lo + m - 1];
+        memcpy(ou, u + lo + 1, (size_t)(m - 1) * sizeof ou[0]);
+        ou[m - 1] = lo + m < n ? u[lo + m] : u_in;
+        transport_block(d + lo, u + lo, od, ou, m, lambda, decay, sums);
+    }
+}
+
+double plant_transport_damp_step(double *d, double *u, int n, double lambda, double d_in, double u_in, double decay,
+                                 double *removed)
+{
+    double sums[2] = {0.0, 0.0}; /* the squared jumps, the source's energy */
+    transport_sweep(d, u, n, lambda, d_in, u_in, decay, sums);
+    *removed = sums[1];
+    return lambda * (1.0 - lambda) * sums[0];
 }
 
 double plant_transport_step(double *d, double *u, int n, double lambda, double d_in, double u_in)
 {
-    const double jumps = transport_down(d, n, lambda, d_in) + transport_up(u, n, lambda, u_in);
-    return lambda * (1.0 - lambda) * jumps;
+    double removed;
+    return plant_transport_damp_step(d, u, n, lambda, d_in, u_in, 0.0, &removed);
 }

@@ -9,15 +9,22 @@
  * an interface of impedances zl above and zr below speed and force are continuous: the classic
  * transmission/reflection of the arriving invariants.
  *
- * Pure arithmetic on the caller's arrays: no allocation, no state, no error.
+ * Pure arithmetic on the caller's arrays (and 8 KiB of stack): no allocation, no state, no error.
  */
 #ifndef DRILLHIL_PLANT_TRANSPORT_H
 #define DRILLHIL_PLANT_TRANSPORT_H
 
 /** One transport of a section's n cells by lambda; returns the energy the scheme dissipates, in
  * units of the cell's energy per invariant^2: lambda (1 - lambda) x the sum of the squared jumps
- * (summed per SIMD lane: its last bits depend on the build's vector width; d and u do not). */
+ * (summed in fixed partial sums: the same bits at any vector width, as d and u). */
 double plant_transport_step(double *d, double *u, int n, double lambda, double d_in, double u_in);
+
+/** plant_transport_step, then with decay > 0 the damping source on each cell: delta = decay x its
+ * speed (d + u) / 2 off both invariants, in the same pass over the cells (each cell's bits as the
+ * two in turn). *removed: the energy the source takes, in the same units, sum of
+ * 4 delta w - 2 delta^2 (exact for the discrete update; 0 with decay <= 0). */
+double plant_transport_damp_step(double *d, double *u, int n, double lambda, double d_in, double u_in, double decay,
+                                 double *removed);
 
 /** The invariants into the section below (*d_right) and above (*u_left) from the ones arriving
  * at an interface (dl from above, ur from below): d_R = (2 zL dL + (zR - zL) uR) / (zL + zR),

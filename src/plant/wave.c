@@ -81,25 +81,6 @@ static wave_state *wave_of(const plant *p)
     return (wave_state *)p->model;
 }
 
-/* Damping source; returns the energy removed (exact for the discrete update). SIMD as the
- * transports (transport.c): the cells' bits as the scalar loop's, the energy summed per lane. */
-static double damp(wave_section *s)
-{
-    double *d = s->d, *u = s->u; /* locals: a store through s->d[i] could alias s itself */
-    const double decay = s->decay;
-    const int n = s->n;
-    double e = 0.0;
-#pragma omp simd reduction(+ : e)
-    for (int i = 0; i < n; i++) {
-        const double delta = decay * 0.5 * (d[i] + u[i]);
-        const double w = 0.5 * (d[i] + u[i]);
-        d[i] -= delta;
-        u[i] -= delta;
-        e += 4.0 * delta * w - 2.0 * delta * delta;
-    }
-    return s->e_cell * e;
-}
-
 /* Internal damping over every cell of the string (viscous.h): the speeds' diffusion applied
  * to both invariants, as the damping source; returns the energy removed. */
 static double viscous(wave_state *ws)
@@ -267,9 +248,11 @@ static void wave_substep(plant *p, double t, double h)
 
     for (int s = 0; s <= last; s++) {
         wave_section *sec = &ws->sec[s];
-        ws->numerical_j += sec->e_cell * plant_transport_step(sec->d, sec->u, sec->n, sec->lambda, d_in[s], u_in[s]);
+        double damped;
+        ws->numerical_j += sec->e_cell *
+            plant_transport_damp_step(sec->d, sec->u, sec->n, sec->lambda, d_in[s], u_in[s], sec->decay, &damped);
         if (sec->decay > 0.0) {
-            ws->dissipated_j += damp(sec);
+            ws->dissipated_j += sec->e_cell * damped;
         }
         if (ws->friction && !ws->kv_on) {
             ws->dissipated_j += rub(p, sec);
