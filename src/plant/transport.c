@@ -1,8 +1,6 @@
 /* transport.c - see transport.h. */
 #include "plant/transport.h"
 
-#include <string.h>
-
 void plant_transport_interface(double zl, double zr, double dl, double ur, double *d_right, double *u_left)
 {
     *d_right = (2.0 * zl * dl + (zr - zl) * ur) / (zl + zr);
@@ -15,9 +13,22 @@ void plant_transport_interface(double zl, double zr, double dl, double ur, doubl
  * others, in SIMD (omp simd, -fopenmp-simd: no OpenMP runtime). Each cell's arithmetic is the
  * scalar update's, operation for operation, so the state has the same bits at any vector width.
  * The energies are reductions with one partial sum per lane, so their last bits (the energy
- * diagnostic's numerical_j and the damping's part of dissipated_j) depend on the vector width the
- * build targets (2 doubles with the default x86-64 and aarch64 flags) and on the block size. */
+ * diagnostic's numerical_j and the damping's part of dissipated_j) depend on the vector width and
+ * on the block size.
+ * On x86-64 the block is built three times (target_clones; the loader picks one by the CPU):
+ * baseline SSE2 (2 doubles a vector), AVX2 (4) and AVX-512F (8). The clones run the same IEEE
+ * operations on each cell and FP contraction is off, so no FMA: the state has the same bits on any
+ * of them; the energies' last bits follow the clone's width. */
 #define TRANSPORT_BLOCK 512 /* cells a block: 8 KiB of old neighbours */
+
+#if defined(__x86_64__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
+#define TRANSPORT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+#endif
+#ifndef TRANSPORT_CLONES
+#define TRANSPORT_CLONES
+#endif
 
 /* One cell's upwind transport by lambda from its old neighbours od (above) and ou (below);
  * returns its squared jumps. */
@@ -41,8 +52,9 @@ static inline double damp_cell(double *d, double *u, double decay)
 }
 
 /* The m cells of a block from their old neighbours; with decay > 0 the source after each. */
-static void transport_block(double *restrict d, double *restrict u, const double *restrict od,
-                            const double *restrict ou, int m, double lambda, double decay, double *sums)
+TRANSPORT_CLONES static void transport_block(double *restrict d, double *restrict u, const double *restrict od,
+                                             const double *restrict ou, int m, double lambda, double decay,
+                                             double *sums)
 {
     double jumps = 0.0, removed = 0.0;
     if (decay > 0.0) {
@@ -69,9 +81,12 @@ static void transport_sweep(double *d, double *u, int n, double lambda, double d
     for (int lo = 0; lo < n; lo += TRANSPORT_BLOCK) {
         const int m = n - lo < TRANSPORT_BLOCK ? n - lo : TRANSPORT_BLOCK;
         od[0] = d_above;
-        memcpy(od + 1, d + lo, (size_t)(m - 1) * sizeof od[0]);
+#pragma omp simd
+        for (int k = 1; k < m; k++) {
+            od[k] = d[lo + k - 1];
+            ou[k - 1] = u[lo + k];
+        }
         d_above = d[lo + m - 1];
-        memcpy(ou, u + lo + 1, (size_t)(m - 1) * sizeof ou[0]);
         ou[m - 1] = lo + m < n ? u[lo + m] : u_in;
         transport_block(d + lo, u + lo, od, ou, m, lambda, decay, sums);
     }
