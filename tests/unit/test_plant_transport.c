@@ -1,0 +1,129 @@
+/* test_plant_transport.c - the wave's one pass over the cells (plant/transport.h): both transports
+ * and the damping source give, bit for bit, the state of the three loops they replaced (each
+ * transport in place in its own direction, then the source), for section lengths below, at and
+ * across the pass's blocks, with and without decay; the energies agree to rounding. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "plant/transport.h"
+
+#define MAX_CELLS 10761 /* the 10 km string of docs/performance.md */
+
+/* The reference: the scalar loops of the scheme as docs/model.md writes it. */
+static double ref_down(double *v, int n, double lambda, double inflow)
+{
+    double jumps = 0.0;
+    for (int i = n - 1; i > 0; i--) {
+        const double dv = v[i - 1] - v[i];
+        jumps += dv * dv;
+        v[i] += lambda * dv;
+    }
+    const double dv = inflow - v[0];
+    v[0] += lambda * dv;
+    return jumps + dv * dv;
+}
+
+static double ref_up(double *v, int n, double lambda, double inflow)
+{
+    double jumps = 0.0;
+    for (int i = 0; i < n - 1; i++) {
+        const double dv = v[i + 1] - v[i];
+        jumps += dv * dv;
+        v[i] += lambda * dv;
+    }
+    const double dv = inflow - v[n - 1];
+    v[n - 1] += lambda * dv;
+    return jumps + dv * dv;
+}
+
+static double ref_damp(double *d, double *u, int n, double decay)
+{
+    double e = 0.0;
+    for (int i = 0; i < n; i++) {
+        const double delta = decay * 0.5 * (d[i] + u[i]);
+        const double w = 0.5 * (d[i] + u[i]);
+        d[i] -= delta;
+        u[i] -= delta;
+        e += 4.0 * delta * w - 2.0 * delta * delta;
+    }
+    return e;
+}
+
+/* A reproducible rough profile (a linear congruential sequence), so every jump differs. */
+static void fill(double *d, double *u, int n, uint64_t seed)
+{
+    for (int i = 0; i < n; i++) {
+        seed = seed * 6364136223846793005u + 1442695040888963407u;
+        d[i] = (double)(seed >> 11) * 0x1p-53 - 0.5;
+        seed = seed * 6364136223846793005u + 1442695040888963407u;
+        u[i] = 3.0 * ((double)(seed >> 11) * 0x1p-53) - 1.0;
+    }
+}
+
+static double d_ref[MAX_CELLS], u_ref[MAX_CELLS], d_new[MAX_CELLS], u_new[MAX_CELLS];
+
+static void check_one(int n, double lambda, double decay)
+{
+    fill(d_ref, u_ref, n, (uint64_t)n * 7919u + 1u);
+    memcpy(d_new, d_ref, (size_t)n * sizeof d_ref[0]);
+    memcpy(u_new, u_ref, (size_t)n * sizeof u_ref[0]);
+    const double d_in = 0.25, u_in = -0.75;
+    for (int step = 0; step < 3; step++) {
+        const double jumps = ref_down(d_ref, n, lambda, d_in) + ref_up(u_ref, n, lambda, u_in);
+        const double num_ref = lambda * (1.0 - lambda) * jumps;
+        const double removed_ref = decay > 0.0 ? ref_damp(d_ref, u_ref, n, decay) : 0.0;
+        double removed = -1.0;
+        const double num = plant_transport_damp_step(d_new, u_new, n, lambda, d_in, u_in, decay, &removed);
+        if (memcmp(d_ref, d_new, (size_t)n * sizeof d_ref[0]) != 0 ||
+            memcmp(u_ref, u_new, (size_t)n * sizeof u_ref[0]) != 0) {
+            fail_msg("n=%d lambda=%g decay=%g step %d: the cells differ from the scalar loops", n, lambda, decay, step);
+        }
+        assert_true(fabs(num - num_ref) <= 1e-12 * fabs(num_ref));
+        assert_true(fabs(removed - removed_ref) <= 1e-12 * fabs(removed_ref));
+    }
+}
+
+static void test_same_bits(void **state)
+{
+    (void)state;
+    static const int sizes[] = {1, 2, 3, 7, 8, 9, 511, 512, 513, 1023, 1025, 2500, MAX_CELLS};
+    static const double lambdas[] = {1.0, 0.93};
+    static const double decays[] = {0.0, 3e-4, 1.0};
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++) {
+        for (size_t l = 0; l < 2; l++) {
+            for (size_t k = 0; k < 3; k++) {
+                check_one(sizes[i], lambdas[l], decays[k]);
+            }
+        }
+    }
+}
+
+/* plant_transport_step is the pass without the source: the axial wave's cells as before. */
+static void test_step_without_source(void **state)
+{
+    (void)state;
+    const int n = 1030;
+    fill(d_ref, u_ref, n, 42u);
+    memcpy(d_new, d_ref, (size_t)n * sizeof d_ref[0]);
+    memcpy(u_new, u_ref, (size_t)n * sizeof u_ref[0]);
+    const double num_ref = 0.9 * 0.1 * (ref_down(d_ref, n, 0.9, 1.0) + ref_up(u_ref, n, 0.9, -1.0));
+    const double num = plant_transport_step(d_new, u_new, n, 0.9, 1.0, -1.0);
+    assert_memory_equal(d_ref, d_new, (size_t)n * sizeof d_ref[0]);
+    assert_memory_equal(u_ref, u_new, (size_t)n * sizeof u_ref[0]);
+    assert_true(fabs(num - num_ref) <= 1e-12 * num_ref);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_same_bits),
+        cmocka_unit_test(test_step_without_source),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
