@@ -30,12 +30,12 @@
  *   that composes it with a bit law returning WOB and a hoist top; the integrator (ode.c) needs
  *   no change, it only reads the descriptor.
  * - a contact law along the string (the wall's friction on every cell, string.c): a
- *   plant_contact_law (validate, dw). Unlike a bit law it acts on every cell of a distributed
+ *   plant_contact_law (validate, row). Unlike a bit law it acts on every cell of a distributed
  *   string: the string computes each cell's side force x contact radius at set-up
- *   (plant_side_profile over the survey), and after each internal step asks the law for the
- *   speed change of each cell given the changes its static and kinetic levels could make in
- *   that step; the change is applied to both invariants (the torque is untouched) and the
- *   energy it removes is counted as dissipation. A descriptor names its law in .contact (NULL:
+ *   (plant_side_profile over the survey), and after each internal step hands the law a row of
+ *   cells with the changes their static and kinetic levels could make in that step; the law
+ *   applies each cell's speed change to both invariants (the torque is untouched) and returns
+ *   the energy it removes, which the string counts as dissipation. A descriptor names its law in .contact (NULL:
  *   the model refuses string friction, plant_validate).
  * - a model: a plant_model_desc (caps, validate, check_dt, omega_max, cost, setup, ops), one
  *   plant_model enum value before PLANT_MODEL_COUNT (plant_params.h), its name in the choices
@@ -86,13 +86,17 @@ typedef struct plant_bit_law {
     int sticks;
 } plant_bit_law;
 
-/* Contact law along the string: the speed change [rad/s] friction makes on a cell turning at
- * w after the step's other forces, when its static and kinetic levels could change its speed by
- * dw_static and dw_kinetic in the step (level x h / cell inertia); band is the stiction speed. */
+/* Contact law along the string, on a row of n cells with invariants d, u (the speed
+ * w = (d + u) / 2): the speed change delta [rad/s] friction makes on each cell after the step's
+ * other forces, when its static and kinetic levels could change its speed by f x dw_static[i]
+ * and f x dw_kinetic[i] in the step (level x h / cell inertia; f the pack-off factor); band is
+ * the stiction speed. delta is taken off both invariants; returns the sum of
+ * 4 delta w - 2 delta^2 (the energy removed, in units of the cell's energy per invariant^2). */
 typedef struct plant_contact_law {
     const char *name;
     int (*validate)(const plant_params *prm, plant_diag *diag);
-    double (*dw)(double w, double dw_static, double dw_kinetic, double band);
+    double (*row)(double *d, double *u, const double *dw_static, const double *dw_kinetic, int n, double f,
+                  double band);
 } plant_contact_law;
 
 extern const plant_contact_law plant_contact_coulomb;

@@ -150,13 +150,33 @@ void plant_side_profile(const plant_params *q, const plant_section *s, double md
 }
 
 /* Within the band the cell takes whatever stops it, up to the static level; outside it the
- * kinetic level, never reversing the cell. */
-static double coulomb_dw(double w, double dw_static, double dw_kinetic, double band)
+ * kinetic level, never reversing the cell. fmin and fmax written as the comparisons x86-64's
+ * minsd and maxsd make, which is what they return for these operands (levels >= +0, so no
+ * -0 against +0 where the two could differ; a NaN speed gives 0 either way), so that the row
+ * vectorises with the bits of the libm calls it had. */
+static inline double coulomb_dw(double w, double dw_static, double dw_kinetic, double band)
 {
-    if (fabs(w) < band) {
-        return fmax(-dw_static, fmin(dw_static, w));
+    const double aw = fabs(w);
+    const double held = dw_static < w ? dw_static : w;
+    const double stopped = -dw_static > held ? -dw_static : held;
+    const double slip = aw < dw_kinetic ? aw : dw_kinetic;
+    const double slip_signed = w > 0.0 ? slip : (w < 0.0 ? -slip : 0.0);
+    return aw < band ? stopped : slip_signed;
+}
+
+static double coulomb_row(double *d, double *u, const double *dw_static, const double *dw_kinetic, int n, double f,
+                          double band)
+{
+    double e = 0.0;
+#pragma omp simd reduction(+ : e)
+    for (int i = 0; i < n; i++) {
+        const double w = 0.5 * (d[i] + u[i]);
+        const double delta = coulomb_dw(w, f * dw_static[i], f * dw_kinetic[i], band);
+        d[i] -= delta;
+        u[i] -= delta;
+        e += 4.0 * delta * w - 2.0 * delta * delta;
     }
-    return friction_sgn(w) * fmin(fabs(w), dw_kinetic);
+    return e;
 }
 
 static int coulomb_validate(const plant_params *q, plant_diag *diag)
@@ -181,7 +201,7 @@ static int coulomb_validate(const plant_params *q, plant_diag *diag)
     return 0;
 }
 
-const plant_contact_law plant_contact_coulomb = {"coulomb", coulomb_validate, coulomb_dw};
+const plant_contact_law plant_contact_coulomb = {"coulomb", coulomb_validate, coulomb_row};
 
 _Static_assert(PLANT_PARAM_PIPE_ID == PLANT_PARAM_PIPE_OD + 1 && PLANT_PARAM_PIPE_LENGTH == PLANT_PARAM_PIPE_OD + 2 &&
                    PLANT_PARAM_BHA_ID == PLANT_PARAM_BHA_OD + 1 && PLANT_PARAM_BHA_LENGTH == PLANT_PARAM_BHA_OD + 2,

@@ -113,17 +113,8 @@ static double viscous(wave_state *ws)
 /* The wall's friction on every cell (the contact law); returns the energy removed. */
 static double rub(const plant *p, wave_section *s)
 {
-    const plant_contact_law *law = p->desc->contact;
     const double band = p->prm.stiction_speed, f = p->prm.pack_off; /* x 1.0: the same bits */
-    double e = 0.0;
-    for (int i = 0; i < s->n; i++) {
-        const double w = 0.5 * (s->d[i] + s->u[i]);
-        const double delta = law->dw(w, f * s->dw_s[i], f * s->dw_k[i], band);
-        s->d[i] -= delta;
-        s->u[i] -= delta;
-        e += 4.0 * delta * w - 2.0 * delta * delta;
-    }
-    return s->e_cell * e;
+    return s->e_cell * p->desc->contact->row(s->d, s->u, s->dw_s, s->dw_k, s->n, f, band);
 }
 
 /* The RGD bit at the bottom: the trapezoidal bit inertia with the rock's torque from the depth of

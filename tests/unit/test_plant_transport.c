@@ -1,7 +1,9 @@
-/* test_plant_transport.c - the wave's one pass over the cells (plant/transport.h): both transports
- * and the damping source give, bit for bit, the state of the three loops they replaced (each
- * transport in place in its own direction, then the source), for section lengths below, at and
- * across the pass's blocks, with and without decay; the energies agree to rounding. */
+/* test_plant_transport.c - the wave's passes over the cells give, bit for bit, the state of the
+ * scalar loops they replaced: the one pass of both transports and the damping source
+ * (plant/transport.h; each transport in place in its own direction, then the source) for section
+ * lengths below, at and across the pass's blocks, with and without decay, and the wall's Coulomb
+ * row (plant_contact_coulomb.row, SIMD) against the per-cell law with libm's fmin and fmax,
+ * signed zeros included; the energies agree to rounding. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -11,6 +13,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "plant/friction.h"
+#include "plant/plant_impl.h"
 #include "plant/transport.h"
 
 #define MAX_CELLS 10761 /* the 10 km string of docs/performance.md */
@@ -119,11 +123,53 @@ static void test_step_without_source(void **state)
     assert_true(fabs(num - num_ref) <= 1e-12 * num_ref);
 }
 
+/* The contact law as it was: one call per cell, libm's fmin and fmax. */
+static double ref_coulomb_dw(double w, double dw_static, double dw_kinetic, double band)
+{
+    if (fabs(w) < band) {
+        return fmax(-dw_static, fmin(dw_static, w));
+    }
+    return friction_sgn(w) * fmin(fabs(w), dw_kinetic);
+}
+
+static void test_contact_row(void **state)
+{
+    (void)state;
+    enum { N = 1037 };
+    static double ls[N], lk[N];
+    fill(d_ref, u_ref, N, 7u);
+    fill(ls, lk, N, 11u);
+    for (int i = 0; i < N; i++) {
+        ls[i] = i % 5 == 0 ? 0.0 : 0.02 * (ls[i] + 0.5); /* some cells without contact */
+        lk[i] = 0.8 * ls[i];
+        if (i % 7 == 0) { /* speeds at zero, both signs, and in and out of the band */
+            d_ref[i] = i % 14 == 0 ? 0.0 : -0.0;
+            u_ref[i] = d_ref[i];
+        }
+    }
+    memcpy(d_new, d_ref, N * sizeof d_ref[0]);
+    memcpy(u_new, u_ref, N * sizeof u_ref[0]);
+    const double f = 1.5, band = 0.05;
+    double e_ref = 0.0;
+    for (int i = 0; i < N; i++) {
+        const double w = 0.5 * (d_ref[i] + u_ref[i]);
+        const double delta = ref_coulomb_dw(w, f * ls[i], f * lk[i], band);
+        d_ref[i] -= delta;
+        u_ref[i] -= delta;
+        e_ref += 4.0 * delta * w - 2.0 * delta * delta;
+    }
+    const double e = plant_contact_coulomb.row(d_new, u_new, ls, lk, N, f, band);
+    assert_memory_equal(d_ref, d_new, N * sizeof d_ref[0]);
+    assert_memory_equal(u_ref, u_new, N * sizeof u_ref[0]);
+    assert_true(fabs(e - e_ref) <= 1e-12 * fabs(e_ref));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_same_bits),
         cmocka_unit_test(test_step_without_source),
+        cmocka_unit_test(test_contact_row),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
