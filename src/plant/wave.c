@@ -82,30 +82,38 @@ static wave_state *wave_of(const plant *p)
 }
 
 /* Internal damping over every cell of the string (viscous.h): the speeds' diffusion applied
- * to both invariants, as the damping source; returns the energy removed. */
+ * to both invariants, as the damping source; returns the energy removed. The cell loops in SIMD
+ * as the transports' (transport.c): each cell's bits as the scalar loop's, the energy summed per
+ * lane; the solve between them is a serial sweep. */
 static double viscous(wave_state *ws)
 {
     double *w = ws->kv.w;
     for (int s = 0; s < ws->n_sections; s++) {
-        const wave_section *sec = &ws->sec[s];
-        for (int i = 0; i < sec->n; i++) {
-            *w++ = 0.5 * (sec->d[i] + sec->u[i]);
+        const double *d = ws->sec[s].d, *u = ws->sec[s].u;
+        const int n = ws->sec[s].n;
+#pragma omp simd
+        for (int i = 0; i < n; i++) {
+            w[i] = 0.5 * (d[i] + u[i]);
         }
+        w += n;
     }
     plant_kv_solve(&ws->kv);
-    w = ws->kv.w;
+    const double *w1 = ws->kv.w;
     double e_all = 0.0;
     for (int s = 0; s < ws->n_sections; s++) {
-        wave_section *sec = &ws->sec[s];
+        double *d = ws->sec[s].d, *u = ws->sec[s].u;
+        const int n = ws->sec[s].n;
         double e = 0.0;
-        for (int i = 0; i < sec->n; i++) {
-            const double w0 = 0.5 * (sec->d[i] + sec->u[i]);
-            const double delta = w0 - *w++;
-            sec->d[i] -= delta;
-            sec->u[i] -= delta;
+#pragma omp simd reduction(+ : e)
+        for (int i = 0; i < n; i++) {
+            const double w0 = 0.5 * (d[i] + u[i]);
+            const double delta = w0 - w1[i];
+            d[i] -= delta;
+            u[i] -= delta;
             e += 4.0 * delta * w0 - 2.0 * delta * delta;
         }
-        e_all += sec->e_cell * e;
+        w1 += n;
+        e_all += ws->sec[s].e_cell * e;
     }
     return e_all;
 }
