@@ -132,6 +132,16 @@ static double ref_coulomb_dw(double w, double dw_static, double dw_kinetic, doub
     return friction_sgn(w) * fmin(fabs(w), dw_kinetic);
 }
 
+/* One cell as wave.c rubbed it: the speed change off both invariants, the energy removed. */
+static double ref_rub_cell(double *d, double *u, double dw_static, double dw_kinetic, double band)
+{
+    const double w = 0.5 * (*d + *u);
+    const double delta = ref_coulomb_dw(w, dw_static, dw_kinetic, band);
+    *d -= delta;
+    *u -= delta;
+    return 4.0 * delta * w - 2.0 * delta * delta;
+}
+
 static void test_contact_row(void **state)
 {
     (void)state;
@@ -152,11 +162,7 @@ static void test_contact_row(void **state)
     const double f = 1.5, band = 0.05;
     double e_ref = 0.0;
     for (int i = 0; i < N; i++) {
-        const double w = 0.5 * (d_ref[i] + u_ref[i]);
-        const double delta = ref_coulomb_dw(w, f * ls[i], f * lk[i], band);
-        d_ref[i] -= delta;
-        u_ref[i] -= delta;
-        e_ref += 4.0 * delta * w - 2.0 * delta * delta;
+        e_ref += ref_rub_cell(&d_ref[i], &u_ref[i], f * ls[i], f * lk[i], band);
     }
     const double e = plant_contact_coulomb.row(d_new, u_new, ls, lk, N, f, band);
     assert_memory_equal(d_ref, d_new, N * sizeof d_ref[0]);
