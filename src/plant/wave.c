@@ -81,50 +81,39 @@ static wave_state *wave_of(const plant *p)
     return (wave_state *)p->model;
 }
 
-/* Damping source; returns the energy removed (exact for the discrete update). SIMD as the
- * transports (transport.c): the cells' bits as the scalar loop's, the energy summed per lane. */
-static double damp(wave_section *s)
-{
-    double *d = s->d, *u = s->u; /* locals: a store through s->d[i] could alias s itself */
-    const double decay = s->decay;
-    const int n = s->n;
-    double e = 0.0;
-#pragma omp simd reduction(+ : e)
-    for (int i = 0; i < n; i++) {
-        const double delta = decay * 0.5 * (d[i] + u[i]);
-        const double w = 0.5 * (d[i] + u[i]);
-        d[i] -= delta;
-        u[i] -= delta;
-        e += 4.0 * delta * w - 2.0 * delta * delta;
-    }
-    return s->e_cell * e;
-}
-
 /* Internal damping over every cell of the string (viscous.h): the speeds' diffusion applied
- * to both invariants, as the damping source; returns the energy removed. */
+ * to both invariants, as the damping source; returns the energy removed. The cell loops in SIMD
+ * as the transports' (transport.c): each cell's bits as the scalar loop's, the energy summed per
+ * lane; the solve between them is a serial sweep. */
 static double viscous(wave_state *ws)
 {
     double *w = ws->kv.w;
     for (int s = 0; s < ws->n_sections; s++) {
-        const wave_section *sec = &ws->sec[s];
-        for (int i = 0; i < sec->n; i++) {
-            *w++ = 0.5 * (sec->d[i] + sec->u[i]);
+        const double *d = ws->sec[s].d, *u = ws->sec[s].u;
+        const int n = ws->sec[s].n;
+#pragma omp simd
+        for (int i = 0; i < n; i++) {
+            w[i] = 0.5 * (d[i] + u[i]);
         }
+        w += n;
     }
     plant_kv_solve(&ws->kv);
-    w = ws->kv.w;
+    const double *w1 = ws->kv.w;
     double e_all = 0.0;
     for (int s = 0; s < ws->n_sections; s++) {
-        wave_section *sec = &ws->sec[s];
+        double *d = ws->sec[s].d, *u = ws->sec[s].u;
+        const int n = ws->sec[s].n;
         double e = 0.0;
-        for (int i = 0; i < sec->n; i++) {
-            const double w0 = 0.5 * (sec->d[i] + sec->u[i]);
-            const double delta = w0 - *w++;
-            sec->d[i] -= delta;
-            sec->u[i] -= delta;
+#pragma omp simd reduction(+ : e)
+        for (int i = 0; i < n; i++) {
+            const double w0 = 0.5 * (d[i] + u[i]);
+            const double delta = w0 - w1[i];
+            d[i] -= delta;
+            u[i] -= delta;
             e += 4.0 * delta * w0 - 2.0 * delta * delta;
         }
-        e_all += sec->e_cell * e;
+        w1 += n;
+        e_all += ws->sec[s].e_cell * e;
     }
     return e_all;
 }
@@ -132,17 +121,8 @@ static double viscous(wave_state *ws)
 /* The wall's friction on every cell (the contact law); returns the energy removed. */
 static double rub(const plant *p, wave_section *s)
 {
-    const plant_contact_law *law = p->desc->contact;
     const double band = p->prm.stiction_speed, f = p->prm.pack_off; /* x 1.0: the same bits */
-    double e = 0.0;
-    for (int i = 0; i < s->n; i++) {
-        const double w = 0.5 * (s->d[i] + s->u[i]);
-        const double delta = law->dw(w, f * s->dw_s[i], f * s->dw_k[i], band);
-        s->d[i] -= delta;
-        s->u[i] -= delta;
-        e += 4.0 * delta * w - 2.0 * delta * delta;
-    }
-    return s->e_cell * e;
+    return s->e_cell * p->desc->contact->row(s->d, s->u, s->dw_s, s->dw_k, s->n, f, band);
 }
 
 /* The RGD bit at the bottom: the trapezoidal bit inertia with the rock's torque from the depth of
@@ -267,9 +247,11 @@ static void wave_substep(plant *p, double t, double h)
 
     for (int s = 0; s <= last; s++) {
         wave_section *sec = &ws->sec[s];
-        ws->numerical_j += sec->e_cell * plant_transport_step(sec->d, sec->u, sec->n, sec->lambda, d_in[s], u_in[s]);
+        double damped;
+        ws->numerical_j += sec->e_cell *
+            plant_transport_damp_step(sec->d, sec->u, sec->n, sec->lambda, d_in[s], u_in[s], sec->decay, &damped);
         if (sec->decay > 0.0) {
-            ws->dissipated_j += damp(sec);
+            ws->dissipated_j += sec->e_cell * damped;
         }
         if (ws->friction && !ws->kv_on) {
             ws->dissipated_j += rub(p, sec);
