@@ -49,8 +49,6 @@ echo "# batch end to end (CSV to /dev/null), 120 s of field-wave:"
 /usr/bin/time -f "%e s wall" "$BUILD/drillhil" batch --preset field-wave --csv /dev/null
 echo "# bus load of the default catalog (bus_load.py, canmatrix):"
 /usr/bin/python3 tests/bench/bus_load.py dbc/drillstring.dbc 500000 2>/dev/null | tee "$out/busload.txt"
-echo "# seed-lab whole process against the seed's scheme in GNU Octave (octave_bench.sh):"
-tests/bench/octave_bench.sh | tee "$out/octave.txt"
 echo "# one system call on the host (syscall_cost.c; the guest's is in guest.txt):"
 "$BUILD/bench/syscall_cost" | tee "$out/syscall_host.txt"
 touch "$out/host-done"
@@ -59,6 +57,10 @@ echo "# waiting for the vcan0 guest (loop timing, response, footprint)..."
 wait "$guest"
 grc=$?
 [ $grc -eq 0 ] || { echo "bench: the guest failed (exit $grc):"; tail -n 20 "$out/guest.log"; }
+# after the guest, as decode: beside the guest's footprint runs drillhil's batch took 0.33 s of CPU
+# against 0.24 s alone, Octave 7680 steps/s against 7885 (octave_ratio 947 against 1268)
+echo "# seed-lab whole process against the seed's scheme in GNU Octave (octave_bench.sh):"
+tests/bench/octave_bench.sh | tee "$out/octave.txt"
 if [ -x tests/bench/decode_bench.sh ]; then
     echo "# trace decoding (decode_bench.sh):"
     tests/bench/decode_bench.sh | tee "$out/decode.txt"
