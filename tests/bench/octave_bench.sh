@@ -8,6 +8,8 @@
 #             Octave's favour), scaled by steps.
 # The Octave run's final state must match `drillhil batch --preset seed-lab --duration OCTAVE_S`
 # to 1e-9 (relative), or the figure is n/a: a peer that computes something else is no reference.
+# The floor: tests/bench/seed_floor.c, the same scheme as one C function (its final state checked to
+# equal the batch's bit for bit), timed at 24 000 s; floor_ratio = its steps/s over Octave's.
 # Last line: octave_ratio=X (n/a, with the reason on stderr, when it cannot be measured).
 set -u
 cd "$(dirname "$0")/../.."
@@ -40,6 +42,25 @@ err=$(printf '%s\n' "$csv" | sed -n '1p;$p' | awk -F, -v o="$oct" '
 [ "$err" != n/a ] && awk -v e="$err" 'BEGIN { exit !(e <= 1e-9) }' ||
     na "Octave's final state after ${OCT_S} s differs from drillhil batch's by $err (relative, > 1e-9)"
 
+# the plain-C floor (seed_floor.c): the same final state bit for bit, or it is no floor of this scheme
+floor_ratio=n/a
+if [ -x "$B/bench/seed_floor" ]; then
+    last=$(printf '%s\n' "$csv" | tail -n 1 | cut -d, -f2-5 | tr , ' ')
+    fl=$("$B/bench/seed_floor" "$OCT_S" | sed -E 's/.*phi_top=([^ ]+) phi_bit=([^ ]+) omega_top=([^ ]+) omega_bit=([^ ]+)/\1 \2 \3 \4/')
+    if [ "$fl" = "$last" ]; then
+        floor_line=$("$B/bench/seed_floor" "$DH_S")
+        echo "$floor_line"
+        floor_ratio=$(awk -v f="$floor_line" -v o="$oct" 'BEGIN {
+            match(f, /steps=[0-9]+/); fn = substr(f, RSTART + 6, RLENGTH - 6) + 0
+            match(f, /cpu_s=[0-9.]+/); fc = substr(f, RSTART + 6, RLENGTH - 6) + 0
+            match(o, /steps=[0-9]+/); on = substr(o, RSTART + 6, RLENGTH - 6) + 0
+            match(o, /cpu_s=[0-9.]+/); oc = substr(o, RSTART + 6, RLENGTH - 6) + 0
+            if (fc > 0 && oc > 0) printf "%.4g", (fn / fc) / (on / oc); else print "n/a" }')
+    else
+        echo "octave_bench: seed_floor's final state ($fl) is not the batch's ($last): no floor" >&2
+    fi
+fi
+
 cpus=""
 for _ in 1 2 3; do
     t=$(/usr/bin/time -f "%U %S" "$B/drillhil" batch --preset seed-lab --duration "$DH_S" 2>&1 > /dev/null) ||
@@ -47,6 +68,7 @@ for _ in 1 2 3; do
     cpus="$cpus $(echo "$t" | tail -n 1 | awk '{ print $1 + $2 }')"
 done
 dh_cpu=$(printf '%s\n' $cpus | sort -g | sed -n 2p)
+echo "floor_ratio=$floor_ratio"
 awk -v o="$oct" -v cpu="$dh_cpu" -v s="$DH_S" -v err="$err" 'BEGIN {
     match(o, /steps=[0-9]+/); on = substr(o, RSTART + 6, RLENGTH - 6) + 0
     match(o, /cpu_s=[0-9.]+/); oc = substr(o, RSTART + 6, RLENGTH - 6) + 0

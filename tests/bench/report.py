@@ -110,7 +110,8 @@ def main(out):
                                           ', less %s after the send' % fmt(period.get('after_send'), '%.2f')
                                           if 'after_send' in period else ''),
          'issue 26: a sleep, the receives, one sendmmsg'),
-        ('octave_ratio', 'seed-lab whole process %s steps/s (CPU)' % fmt(dh_seed.get('steps_per_s'), '%.3g'),
+        ('octave_ratio', 'seed-lab whole process %s steps/s (CPU); the plain-C floor of the scheme (seed_floor.c) '
+         'would give %s' % (fmt(dh_seed.get('steps_per_s'), '%.3g'), okv.get('floor_ratio', 'n/a')),
          'the seed\'s scheme in Octave %s steps/s (rel. err %s)' % (fmt(oct_seed.get('steps_per_s'), '%.3g'),
                                                             fmt(oct_seed.get('max_rel_err'), '%.0e'))),
     ]
