@@ -50,7 +50,8 @@ int dbc_value_format_init(dbc_value_fmt *f, const dbc_signal *sig)
         f->scale = 1;
         f->bias = 0;
     }
-    f->word = (f->plain || f->in_range) && sig->length <= 63u && sig->layout_pos + sig->length <= 64u;
+    f->word = (f->plain || f->in_range) && sig->length >= 1u && sig->length <= 63u &&
+        sig->layout_pos + sig->length <= 64u;
     if (f->word) {
         f->big = sig->order == DBC_MOTOROLA;
         f->is_signed = sig->is_signed;

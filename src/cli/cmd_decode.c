@@ -377,6 +377,11 @@ static int read_lines(decoder *d, can_log_fd_reader *rd, const char *name)
         if (rc == 0) {
             break;
         }
+        if (rc < 0 && rc != -EBADMSG && rc != -EMSGSIZE && rc != -EIO) { /* the reader itself refused */
+            cli_out_flush(d->out);
+            fprintf(stderr, "drillhil decode: %s: cannot read: %s\n", name, strerror(-rc));
+            return 1;
+        }
         if (rc < 0) {
             char why[512];
             cli_out_flush(d->out); /* the good lines before it first, for a reader of both */

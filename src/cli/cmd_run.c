@@ -90,6 +90,17 @@ static int64_t now_ns(clockid_t clk)
     return (int64_t)ts.tv_sec * NS_PER_S + ts.tv_nsec;
 }
 
+/* The stack the loop will use touched once under mlockall: its first deep call (the wave's 8 KiB
+ * blocks of cells, transport.c) then finds its pages resident instead of faulting inside a period. */
+#define RT_STACK_PREFAULT (256u * 1024u)
+static void prefault_stack(void)
+{
+    volatile unsigned char stack[RT_STACK_PREFAULT];
+    for (size_t i = 0; i < sizeof stack; i += 4096u) {
+        stack[i] = 0;
+    }
+}
+
 static void set_realtime(const run_options *o)
 {
     if (o->cpu >= 0) {
@@ -107,6 +118,8 @@ static void set_realtime(const run_options *o)
                     strerror(errno));
         } else if (mlockall(MCL_CURRENT | MCL_FUTURE) < 0) {
             fprintf(stderr, "drillhil run: warning: mlockall: %s\n", strerror(errno));
+        } else {
+            prefault_stack();
         }
     }
 }

@@ -680,7 +680,8 @@ int cmd_test(int argc, char **argv)
         fprintf(stderr, PROG ": out of memory for %zu scenarios\n", n);
     }
     for (size_t k = 0; rc == 0 && k < n; k++) {
-        rc = prepare(&r.cases[k], argv[optind + (int)k], &o) < 0 ? 2 : 0;
+        const int prepared = prepare(&r.cases[k], argv[optind + (int)k], &o);
+        rc = prepared == -ENOMEM ? 1 : prepared < 0 ? 2 : 0; /* out of memory is a runtime failure, not bad input */
     }
     if (rc == 0 && (o.print_controller || o.plan != NULL)) {
         rc = o.plan != NULL ? plan(r.cases, n, &o) : print_controllers(r.cases, n, &o);

@@ -420,12 +420,6 @@ static int validate_common(const plant_params *prm, double dt_s, plant_diag *dia
     if ((prm->damping_beta > 0.0 || prm->damping_beta < 0.0) && !plant_model_has(prm->model, PLANT_CAP_SECTIONS)) {
         return refuse_unsupported(prm, PLANT_PARAM_DAMPING_BETA, prm->damping_beta, diag);
     }
-    /* the rock below the step as the one above: the same floor as rgd.epsilon's (ROP ~ 1/epsilon) */
-    const double epsilon_min = plant_param_info_get(PLANT_PARAM_RGD_EPSILON)->min;
-    if (prm->rgd_step_epsilon > 0.0 && prm->rgd_step_epsilon < epsilon_min) {
-        return plant_refuse(diag, -EINVAL, PLANT_PARAM_RGD_STEP_EPSILON, PLANT_REASON_ZERO_OR_AT_LEAST,
-                            prm->rgd_step_epsilon, epsilon_min);
-    }
     if (!plant_model_has(prm->model, PLANT_CAP_AXIAL)) {
         if (prm->hook_block_speed < 0.0 || prm->hook_block_speed > 0.0) {
             return refuse_unsupported(prm, PLANT_PARAM_HOOK_BLOCK_SPEED, prm->hook_block_speed, diag);
@@ -439,6 +433,12 @@ static int validate_common(const plant_params *prm, double dt_s, plant_diag *dia
                 prm, prm->rgd_step_epsilon > 0.0 ? PLANT_PARAM_RGD_STEP_EPSILON : PLANT_PARAM_RGD_STEP_SIGMA,
                 fmax(prm->rgd_step_epsilon, prm->rgd_step_sigma), diag);
         }
+    }
+    /* the rock below the step as the one above: the same floor as rgd.epsilon's (ROP ~ 1/epsilon) */
+    const double epsilon_min = plant_param_info_get(PLANT_PARAM_RGD_EPSILON)->min;
+    if (prm->rgd_step_epsilon > 0.0 && prm->rgd_step_epsilon < epsilon_min) {
+        return plant_refuse(diag, -EINVAL, PLANT_PARAM_RGD_STEP_EPSILON, PLANT_REASON_ZERO_OR_AT_LEAST,
+                            prm->rgd_step_epsilon, epsilon_min);
     }
     if ((unsigned)prm->td_torque_feedback >= PLANT_TD_TORQUE_COUNT) {
         return plant_refuse(diag, -EINVAL, PLANT_PARAM_TD_TORQUE_FEEDBACK, PLANT_REASON_UNKNOWN,

@@ -212,9 +212,10 @@ static const plant_param_info params[PLANT_PARAM_COUNT] = {
                                              "rgd2dof, rgdwave: a formation change: once the bit's measured depth "
                                              "reaches this, it drills rock of rgd.step_epsilon and rgd.step_sigma "
                                              "(inf: none)."),
-    [PLANT_PARAM_RGD_STEP_EPSILON] = DBL_NEEDS("rgd.step_epsilon", "Pa", rgd_step_epsilon, 0.0, 0.0, 1e10, 0,
-                                               PLANT_CAP_AXIAL,
-                                               "Intrinsic specific energy below rgd.step_depth (0: rgd.epsilon)."),
+    [PLANT_PARAM_RGD_STEP_EPSILON] = DBL_NEEDS(
+        "rgd.step_epsilon", "Pa", rgd_step_epsilon, 0.0, 0.0, 1e10, 0, PLANT_CAP_AXIAL,
+        "Intrinsic specific energy below rgd.step_depth (0: rgd.epsilon; else at least rgd.epsilon's "
+        "floor, 1e5 Pa)."),
     [PLANT_PARAM_RGD_STEP_SIGMA] = DBL_NEEDS(
         "rgd.step_sigma", "Pa", rgd_step_sigma, 0.0, 0.0, 1e10, 0, PLANT_CAP_AXIAL,
         "Contact stress under the wear flats below rgd.step_depth (0: rgd.sigma)."),

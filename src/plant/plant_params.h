@@ -287,7 +287,6 @@ typedef enum plant_reason {
     PLANT_REASON_CELLS_MISFIT,     /* -ERANGE: the cells do not fit dt (other = PLANT_PARAM_DT) */
     PLANT_REASON_NOT_INCREASING,   /* survey: station index's md (value) <= the previous (limit) */
     PLANT_REASON_ABOVE,            /* must be <= limit (value) */
-    PLANT_REASON_ZERO_OR_AT_LEAST, /* must be 0 (its default meaning) or >= limit (value) */
     PLANT_REASON_NOT_FOR_MODEL,    /* not supported by diag.model (value) */
     PLANT_REASON_NO_MEMORY,        /* -ENOMEM */
     PLANT_REASON_NOT_RUNTIME,      /* plant_set_param: cannot change during a run on diag.model (value) */
@@ -296,7 +295,8 @@ typedef enum plant_reason {
     PLANT_REASON_TOO_MUCH_MEMORY,  /* -ERANGE: need bytes > limit (value, other: with it) */
     PLANT_REASON_VERTICAL_ONLY,    /* survey station index inclined (value deg): diag.model's axial string
                                     * hangs vertically (other = PLANT_PARAM_HOOK_MODE: on the hook) */
-    PLANT_REASON_NEEDS_OTHER       /* value needs diag.other to be set (finite) */
+    PLANT_REASON_NEEDS_OTHER,      /* value needs diag.other to be set (finite) */
+    PLANT_REASON_ZERO_OR_AT_LEAST  /* must be 0 (its default meaning) or >= limit (value) */
 } plant_reason;
 
 /** Structured result of plant_validate / plant_create (all zero when they return 0). */

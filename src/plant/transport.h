@@ -16,7 +16,8 @@
 
 /** One transport of a section's n cells by lambda; returns the energy the scheme dissipates, in
  * units of the cell's energy per invariant^2: lambda (1 - lambda) x the sum of the squared jumps
- * (summed in fixed partial sums: the same bits at any vector width, as d and u). */
+ * (summed in one partial sum per SIMD lane: its last bits follow the vector width of the clone the
+ * CPU runs, transport.c; d and u are the same bits at any width). */
 double plant_transport_step(double *d, double *u, int n, double lambda, double d_in, double u_in);
 
 /** plant_transport_step, then with decay > 0 the damping source on each cell: delta = decay x its

@@ -555,14 +555,19 @@ static double port_value(iomap_port p, const loop_report *r)
     return 0.0;
 }
 
-/* The angle within the revolution, [0, 2 pi) rad, in the signal's unit: an angle within half a raw
- * step of a whole turn is the turn's start, 0 (a raw value of the turn is out of a [0|turn) range:
- * saturation where the angle simply wrapped, as a string resting a hair below 0 rad gives). */
-static double angle_on_wire(const iomap_binding *b, double angle_rad)
+/* Whether the angle within the revolution, [0, 2 pi) rad, is within half a raw step of a whole turn
+ * on the wire: then it is sent as the next turn's start, angle 0 and one revolution more (the raw
+ * value of the turn is out of a [0|turn) range: it was counted as saturated where the angle simply
+ * wrapped, as a string resting a hair below 0 rad gives). Both ports follow the one decision,
+ * whichever messages carry them. */
+static bool angle_wraps(const iomap *m, const loop_report *r)
 {
+    const iomap_binding *b = &m->port[IOMAP_POS_ANGLE];
+    if (b->msg == NULL) {
+        return false;
+    }
     const double turn = UNITS_TWO_PI * b->to_dbc;
-    const double v = angle_rad * b->to_dbc;
-    return fabs(turn - v) < 0.5 * fabs(b->sig->factor) ? 0.0 : v;
+    return fabs(turn - r->top_angle_rad * b->to_dbc) < 0.5 * fabs(b->sig->factor);
 }
 
 static void encode_message(iomap *m, iomap_tx *tx, const loop_report *r, can_msg *frame)
@@ -573,14 +578,17 @@ static void encode_message(iomap *m, iomap_tx *tx, const loop_report *r, can_msg
     if (tx->on_change) {
         tx->counter = (uint8_t)(tx->counter + 1u); /* TD_SetpointSeq: modulo 256 */
     }
+    const bool wrapped = angle_wraps(m, r);
     for (int p = IOMAP_FIRST_OUTPUT; p < (int)IOMAP_PORT_COUNT; p++) {
         const iomap_binding *b = &m->port[p];
         if (b->msg != tx->msg) {
             continue;
         }
-        const double v = p == IOMAP_SETPOINT_SEQ ? (double)tx->counter : port_value((iomap_port)p, r);
-        const double wire = p == IOMAP_POS_ANGLE ? angle_on_wire(b, v) : v * b->to_dbc;
-        if (dbc_signal_encode(b->sig, wire, frame->data, frame->len) == DBC_SATURATED) {
+        double v = p == IOMAP_SETPOINT_SEQ ? (double)tx->counter : port_value((iomap_port)p, r);
+        if (wrapped && (p == IOMAP_POS_ANGLE || p == IOMAP_POS_REVOLUTIONS)) {
+            v = p == IOMAP_POS_ANGLE ? 0.0 : v + 1.0;
+        }
+        if (dbc_signal_encode(b->sig, v * b->to_dbc, frame->data, frame->len) == DBC_SATURATED) {
             m->saturated++;
         }
     }

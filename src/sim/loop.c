@@ -66,8 +66,9 @@ static const loop_report *make_report(loop *l, double torque_motor_nm)
     const double turns = floor(y->phi_top_rad / TWO_PI);
     r->top_revolutions = (int64_t)turns;
     r->top_angle_rad = y->phi_top_rad - turns * TWO_PI;
-    if (r->top_angle_rad >= TWO_PI) { /* rounding at an exact multiple */
+    if (r->top_angle_rad >= TWO_PI) { /* rounding at an exact multiple: the next turn's start */
         r->top_angle_rad = 0.0;
+        r->top_revolutions++;
     }
     r->bit_speed_rad_s = y->omega_bit_rad_s;
     r->bit_torque_nm = y->torque_bit_nm;

@@ -488,21 +488,27 @@ static void test_saturation_counted(void **state)
 }
 
 /* TD_Angle (24 bits, 1 urad, [0|6.283185]): an angle a hair below a whole turn - a string resting
- * just short of 0 rad - is sent as the turn's start, 0, not counted as saturated; an angle a
- * raw step further from the turn is sent as it is. */
+ * just short of 0 rad, revolution -1 - is sent as the next turn's start, angle 0 of revolution 0
+ * (TD_Revolutions, bytes 4..7), not counted as saturated; an angle a raw step further from the
+ * turn is sent as it is, with its own revolution. */
 static void test_angle_wraps_at_the_turn(void **state)
 {
     fixture *fx = *state;
     can_msg out[IOMAP_MAX_TX_MESSAGES];
     loop_report r = report_at(1);
-    const double turns[] = {2.0 * PI - 1e-12, 2.0 * PI - 0.4e-6, 2.0 * PI - 1e-5, 0.0};
+    const double angle[] = {2.0 * PI - 1e-12, 2.0 * PI - 0.4e-6, 2.0 * PI - 1e-5, 0.0};
     const uint32_t raw[] = {0u, 0u, 6283175u, 0u};
-    for (size_t k = 0; k < sizeof turns / sizeof turns[0]; k++) {
-        r.top_angle_rad = turns[k];
+    const int32_t revs[] = {0, 0, -1, -1};
+    for (size_t k = 0; k < sizeof angle / sizeof angle[0]; k++) {
+        r.top_angle_rad = angle[k];
+        r.top_revolutions = -1;
         const size_t n = iomap_encode_due(&fx->map, &r, out, IOMAP_MAX_TX_MESSAGES);
         const can_msg *pos = find(out, n, 0x182u);
         assert_non_null(pos);
         assert_int_equal((uint32_t)pos->data[0] | (uint32_t)pos->data[1] << 8 | (uint32_t)pos->data[2] << 16, raw[k]);
+        const uint32_t rev = (uint32_t)pos->data[4] | (uint32_t)pos->data[5] << 8 | (uint32_t)pos->data[6] << 16 |
+                             (uint32_t)pos->data[7] << 24;
+        assert_int_equal((int32_t)rev, revs[k]);
         assert_int_equal(fx->map.saturated, 0);
     }
 }
