@@ -12,14 +12,14 @@ void plant_transport_interface(double zl, double zr, double dl, double ur, doubl
  * are copied first (od, ou: in L1) and every cell then updates in place, independently of the
  * others, in SIMD (omp simd, -fopenmp-simd: no OpenMP runtime). Each cell's arithmetic is the
  * scalar update's, operation for operation, so the state has the same bits at any vector width.
- * The energies are reductions with one partial sum per lane, so their last bits (the energy
- * diagnostic's numerical_j and the damping's part of dissipated_j) depend on the vector width and
- * on the block size.
+ * The energies are summed in 8 fixed partial sums (transport_block), so they too have the same bits
+ * at any vector width.
  * On x86-64 the block is built three times (target_clones; the loader picks one by the CPU):
  * baseline SSE2 (2 doubles a vector), AVX2 (4) and AVX-512F (8). The clones run the same IEEE
  * operations on each cell and FP contraction is off, so no FMA: the state has the same bits on any
- * of them; the energies' last bits follow the clone's width. */
+ * of them, and so have the energies. */
 #define TRANSPORT_BLOCK 512 /* cells a block: 8 KiB of old neighbours */
+#define TRANSPORT_LANES 8   /* the energies' partial sums: a multiple of every clone's width */
 
 #if defined(__x86_64__) && defined(__has_attribute)
 #if __has_attribute(target_clones)
@@ -51,26 +51,46 @@ static inline double damp_cell(double *d, double *u, double decay)
     return 4.0 * delta * w - 2.0 * delta * delta;
 }
 
-/* The m cells of a block from their old neighbours; with decay > 0 the source after each. */
+/* The sum of a block's lanes in a fixed order. */
+static inline double lanes_sum(const double *l)
+{
+    return ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]));
+}
+
+/* The m cells of a block from their old neighbours; with decay > 0 the source after each. The
+ * energies are summed in TRANSPORT_LANES fixed partial sums (cell k into lane k % 8: the block
+ * starts at a multiple of 8), added lane by lane - the same operations whatever the vector width
+ * of the clone the CPU runs, so the same bits on every clone. */
 TRANSPORT_CLONES static void transport_block(double *restrict d, double *restrict u, const double *restrict od,
                                              const double *restrict ou, int m, double lambda, double decay,
                                              double *sums)
 {
-    double jumps = 0.0, removed = 0.0;
+    double jumps[TRANSPORT_LANES] = {0.0}, removed[TRANSPORT_LANES] = {0.0};
+    const int whole = m - m % TRANSPORT_LANES;
     if (decay > 0.0) {
-#pragma omp simd reduction(+ : jumps, removed)
-        for (int k = 0; k < m; k++) {
-            jumps += transport_cell(&d[k], &u[k], od[k], ou[k], lambda);
-            removed += damp_cell(&d[k], &u[k], decay);
+        for (int k = 0; k < whole; k += TRANSPORT_LANES) {
+#pragma omp simd
+            for (int l = 0; l < TRANSPORT_LANES; l++) {
+                jumps[l] += transport_cell(&d[k + l], &u[k + l], od[k + l], ou[k + l], lambda);
+                removed[l] += damp_cell(&d[k + l], &u[k + l], decay);
+            }
         }
     } else {
-#pragma omp simd reduction(+ : jumps)
-        for (int k = 0; k < m; k++) {
-            jumps += transport_cell(&d[k], &u[k], od[k], ou[k], lambda);
+        for (int k = 0; k < whole; k += TRANSPORT_LANES) {
+#pragma omp simd
+            for (int l = 0; l < TRANSPORT_LANES; l++) {
+                jumps[l] += transport_cell(&d[k + l], &u[k + l], od[k + l], ou[k + l], lambda);
+            }
         }
     }
-    sums[0] += jumps;
-    sums[1] += removed;
+    for (int k = whole; k < m; k++) {
+        jumps[k - whole] += transport_cell(&d[k], &u[k], od[k], ou[k], lambda);
+        if (decay > 0.0) {
+            removed[k - whole] += damp_cell(&d[k], &u[k], decay);
+        }
+    }
+    sums[0] += lanes_sum(jumps);
+    sums[1] += lanes_sum(removed);
 }
 
 static void transport_sweep(double *d, double *u, int n, double lambda, double d_in, double u_in, double decay,

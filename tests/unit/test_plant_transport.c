@@ -108,6 +108,58 @@ static void test_same_bits(void **state)
     }
 }
 
+/* The energies as transport.c defines their sum, written out: per block of 512 cells, cell k's
+ * terms into lane k % 8 in order, the lanes added ((0+1)+(2+3))+((4+5)+(6+7)), the blocks in order. */
+static double ref_lanes(const double *d_old, const double *u_old, int n, double lambda, double d_in, double u_in,
+                        double decay, double *removed)
+{
+    double jumps_total = 0.0, removed_total = 0.0;
+    for (int lo = 0; lo < n; lo += 512) {
+        double j[8] = {0.0}, r[8] = {0.0};
+        for (int k = 0; lo + k < n && k < 512; k++) {
+            const int i = lo + k;
+            const double od = i > 0 ? d_old[i - 1] : d_in, ou = i < n - 1 ? u_old[i + 1] : u_in;
+            const double dd = od - d_old[i], du = ou - u_old[i];
+            j[k % 8] += dd * dd + du * du;
+            const double d = d_old[i] + lambda * dd, u = u_old[i] + lambda * du;
+            const double delta = decay * 0.5 * (d + u), w = 0.5 * (d + u);
+            if (decay > 0.0) {
+                r[k % 8] += 4.0 * delta * w - 2.0 * delta * delta;
+            }
+        }
+        jumps_total += ((j[0] + j[1]) + (j[2] + j[3])) + ((j[4] + j[5]) + (j[6] + j[7]));
+        removed_total += ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+    }
+    *removed = removed_total;
+    return lambda * (1.0 - lambda) * jumps_total;
+}
+
+static uint64_t bits_of(double v)
+{
+    uint64_t b;
+    memcpy(&b, &v, sizeof b);
+    return b;
+}
+
+/* The energies' bits do not depend on the vector width of the clone this CPU runs (SSE2, AVX2 or
+ * AVX-512F): they equal the fixed-lane sum above, which is defined without one. */
+static void test_energy_bits_fixed(void **state)
+{
+    (void)state;
+    static const int sizes[] = {1, 7, 8, 9, 511, 512, 513, 1025, MAX_CELLS};
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++) {
+        const int n = sizes[i];
+        fill(d_ref, u_ref, n, (uint64_t)n + 99u);
+        memcpy(d_new, d_ref, (size_t)n * sizeof d_ref[0]);
+        memcpy(u_new, u_ref, (size_t)n * sizeof u_ref[0]);
+        double removed_ref, removed;
+        const double num_ref = ref_lanes(d_ref, u_ref, n, 0.93, 0.25, -0.75, 3e-4, &removed_ref);
+        const double num = plant_transport_damp_step(d_new, u_new, n, 0.93, 0.25, -0.75, 3e-4, &removed);
+        assert_true(bits_of(num) == bits_of(num_ref));
+        assert_true(bits_of(removed) == bits_of(removed_ref));
+    }
+}
+
 /* plant_transport_step is the pass without the source: the axial wave's cells as before. */
 static void test_step_without_source(void **state)
 {
@@ -175,6 +227,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_same_bits),
         cmocka_unit_test(test_step_without_source),
+        cmocka_unit_test(test_energy_bits_fixed),
         cmocka_unit_test(test_contact_row),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
