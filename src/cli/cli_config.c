@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 int cli_sources_option(cli_sources *src, const char *prog, int c, const char *arg)
@@ -27,6 +28,19 @@ int cli_sources_option(cli_sources *src, const char *prog, int c, const char *ar
     default:
         return 0;
     }
+}
+
+int cli_run_with_state(const char *prog, size_t size, int (*body)(void *state, int argc, char **argv), int argc,
+                       char **argv)
+{
+    void *state = calloc(1, size);
+    if (state == NULL) {
+        fprintf(stderr, "%s: out of memory\n", prog);
+        return 1;
+    }
+    const int rc = body(state, argc, argv);
+    free(state);
+    return rc;
 }
 
 void cli_option_error(const char *prog, int c, char *const *argv, const struct option *longopts)

@@ -47,6 +47,11 @@ int cli_sources_option(cli_sources *src, const char *prog, int c, const char *ar
  */
 int cli_load_config(const char *prog, const cli_sources *src, sim_config *sc, hil_config *hc, config *cfg);
 
+/** A command's main over its large state (commands.h): body(state, argc, argv) with state a zeroed
+ * heap block of size bytes, freed after. body's exit status, or 1 after "PROG: out of memory". */
+int cli_run_with_state(const char *prog, size_t size, int (*body)(void *state, int argc, char **argv), int argc,
+                       char **argv);
+
 /** Prints what getopt_long refused as "PROG: reason" (config_getopt_error) on stderr. */
 void cli_option_error(const char *prog, int c, char *const *argv, const struct option *longopts);
 

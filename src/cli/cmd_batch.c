@@ -169,8 +169,9 @@ typedef struct batch_command {
     hil_config hc;
 } batch_command;
 
-static int cmd_batch_body(batch_command *c, int argc, char **argv)
+static int cmd_batch_body(void *state, int argc, char **argv)
 {
+    batch_command *const c = state;
     cli_sources *const src = &c->src;
     const char *csv_path = NULL;
     char catalog[600];
@@ -229,12 +230,5 @@ static int cmd_batch_body(batch_command *c, int argc, char **argv)
 
 int cmd_batch(int argc, char **argv)
 {
-    batch_command *c = calloc(1, sizeof *c);
-    if (c == NULL) {
-        fprintf(stderr, "drillhil batch: out of memory\n");
-        return 1;
-    }
-    const int rc = cmd_batch_body(c, argc, argv);
-    free(c);
-    return rc;
+    return cli_run_with_state("drillhil batch", sizeof(batch_command), cmd_batch_body, argc, argv);
 }

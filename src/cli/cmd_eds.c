@@ -293,8 +293,9 @@ typedef struct eds_command {
     co_objs node;
 } eds_command;
 
-static int cmd_eds_body(eds_command *c, int argc, char **argv)
+static int cmd_eds_body(void *state, int argc, char **argv)
 {
+    eds_command *const c = state;
     sim_config *const sc = &c->sc;
     hil_config *const hc = &c->hc;
     config *const cfg = &c->cfg;
@@ -331,12 +332,5 @@ static int cmd_eds_body(eds_command *c, int argc, char **argv)
 
 int cmd_eds(int argc, char **argv)
 {
-    eds_command *c = calloc(1, sizeof *c);
-    if (c == NULL) {
-        fprintf(stderr, "drillhil eds: out of memory\n");
-        return 1;
-    }
-    const int rc = cmd_eds_body(c, argc, argv);
-    free(c);
-    return rc;
+    return cli_run_with_state("drillhil eds", sizeof(eds_command), cmd_eds_body, argc, argv);
 }

@@ -385,8 +385,9 @@ typedef struct run_command {
     config cfg;
 } run_command;
 
-static int cmd_run_body(run_command *c, int argc, char **argv)
+static int cmd_run_body(void *state, int argc, char **argv)
 {
+    run_command *const c = state;
     run_state *const st = &c->st;
     sim_config *const sc = &c->sc;
     hil_config *const hc = &c->hc;
@@ -452,12 +453,5 @@ static int cmd_run_body(run_command *c, int argc, char **argv)
 
 int cmd_run(int argc, char **argv)
 {
-    run_command *c = calloc(1, sizeof *c);
-    if (c == NULL) {
-        fprintf(stderr, "drillhil run: out of memory\n");
-        return 1;
-    }
-    const int rc = cmd_run_body(c, argc, argv);
-    free(c);
-    return rc;
+    return cli_run_with_state("drillhil run", sizeof(run_command), cmd_run_body, argc, argv);
 }
