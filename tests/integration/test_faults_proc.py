@@ -213,6 +213,18 @@ for k in range(N):
     bus.send(TD_CMD, td_cmd(k + 1, 1, 2000.0))
     if bus.recv_id(TD_FB, 20) is None:
         fail(f"no TD_FB for command {k + 1}")
+
+
+def traced_commands():
+    with open(trace, "rb") as f:
+        return sum(1 for line in f.read().splitlines() if b" 101#" in line)
+
+
+# killed between periods: the trace is written once a period, after its frames are sent, so the
+# last TD_FB can be on the bus before its period is in the file (CI once: 59 of 60)
+deadline = time.monotonic() + 20
+while traced_commands() < N and time.monotonic() < deadline:
+    time.sleep(0.05)
 emu.kill()
 emu.wait()
 data = open(trace, "rb").read()
